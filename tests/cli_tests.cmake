@@ -46,19 +46,14 @@ mpuface_cli_test(no_subcommand 106 "A subcommand is required" ARGS "")
 set(MPUFACE_SYN ${MPUFACE_CLI_TMP}/synth)
 mpuface_cli_test(synth_small 0 "wrote 2 scans of 1 subjects"
                  ARGS synth --subjects 1 --seed 3 --categories frontal1,sonrisa --out ${MPUFACE_SYN})
-mpuface_cli_test(render_landmarks 0 "cara1_sonrisa.png: 320 x [0-9]+, (9|10|11) landmarks marked"
-                 ARGS render ${MPUFACE_SYN}/cara1_sonrisa.ply --landmarks --width 320
-                      --out ${MPUFACE_CLI_TMP}/cara1_sonrisa.png)
 mpuface_cli_test(info_synth 0 "\"normals\": true" ARGS info ${MPUFACE_SYN}/cara1_frontal1.ply --json)
 set_tests_properties(cli.synth_small PROPERTIES FIXTURES_SETUP synth_small)
-set_tests_properties(cli.render_landmarks cli.info_synth PROPERTIES FIXTURES_REQUIRED synth_small)
+set_tests_properties(cli.info_synth PROPERTIES FIXTURES_REQUIRED synth_small)
 mpuface_cli_test(synth_bad_preset 105 "laser not in" ARGS synth --preset laser --out ${MPUFACE_SYN}x)
 mpuface_cli_test(synth_bad_category 2 "unknown category 'sideways'"
                  ARGS synth --categories sideways --out ${MPUFACE_SYN}y)
 mpuface_cli_test(synth_bad_model 3 "nomodel.*model.json"
                  ARGS synth --model ${MPUFACE_CLI_TMP}/nomodel --out ${MPUFACE_SYN}z)
-mpuface_cli_test(render_no_manifest 2 "--landmarks needs" ARGS render ${MPUFACE_SAMPLE} --landmarks
-                 --out ${MPUFACE_CLI_TMP}/x.png)
 mpuface_cli_test(render_sample 0 "sample.png: 200 x" ARGS render ${MPUFACE_SAMPLE} --width 200
                  --out ${MPUFACE_CLI_TMP}/sample.png)
 mpuface_cli_test(demo 0 "demo done" ARGS demo --subjects 2 --out ${MPUFACE_CLI_TMP}/demo)
@@ -105,3 +100,76 @@ mpuface_cli_test(enroll_export 0 "template 1 of 'cara1' as [0-9]+ vertices"
                  ARGS gallery export --gallery ${MPUFACE_ENR}/g.db --subject cara1
                       --out ${MPUFACE_ENR}/cara1_template.ply)
 set_tests_properties(cli.enroll_export PROPERTIES FIXTURES_REQUIRED enroll_gallery)
+
+# Landmarks (issue 5): one synthesized scan, then the evaluation on its dataset. The detector's
+# accuracy is not checked here (see docs); a scan gives landmarks or the reason why none.
+set(MPUFACE_LMK ${MPUFACE_CLI_TMP}/landmarks)
+mpuface_cli_test(landmarks_synth 0 "wrote 2 scans of 2 subjects"
+                 ARGS synth --subjects 2 --seed 7 --preset clean --categories frontal1
+                      --out ${MPUFACE_LMK})
+set_tests_properties(cli.landmarks_synth PROPERTIES FIXTURES_SETUP landmarks_synth)
+mpuface_cli_test(landmarks_scan 0 "method +(hk|fallback|none).*time +clean [0-9]+ ms"
+                 ARGS landmarks ${MPUFACE_LMK}/cara1_frontal1.ply)
+mpuface_cli_test(landmarks_scan_json 0
+                 "\"landmarks\": {.*\"nose_tip\".*\"method\": \"(hk|fallback|none)\".*\"reason\""
+                 ARGS landmarks ${MPUFACE_LMK}/cara1_frontal1.ply --json)
+mpuface_cli_test(landmarks_eval_json 0
+                 "\"categories\": {.*\"frontal1\": {.*\"gross_failure_rate\": [0-9.e+-]+.*\"landmarks\": {.*\"nose_tip\": {.*\"median_mm\".*\"p95_mm\".*\"ms_per_scan\": [0-9.e+-]+.*\"scans\": 2"
+                 ARGS landmarks --eval ${MPUFACE_LMK} --json --threads 2)
+mpuface_cli_test(landmarks_eval_text 0 "frontal1 +2 .*all +2 +[0-9.]+ .*gross failures: [0-2]"
+                 ARGS landmarks --eval ${MPUFACE_LMK}/manifest.csv --categories frontal1
+                      --list-failures --threads 2)
+set_tests_properties(cli.landmarks_scan cli.landmarks_scan_json cli.landmarks_eval_json
+                     cli.landmarks_eval_text PROPERTIES FIXTURES_REQUIRED landmarks_synth)
+mpuface_cli_test(landmarks_eval_missing 3 "no_dataset: cannot read"
+                 ARGS landmarks --eval ${MPUFACE_CLI_TMP}/no_dataset)
+mpuface_cli_test(landmarks_eval_bad_category 2 "no rows with category 'arriba'"
+                 ARGS landmarks --eval ${MPUFACE_LMK} --categories arriba)
+set_tests_properties(cli.landmarks_eval_bad_category PROPERTIES FIXTURES_REQUIRED landmarks_synth)
+mpuface_cli_test(landmarks_needs_input 2 "needs a SCAN or --eval DATASET" ARGS landmarks)
+mpuface_cli_test(landmarks_scan_missing 3 "nowhere.ply: cannot read"
+                 ARGS landmarks ${MPUFACE_CLI_TMP}/nowhere.ply)
+
+# render --curvature / --landmarks / --truth (issue 5) on the synth_small scans: HK colours of
+# the coarse MPU level with a legend, the detected landmarks (coordinates, or the reason there
+# are none; the image is written either way) and the true ones from the manifest.
+set(MPUFACE_RENDER_TMP ${MPUFACE_CLI_TMP}/render)
+set(MPUFACE_RENDER_PNGS curvature level3 detect detect_only truth)
+list(TRANSFORM MPUFACE_RENDER_PNGS PREPEND ${MPUFACE_RENDER_TMP}/)
+list(TRANSFORM MPUFACE_RENDER_PNGS APPEND .png)
+file(MAKE_DIRECTORY ${MPUFACE_RENDER_TMP})
+add_test(NAME cli.render_clean COMMAND ${CMAKE_COMMAND} -E rm -f ${MPUFACE_RENDER_PNGS})
+set_tests_properties(cli.render_clean PROPERTIES FIXTURES_SETUP render_clean)
+mpuface_cli_test(render_curvature 0
+                 "curvature: level [0-9]+, .*convex_elliptical +red +[0-9.]+ %.*concave_elliptical +dark blue +[0-9.]+ %.*not_on_level +dark grey.*truth \\(manifest\\):.*nose_tip +\\([-0-9., ]+\\) mm, convex_elliptical \\(H 0\\.[0-9]+ /mm, K 0\\.[0-9]+ /mm\\^2\\).*curvature.png: 320 x [0-9]+, (9|10|11) landmarks marked"
+                 ARGS render ${MPUFACE_SYN}/cara1_frontal1.ply --curvature --truth --width 320
+                      --out ${MPUFACE_RENDER_TMP}/curvature.png)
+mpuface_cli_test(render_curvature_level 0 "curvature: level 3, .*level3.png: 200 x"
+                 ARGS render ${MPUFACE_SYN}/cara1_frontal1.ply --curvature --level 3 --width 200
+                      --out ${MPUFACE_RENDER_TMP}/level3.png)
+mpuface_cli_test(render_detect 0
+                 "(landmarks: method (hk|fallback), confidence [0-9.]+.*nose_tip +(\\([-0-9.]+, [-0-9.]+, [-0-9.]+\\) mm, confidence [0-9.]+|not found)|landmarks: not detected: [a-zA-Z]).*detect.png: 320 x [0-9]+, [0-9]+ landmarks marked"
+                 ARGS render ${MPUFACE_SYN}/cara1_sonrisa.ply --landmarks --truth --curvature
+                      --width 320 --out ${MPUFACE_RENDER_TMP}/detect.png)
+mpuface_cli_test(render_detect_only 0
+                 "(nose_tip +\\([-0-9.]+, |landmarks: not detected: [a-zA-Z]).*detect_only.png: 320 x"
+                 ARGS render ${MPUFACE_SYN}/cara1_frontal1.ply --landmarks --width 320
+                      --out ${MPUFACE_RENDER_TMP}/detect_only.png REJECT "curvature: level")
+mpuface_cli_test(render_truth 0 "truth.png: 320 x [0-9]+, (9|10|11) landmarks marked"
+                 ARGS render ${MPUFACE_SYN}/cara1_sonrisa.ply --truth --width 320
+                      --out ${MPUFACE_RENDER_TMP}/truth.png)
+set_tests_properties(cli.render_curvature cli.render_curvature_level cli.render_detect
+                     cli.render_detect_only cli.render_truth
+                     PROPERTIES FIXTURES_REQUIRED "synth_small;render_clean"
+                                FIXTURES_SETUP render_images)
+# The images exist (sha256sum fails on a missing file; render_clean removed old ones).
+add_test(NAME cli.render_images_written
+         COMMAND ${CMAKE_COMMAND} -E sha256sum ${MPUFACE_RENDER_PNGS})
+set_tests_properties(cli.render_images_written PROPERTIES FIXTURES_REQUIRED render_images)
+mpuface_cli_test(render_truth_no_manifest 2 "--truth needs .*manifest.csv"
+                 ARGS render ${MPUFACE_SAMPLE} --truth --out ${MPUFACE_CLI_TMP}/x.png)
+mpuface_cli_test(render_curvature_not_a_face 4 "quad.obj: too few points for a face scan"
+                 ARGS render ${CMAKE_SOURCE_DIR}/tests/fuzz/corpus/obj/quad.obj --curvature
+                      --out ${MPUFACE_CLI_TMP}/x.png)
+mpuface_cli_test(render_bad_level 105 "--level: Value 0 not in range"
+                 ARGS render ${MPUFACE_SAMPLE} --curvature --level 0 --out ${MPUFACE_CLI_TMP}/x.png)

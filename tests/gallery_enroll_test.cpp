@@ -38,6 +38,30 @@ TEST(Enroll, TemplateSamplesTheScannedSurface) {
   EXPECT_LT(std::sqrt(sum2 / static_cast<double>(valid)), 0.3);
 }
 
+// Issue 5: the template lives in the canonical frame of its landmarks and holds only the upper
+// face; the stored transform maps the scan into it.
+TEST(Enroll, TemplateIsTheCanonicalUpperFace) {
+  const EnrollResult r = build_template(face_scan(), "cara1_frontal1.ply", 1);
+  EXPECT_EQ(r.landmarks, LandmarkMethod::kHk) << r.landmark_note;
+  const auto& lm = r.tmpl.meta.landmarks;
+  ASSERT_EQ(lm.count("nose_tip"), 1u);
+  EXPECT_LT(lm.at("nose_tip").position.norm(), 1e-3f);  // the origin
+  EXPECT_GT(lm.at("nose_tip").confidence, 0.0f);
+  EXPECT_LT(lm.at("right_eye_inner").position.x(), -10.0f);
+  EXPECT_GT(lm.at("left_eye_inner").position.x(), 10.0f);
+  EXPECT_GT(lm.at("left_eye_inner").position.y(), 10.0f);
+  ASSERT_GT(r.registered.points.size(), 1000u);
+  for (const Eigen::Vector3f& p : r.registered.points) ASSERT_TRUE(in_upper_face(p));
+  // The stored transform takes the scan's nose-tip region to the origin.
+  const Eigen::Matrix4f t = r.tmpl.meta.canonical;
+  EXPECT_FALSE(t.isIdentity(1e-3f));
+  const Eigen::Matrix3f rot = t.block<3, 3>(0, 0);
+  EXPECT_NEAR(rot.determinant(), 1.0f, 1e-4f);
+  const Template back = deserialize_template(serialize_template(r.tmpl), "t");
+  EXPECT_TRUE(back.meta.canonical.isApprox(t));
+  EXPECT_EQ(back.meta.landmarks.size(), 3u);
+}
+
 TEST(Enroll, RejectsScansThatAreNotFaces) {
   Scan few;
   for (int i = 0; i < 50; ++i) few.points.emplace_back(static_cast<float>(i), 0.0f, 0.0f);

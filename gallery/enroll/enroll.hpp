@@ -1,6 +1,8 @@
 // Enrollment: a gallery scan becomes a template. Checks that it is a face-sized scan, cleans it
-// (spikes, outliers, normals where missing), fits the MPU implicit and bakes it. The registered
-// scan (the cleaned points in the template's frame) is kept for the baseline matchers.
+// (spikes, outliers, normals where missing), fits the MPU implicit, finds the landmarks on its
+// coarse levels, moves it into the canonical frame and bakes the upper-face crop there. The
+// registered scan (the cleaned, cropped points in the template's frame) is kept for the
+// baseline matchers.
 #pragma once
 
 #include <cstddef>
@@ -9,6 +11,8 @@
 #include "bake/bake.hpp"
 #include "bake/template.hpp"
 #include "geometry/preprocess.hpp"
+#include "landmarks/crop.hpp"
+#include "landmarks/landmarks.hpp"
 #include "mpu/mpu_implicit.hpp"
 #include "mpuface/scan.hpp"
 
@@ -44,10 +48,13 @@ struct EnrollSettings {
   NormalSettings normals;  // used when the scan has no normals
   MpuSettings mpu = face_mpu_settings();
   BakeSettings bake = face_bake_settings();
+  LandmarkSettings landmarks;
+  bool allow_fallback = true;  // accept a symmetry-fallback frame (else reject the scan)
+  CropSettings crop;
 };
 
 struct EnrollTimings {
-  double preprocess_ms = 0, fit_ms = 0, bake_ms = 0;
+  double preprocess_ms = 0, fit_ms = 0, landmarks_ms = 0, bake_ms = 0;
 };
 
 struct EnrollResult {
@@ -56,7 +63,14 @@ struct EnrollResult {
   EnrollTimings timings;
   std::size_t removed_points = 0;
   MpuStats mpu;
+  LandmarkMethod landmarks = LandmarkMethod::kNone;  // hk or fallback
+  std::string landmark_note;                         // why the fallback was used
 };
+
+// The checks and cleaning of enrollment, shared with probes: a face-sized scan, spikes and
+// outliers removed, normals estimated where missing. Throws Error(kParse) naming `source_name`
+// when the scan is not usable.
+Scan clean_scan(const Scan& scan, const std::string& source_name, const EnrollSettings& settings);
 
 // Throws Error(kParse) naming `source_name` with the reason when the scan is not usable.
 // `source_hash` identifies the source file (fnv1a64 of its bytes).

@@ -22,3 +22,27 @@ class Implicit {
 };
 
 }  // namespace mpuface
+
+#include <Eigen/Geometry>
+
+namespace mpuface {
+
+// An implicit moved rigidly: g(x) = f(T^-1 x). Signed distances survive rigid motions, so a fit
+// in the scan's frame can be baked in the canonical frame without refitting.
+class TransformedImplicit : public Implicit {
+ public:
+  TransformedImplicit(const Implicit& f, const Eigen::Isometry3d& t) : f_(f), t_(t) {}
+  ImplicitEval evaluate(const Eigen::Vector3d& x, bool hessian = false) const override {
+    const Eigen::Matrix3d r = t_.linear();
+    ImplicitEval e = f_.evaluate(r.transpose() * (x - t_.translation()), hessian);
+    e.gradient = r * e.gradient;
+    if (hessian) e.hessian = r * e.hessian * r.transpose();
+    return e;
+  }
+
+ private:
+  const Implicit& f_;
+  Eigen::Isometry3d t_;
+};
+
+}  // namespace mpuface

@@ -1,7 +1,20 @@
-// mpuface render SCAN --out PNG [--landmarks]: a shaded picture of a scan or mesh.
+// mpuface render SCAN --out PNG [--curvature [--level L]] [--landmarks] [--truth]: a shaded
+// picture of a scan or mesh. --curvature colours the cleaned scan by the HK class of the coarse
+// MPU level L (the landmark detector's view), --landmarks marks the detected nose tip and inner
+// eye corners, --truth the true landmarks from the manifest.csv beside a synthetic scan.
+#include <algorithm>
+#include <array>
+#include <chrono>
 #include <cstdio>
+#include <optional>
+#include <string>
+#include <vector>
 
 #include "cli/commands.hpp"
+#include "enroll/enroll.hpp"
+#include "landmarks/curvature.hpp"
+#include "landmarks/landmarks.hpp"
+#include "mpu/mpu_implicit.hpp"
 #include "mpuface/error.hpp"
 #include "mpuface/manifest.hpp"
 #include "mpuface/scan_io.hpp"
@@ -11,45 +24,220 @@ namespace mpuface::cli {
 
 namespace {
 
-// True landmarks of a synthetic scan, from the manifest.csv beside it.
-std::vector<synth::RenderMarker> manifest_markers(const std::filesystem::path& scan_path) {
+using Clock = std::chrono::steady_clock;
+
+double ms_since(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+constexpr Rgb kNotCovered{60, 60, 60};     // --curvature: no sample on the level's surface
+constexpr Rgb kTruthNose{255, 255, 255};   // --truth: white nose tip
+constexpr Rgb kTruthEye{0, 230, 230};      // --truth: cyan inner eye corners
+constexpr Rgb kTruthOther{150, 150, 255};  // --truth: the other landmarks
+constexpr Rgb kDetectedNose{255, 40, 40};  // --landmarks: red nose tip
+constexpr Rgb kDetectedEye{40, 200, 60};   // --landmarks: green inner eye corners
+constexpr float kTruthRadiusPx = 3.0f;     // smaller than the detected markers (5 px)
+
+const char* colour_name(HkClass c) {
+  switch (c) {
+    case HkClass::kHyperbolic:
+      return "yellow";
+    case HkClass::kConvexCylindrical:
+      return "orange";
+    case HkClass::kConvexElliptical:
+      return "red";
+    case HkClass::kPlanar:
+      return "light grey";
+    case HkClass::kConcaveCylindrical:
+      return "light blue";
+    case HkClass::kConcaveElliptical:
+      return "dark blue";
+  }
+  return "?";
+}
+
+// True landmarks of a synthetic scan, from the manifest.csv beside it: white nose tip, cyan
+// inner eye corners, pale blue for the others, all drawn smaller than detected landmarks.
+std::vector<synth::RenderMarker> truth_markers(const std::filesystem::path& scan_path) {
   const std::filesystem::path manifest_path = scan_path.parent_path() / "manifest.csv";
   if (!std::filesystem::exists(manifest_path)) {
-    throw Error(ErrorKind::kUsage, "--landmarks needs " + manifest_path.string() +
+    throw Error(ErrorKind::kUsage, "--truth needs " + manifest_path.string() +
                                        " (scans made by mpuface synth have one)");
   }
   const Manifest manifest = read_manifest(manifest_path);
   const std::string file = scan_path.filename().string();
   for (const ManifestEntry& e : manifest.entries) {
-    if (std::filesystem::path(e.path).filename() == file) return synth::landmark_markers(e);
+    if (std::filesystem::path(e.path).filename() != file) continue;
+    std::vector<synth::RenderMarker> markers = synth::landmark_markers(e);
+    for (synth::RenderMarker& m : markers) {
+      m.color = m.label == "nose_tip"                                         ? kTruthNose
+                : m.label == "right_eye_inner" || m.label == "left_eye_inner" ? kTruthEye
+                                                                              : kTruthOther;
+      m.radius_px = kTruthRadiusPx;
+    }
+    return markers;
   }
   throw Error(ErrorKind::kUsage, manifest_path.string() + " has no row for " + file);
+}
+
+bool is_key_landmark(const std::string& label) {
+  return label == "nose_tip" || label == "right_eye_inner" || label == "left_eye_inner";
+}
+
+// "convex_elliptical (H 0.0712 /mm, K 0.00341 /mm^2)" at the level-L surface nearest to p.
+std::string hk_at(const Implicit& level, const Eigen::Vector3f& p, const HkThresholds& hk) {
+  const SurfaceSample s = sample_surface(level, {p}, hk)[0];
+  if (!s.ok) return "no level surface nearby";
+  char buf[128];
+  std::snprintf(buf, sizeof buf, "%s (H %.4f /mm, K %.5f /mm^2)", hk_class_name(s.hk), s.mean,
+                s.gauss);
+  return buf;
+}
+
+// Colours `clean` by the HK class of its points projected onto `level`; prints the legend.
+void colour_by_hk(Scan& clean, const Implicit& level, int level_cap, const HkThresholds& hk) {
+  const auto t0 = Clock::now();
+  const std::vector<SurfaceSample> samples = sample_surface(level, clean.points, hk);
+  std::array<std::size_t, kHkClassCount> count{};
+  std::size_t missing = 0;
+  clean.colors.assign(clean.points.size(), kNotCovered);
+  for (const SurfaceSample& s : samples) {
+    if (!s.ok) {
+      ++missing;
+      continue;
+    }
+    ++count[static_cast<std::size_t>(s.hk)];
+    clean.colors[s.source] = hk_class_colour(s.hk);
+  }
+  const double n = std::max<double>(1.0, static_cast<double>(samples.size()));
+  std::printf("curvature: level %d, eps_H %.4g /mm, eps_K %.4g /mm^2, %zu points (%.0f ms)\n",
+              level_cap, hk.eps_h_per_mm, hk.eps_k_per_mm2, samples.size(), ms_since(t0));
+  for (int i = 0; i < kHkClassCount; ++i) {
+    const auto c = static_cast<HkClass>(i);
+    std::printf("  %-20s %-11s %5.1f %%  (%zu points)\n", hk_class_name(c), colour_name(c),
+                100.0 * static_cast<double>(count[static_cast<std::size_t>(i)]) / n,
+                count[static_cast<std::size_t>(i)]);
+  }
+  std::printf("  %-20s %-11s %5.1f %%  (%zu points)\n", "not_on_level", "dark grey",
+              100.0 * static_cast<double>(missing) / n, missing);
+}
+
+void print_landmark(const char* name, const DetectedLandmark& l,
+                    std::vector<synth::RenderMarker>& markers, const Rgb& colour,
+                    const Implicit* level, const HkThresholds& hk) {
+  if (!l.found) {
+    std::printf("  %-16s not found\n", name);
+    return;
+  }
+  const Eigen::Vector3f p = l.position.cast<float>();
+  std::printf("  %-16s (%.2f, %.2f, %.2f) mm, confidence %.2f", name, p.x(), p.y(), p.z(),
+              l.confidence);
+  if (level != nullptr) std::printf(", %s", hk_at(*level, p, hk).c_str());
+  std::printf("\n");
+  markers.push_back({p, colour, name});
 }
 
 }  // namespace
 
 void add_render_command(CLI::App& app, const GlobalOptions&, Handler& handler) {
   auto* cmd = app.add_subcommand("render", "Draw a shaded PNG of a scan or mesh");
-  auto path = std::make_shared<std::string>();
-  auto out = std::make_shared<std::string>();
-  auto landmarks = std::make_shared<bool>(false);
-  auto settings = std::make_shared<synth::RenderSettings>();
-  cmd->add_option("SCAN", *path, "Scan file")->required();
-  cmd->add_option("--out", *out, "PNG to write")->required();
-  cmd->add_flag("--landmarks", *landmarks,
-                "Mark the true landmarks from the manifest.csv beside the scan (red: nose tip, "
-                "green: inner eye corners, blue: others)");
-  cmd->add_option("--width", settings->width, "Image width in pixels")
+  struct Options {
+    std::string path, out;
+    bool landmarks = false, truth = false, curvature = false;
+    int level = LandmarkSettings{}.fine_level;
+    synth::RenderSettings settings;
+  };
+  auto o = std::make_shared<Options>();
+  cmd->add_option("SCAN", o->path, "Scan file")->required();
+  cmd->add_option("--out", o->out, "PNG to write")->required();
+  cmd->add_flag("--curvature", o->curvature,
+                "Clean the scan, fit the coarse MPU and colour each point by its HK class on "
+                "--level (red: convex elliptical, dark blue: concave elliptical, orange/light "
+                "blue: convex/concave cylindrical, yellow: hyperbolic, grey: planar)");
+  cmd->add_option("--level", o->level, "MPU level cap (octree depth) for --curvature")
+      ->check(CLI::Range(1, 8))
+      ->capture_default_str();
+  cmd->add_flag("--landmarks", o->landmarks,
+                "Detect the nose tip (red) and inner eye corners (green) and mark them");
+  cmd->add_flag("--truth", o->truth,
+                "Mark the true landmarks from the manifest.csv beside the scan (small; white: "
+                "nose tip, cyan: inner eye corners, pale blue: others)");
+  cmd->add_option("--width", o->settings.width, "Image width in pixels")
       ->check(CLI::Range(16, 8192))
       ->capture_default_str();
-  cmd->callback([&handler, path, out, landmarks, settings] {
-    handler = [path, out, landmarks, settings] {
-      const Scan scan = read_scan(*path);
-      const auto markers =
-          *landmarks ? manifest_markers(*path) : std::vector<synth::RenderMarker>{};
-      const synth::Image image = synth::render_scan(scan, markers, *settings);
-      synth::write_png(image, *out);
-      std::printf("%s: %d x %d, %zu landmarks marked\n", out->c_str(), image.width, image.height,
+  cmd->callback([&handler, o] {
+    handler = [o] {
+      const Scan scan = read_scan(o->path);
+      // The manifest is read first: a missing one fails before the (slow) fit.
+      std::vector<synth::RenderMarker> truth;
+      if (o->truth) truth = truth_markers(o->path);
+
+      const LandmarkSettings ls;
+      const HkThresholds& hk = o->level <= ls.coarse_level ? ls.coarse_hk : ls.fine_hk;
+      std::optional<Scan> clean;
+      std::optional<MpuImplicit> mpu;
+      if (o->curvature || o->landmarks) {
+        auto t0 = Clock::now();
+        clean = clean_scan(scan, o->path, EnrollSettings{});
+        const double clean_ms = ms_since(t0);
+        MpuSettings coarse = face_mpu_settings();
+        // The levels the detector uses (as locate_landmarks fits them), and --level.
+        coarse.max_level = std::max({ls.fine_level, ls.eye_level, o->level});
+        t0 = Clock::now();
+        mpu = MpuImplicit::fit(clean->points, clean->normals, coarse);
+        std::printf(
+            "cleaned %zu of %zu points (%.0f ms); coarse MPU to level %d: %zu cells (%.0f ms)\n",
+            clean->points.size(), scan.points.size(), clean_ms, coarse.max_level,
+            mpu->stats().cells, ms_since(t0));
+      }
+      std::optional<MpuLevel> level;
+      if (o->curvature) {
+        level.emplace(*mpu, o->level);
+        colour_by_hk(*clean, *level, o->level, hk);
+      }
+      const Implicit* level_ptr = level ? &*level : nullptr;
+
+      std::vector<synth::RenderMarker> markers;
+      if (o->landmarks) {
+        // A failed detection still gives the picture: the reason is printed, the exit is 0.
+        LandmarkResult r;
+        try {
+          r = detect_landmarks(*mpu, *clean, ls);
+        } catch (const Error& e) {
+          r = LandmarkResult{};
+          r.reason = e.what();
+        }
+        if (r.ok()) {
+          std::printf("landmarks: method %s, confidence %.2f (%.0f ms)\n",
+                      landmark_method_name(r.method), r.confidence, r.ms);
+          if (!r.reason.empty()) std::printf("  note: %s\n", r.reason.c_str());
+          print_landmark("nose_tip", r.nose_tip, markers, kDetectedNose, level_ptr, hk);
+          print_landmark("right_eye_inner", r.right_eye_inner, markers, kDetectedEye, level_ptr,
+                         hk);
+          print_landmark("left_eye_inner", r.left_eye_inner, markers, kDetectedEye, level_ptr, hk);
+        } else {
+          std::printf("landmarks: not detected: %s\n",
+                      r.reason.empty() ? "no reason given" : r.reason.c_str());
+        }
+      }
+      if (o->truth) {
+        std::printf("truth (manifest):\n");
+        for (const synth::RenderMarker& m : truth) {
+          if (!is_key_landmark(m.label)) continue;
+          std::printf("  %-16s (%.2f, %.2f, %.2f) mm", m.label.c_str(), m.position.x(),
+                      m.position.y(), m.position.z());
+          if (level_ptr != nullptr) std::printf(", %s", hk_at(*level_ptr, m.position, hk).c_str());
+          std::printf("\n");
+        }
+      }
+
+      // The smaller true markers go over the detected ones, so both show where they coincide.
+      markers.insert(markers.end(), truth.begin(), truth.end());
+      // --curvature draws the cleaned scan (with its triangles) in the HK colours.
+      const Scan& drawn = o->curvature ? *clean : scan;
+      const synth::Image image = synth::render_scan(drawn, markers, o->settings);
+      synth::write_png(image, o->out);
+      std::printf("%s: %d x %d, %zu landmarks marked\n", o->out.c_str(), image.width, image.height,
                   markers.size());
       return 0;
     };

@@ -24,5 +24,6 @@ void add_render_command(CLI::App& app, const GlobalOptions& global, Handler& han
 void add_demo_command(CLI::App& app, const GlobalOptions& global, Handler& handler);
 void add_enroll_command(CLI::App& app, const GlobalOptions& global, Handler& handler);
 void add_gallery_command(CLI::App& app, const GlobalOptions& global, Handler& handler);
+void add_landmarks_command(CLI::App& app, const GlobalOptions& global, Handler& handler);
 
 }  // namespace mpuface::cli

@@ -30,6 +30,7 @@ int main(int argc, char** argv) {
   cli::add_demo_command(app, global, handler);
   cli::add_enroll_command(app, global, handler);
   cli::add_gallery_command(app, global, handler);
+  cli::add_landmarks_command(app, global, handler);
 
   try {
     app.parse(argc, argv);

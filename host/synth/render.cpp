@@ -193,7 +193,8 @@ Image render_scan(const Scan& scan, const std::vector<RenderMarker>& markers,
     render_points(scan, view, light, use_colors, image);
   }
   for (const RenderMarker& marker : markers) {
-    draw_marker(marker, view, settings.marker_radius_px, image);
+    draw_marker(marker, view, marker.radius_px > 0 ? marker.radius_px : settings.marker_radius_px,
+                image);
   }
   return image;
 }

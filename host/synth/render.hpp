@@ -17,7 +17,8 @@ namespace mpuface::synth {
 struct RenderMarker {
   Eigen::Vector3f position;  // scan space, mm
   std::array<std::uint8_t, 3> color{255, 0, 0};
-  std::string label;  // not drawn as text; for callers' legends
+  std::string label;    // not drawn as text; for callers' legends
+  float radius_px = 0;  // > 0: this marker's radius instead of RenderSettings::marker_radius_px
 };
 
 struct RenderSettings {
