@@ -216,8 +216,7 @@ TEST(LandmarksDetect, RotatedCapturesGiveTheFrontalFrame) {
       {{0, -40, 0}, "builtin pitch -40"},
       {{15, 0, 0}, "builtin yaw +15"},
       {{-15, 0, 0}, "builtin yaw -15"},
-      // Exceeds the bound: measured 3.23 deg, true triple 3.91 mm (translation 1.71 mm).
-      {{30, 0, 0}, "builtin yaw +30", 4.0, 4.5},
+      {{30, 0, 0}, "builtin yaw +30"},
       {{-30, 0, 0}, "builtin yaw -30"},
       {{20, -25, 8}, "builtin yaw 20 pitch -25 roll 8"},
   };
@@ -237,10 +236,16 @@ TEST(LandmarksDetect, Sfm3448FrontalAndPitched) {
   EXPECT_LT(e.nose, 4.0);
   EXPECT_LT(e.right, 5.0);
   EXPECT_LT(e.left, 5.0);
-  // Exceeds the bound: measured 2.12 deg (0.87 mm, true triple 1.78 mm). The landmarks
-  // are within ~1-2 mm of the truth, but over a ~38 mm eye baseline that is 1.5-3 degrees of
-  // frame per capture (the frontal one alone is 2.25 degrees off its true-triangle frame).
-  expect_same_frame(model, frontal, {{0, 30, 0}, "sfm3448 pitch +30", 3.0, 2.0}, 5.0);
+  // Three landmarks alone gave 1.6-3.5 degrees here (1-2 mm over a ~38 mm eye baseline); the
+  // frame's x from the upper face's symmetry plane brings these within the 2 degrees.
+  const PoseCase cases[] = {
+      {{0, 30, 0}, "sfm3448 pitch +30"},
+      {{0, -40, 0}, "sfm3448 pitch -40"},
+      {{30, 0, 0}, "sfm3448 yaw +30"},
+      {{-15, 0, 0}, "sfm3448 yaw -15"},
+      {{20, -25, 8}, "sfm3448 yaw 20 pitch -25 roll 8"},
+  };
+  for (const PoseCase& c : cases) expect_same_frame(model, frontal, c, 5.0);
 }
 
 // ---- inputs that are not faces ----
@@ -280,18 +285,17 @@ bool mentions_nose_or_pits(const std::string& reason) {
   return reason.find("nose") != std::string::npos || reason.find("pit") != std::string::npos;
 }
 
-// Not a face: no HK triple. With the fallback on (the default) the symmetry search still returns
-// a frame for a plane, a sphere and a half face (measured: method fallback for all three; it has
-// no plausibility check beyond point counts), so only "not hk" and a reason are asserted there;
-// without the fallback the answer must be none, saying what was missing.
+// Not a face: no HK triple, and the symmetry fallback refuses too (a plane or a sphere has no
+// nose-like protrusion, half a face no mirror symmetry), so the answer is none with a reason;
+// without the fallback as well, saying what was missing.
 void expect_no_hk(const Scan& scan, const char* label) {
   SCOPED_TRACE(label);
   const Scan clean = clean_scan(scan, label, {});
   const LandmarkResult r = locate_landmarks(clean, face_mpu_settings());
   std::printf("%s: method %s, reason: %s\n", label, landmark_method_name(r.method),
               r.reason.c_str());
-  EXPECT_NE(r.method, LandmarkMethod::kHk);
-  EXPECT_FALSE(r.reason.empty());
+  EXPECT_EQ(r.method, LandmarkMethod::kNone);
+  EXPECT_NE(r.reason.find("nothing stands out like a nose"), std::string::npos) << r.reason;
   EXPECT_FALSE(r.right_eye_inner.found || r.left_eye_inner.found);
   LandmarkSettings strict;
   strict.fallback = false;
@@ -309,7 +313,7 @@ TEST(LandmarksDetect, SphereGivesNoHkLandmarks) {
   expect_no_hk(sphere(), "sphere");
 }
 
-TEST(LandmarksDetect, HalfFaceIsNotHk) {
+TEST(LandmarksDetect, HalfFaceGivesNoLandmarks) {
   const Detected& frontal = builtin_frontal();
   const double cut = frontal.capture.scan_truth.at("nose_tip").x() + 5.0;
   Scan half = frontal.capture.scan;
@@ -319,8 +323,8 @@ TEST(LandmarksDetect, HalfFaceIsNotHk) {
   const LandmarkResult r = locate(half);
   std::printf("half face (%zu points): method %s, reason: %s\n", half.points.size(),
               landmark_method_name(r.method), r.reason.c_str());
-  EXPECT_NE(r.method, LandmarkMethod::kHk);
-  EXPECT_FALSE(r.reason.empty());
+  EXPECT_EQ(r.method, LandmarkMethod::kNone);
+  EXPECT_NE(r.reason.find("not mirror-symmetric"), std::string::npos) << r.reason;
   EXPECT_FALSE(r.right_eye_inner.found || r.left_eye_inner.found);
 }
 

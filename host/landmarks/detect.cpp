@@ -167,12 +167,20 @@ LandmarkResult detect_landmarks(const MpuImplicit& mpu, const Scan& clean,
     reset.coarse_samples = std::move(r.coarse_samples);
     reset.fine_samples = std::move(r.fine_samples);
     r = std::move(reset);
-    if (!s.fallback || !symmetry_fallback(r.fine_samples, forward, s, r)) {
+    std::string fallback_why;
+    if (!s.fallback || !symmetry_fallback(r.fine_samples, forward, s, r, fallback_why)) {
       r.method = LandmarkMethod::kNone;
-      r.reason = why + (s.fallback ? "; the symmetry fallback found no frame either" : "");
+      r.reason = why + (s.fallback ? "; no symmetry fallback either: " + fallback_why : "");
     } else {
       r.reason = why + "; used the symmetry fallback";
     }
+  } else if (s.dense_tip) {
+    r.nose_tip.position =
+        refine_tip_dense(MpuLevel(mpu, s.fine_level), clean, data, r.triangle(), s);
+    r.to_canonical = canonical_transform(r.triangle(), s.frame);
+  }
+  if (r.method == LandmarkMethod::kHk && s.symmetry_frame) {
+    r.to_canonical = refine_frame_by_symmetry(r.fine_samples, fine_supported, r.to_canonical);
   }
   r.ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
   return r;

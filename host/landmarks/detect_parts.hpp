@@ -65,9 +65,39 @@ Triple best_triple(const NoseCandidate& nose, const std::vector<EyePit>& pits,
 Eigen::Vector3d refine_nose(const std::vector<SurfaceSample>& fine, const Eigen::Vector3d& nose,
                             const Eigen::Vector3d& out_of_face, float radius_mm);
 
+// The seeds are sample_spacing_mm apart; this re-takes the tip among the scan's own points
+// within nose_refine_mm of it, projected onto `fine_level`, as the most protruding along the
+// frame's z (twice, the frame following the tip), then the K-weighted centre of the peak within
+// nose_centroid_mm.
+Eigen::Vector3d refine_tip_dense(const Implicit& fine_level, const Scan& clean, const KdTree& data,
+                                 const FaceTriangle& t, const LandmarkSettings& s);
+
+// Bilateral symmetry: the mean squared distance (capped at 25 mm^2) from the mirror images of
+// `points` about the plane through `origin` with unit normal `normal` to the nearest of `tree`.
+double symmetry_cost(const std::vector<Eigen::Vector3f>& points, const KdTree& tree,
+                     const Eigen::Vector3d& origin, const Eigen::Vector3d& normal);
+
+// A grid search for the sagittal plane's normal: rotations of x about `forward` (roll) and
+// `up` (yaw) within +-span at `step` degrees around a start; keeps the cheapest seen.
+struct SymmetrySearch {
+  const std::vector<Eigen::Vector3f>& points;
+  const KdTree& tree;
+  Eigen::Vector3d origin, up, forward;
+  double best_cost = 1e300;
+  Eigen::Vector3d refine(const Eigen::Vector3d& x, double span_roll_deg, double span_yaw_deg,
+                         double step_deg);
+};
+
+// The HK frame's x axis re-taken as the normal of the upper face's symmetry plane through the
+// tip (thousands of points instead of two eye corners); y and z follow. Returns the new frame.
+Eigen::Isometry3d refine_frame_by_symmetry(const std::vector<SurfaceSample>& fine,
+                                           const std::vector<char>& supported,
+                                           const Eigen::Isometry3d& to_canonical);
+
 // Fallback: nose tip by protrusion, then the sagittal plane by a coarse rotation search for
-// bilateral symmetry. Fills `r` (method kFallback) or leaves it untouched and returns false.
+// bilateral symmetry. Fills `r` (method kFallback), or returns false with `why` (no nose-like
+// protrusion, or no plane leaves the face symmetric enough).
 bool symmetry_fallback(const std::vector<SurfaceSample>& fine, const Eigen::Vector3d& forward,
-                       const LandmarkSettings& s, LandmarkResult& r);
+                       const LandmarkSettings& s, LandmarkResult& r, std::string& why);
 
 }  // namespace mpuface::landmarks_detail

@@ -197,4 +197,56 @@ Triple best_triple(const NoseCandidate& nose, const std::vector<EyePit>& pits,
   return best;
 }
 
+Eigen::Vector3d refine_tip_dense(const Implicit& fine_level, const Scan& clean, const KdTree& data,
+                                 const FaceTriangle& t, const LandmarkSettings& s) {
+  std::vector<std::uint32_t> near;
+  data.radius(t.nose_tip.cast<float>(), s.nose_refine_mm, near);
+  std::vector<Eigen::Vector3f> pts;
+  pts.reserve(near.size());
+  for (const std::uint32_t i : near) pts.push_back(clean.points[i]);
+  const std::vector<SurfaceSample> on = sample_surface(fine_level, pts, s.fine_hk, s.projection);
+  Eigen::Vector3d tip = t.nose_tip;
+  for (int it = 0; it < 2; ++it) {
+    const Eigen::Vector3d z =
+        canonical_transform({tip, t.right_eye_inner, t.left_eye_inner}, s.frame)
+            .rotation()
+            .transpose()
+            .col(2);
+    double top = -1e300;
+    for (const SurfaceSample& o : on) {
+      if (o.ok && o.position.cast<double>().dot(z) > top) {
+        top = o.position.cast<double>().dot(z);
+        tip = o.position.cast<double>();
+      }
+    }
+  }
+  // Optionally, as for the eye pits, the K-weighted centre of the peak around it: intrinsic, so
+  // independent of the frame's tilt. With a 6 mm radius the sfm3448 seed-5 medians drop from
+  // 1.3-2.2 to 1.1-1.8 mm (laughs gain most), but when the scanner sees only the top of the
+  // nose (pitch -40) the visible half of the peak pulls the centre up by ~2 mm; so it is off.
+  if (s.nose_centroid_mm > 0) {
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    double w = 0;
+    for (const SurfaceSample& o : on) {
+      if (!o.ok || o.hk != HkClass::kConvexElliptical) continue;
+      if ((o.position.cast<double>() - tip).norm() > s.nose_centroid_mm) continue;
+      c += o.gauss * o.position.cast<double>();
+      w += o.gauss;
+    }
+    if (w > 0) {
+      c /= w;
+      double best = 1e300;
+      for (const SurfaceSample& o : on) {
+        if (!o.ok) continue;
+        const double d = (o.position.cast<double>() - c).squaredNorm();
+        if (d < best) {
+          best = d;
+          tip = o.position.cast<double>();
+        }
+      }
+    }
+  }
+  return tip;
+}
+
 }  // namespace mpuface::landmarks_detail

@@ -4,7 +4,9 @@
 // mirror image lies closest to the face).
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
+#include <string>
 
 #include <Eigen/Eigenvalues>
 
@@ -13,25 +15,16 @@
 namespace mpuface::landmarks_detail {
 
 namespace {
-
-double symmetry_cost(const std::vector<Eigen::Vector3f>& pts, const KdTree& tree,
-                     const Eigen::Vector3d& origin, const Eigen::Vector3d& normal) {
-  const double cap2 = 25.0;  // mm^2: a mirrored point with no partner costs at most 5 mm
-  double sum = 0;
-  for (const Eigen::Vector3f& p : pts) {
-    const Eigen::Vector3d q = p.cast<double>();
-    const Eigen::Vector3d m = q - 2.0 * (q - origin).dot(normal) * normal;
-    float d2 = 0;
-    tree.nearest(m.cast<float>(), &d2);
-    sum += std::min<double>(d2, cap2);
-  }
-  return sum / static_cast<double>(pts.size());
+std::string fixed1(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%.1f", v);
+  return buf;
 }
-
 }  // namespace
 
 bool symmetry_fallback(const std::vector<SurfaceSample>& fine, const Eigen::Vector3d& forward,
-                       const LandmarkSettings& s, LandmarkResult& r) {
+                       const LandmarkSettings& s, LandmarkResult& r, std::string& why) {
+  why = "too few surface samples for the symmetry search";
   std::vector<Eigen::Vector3f> pts;
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
   for (const SurfaceSample& f : fine) {
@@ -66,6 +59,26 @@ bool symmetry_fallback(const std::vector<SurfaceSample>& fine, const Eigen::Vect
   }
   if (!tip) return false;
   const Eigen::Vector3d nose = tip->cast<double>();
+  // A nose stands out of the face: compare the tip with the ring 25-40 mm around it (a plane
+  // gives 0, a head-sized sphere ~6 mm, a nose ~15-30 mm).
+  double ring = 0;
+  std::size_t ring_n = 0;
+  for (const Eigen::Vector3f& p : pts) {
+    Eigen::Vector3d d = p.cast<double>() - nose;
+    const double along = d.dot(forward);
+    d -= along * forward;
+    if (d.norm() >= 25.0 && d.norm() <= 40.0) {
+      ring += along;
+      ++ring_n;
+    }
+  }
+  const double protrusion = ring_n ? -ring / static_cast<double>(ring_n) : 0.0;
+  if (protrusion < s.fallback_min_protrusion_mm) {
+    why = "nothing stands out like a nose (the most protruding point is " + fixed1(protrusion) +
+          " mm above the surface 25-40 mm around it; a nose is >= " +
+          fixed1(s.fallback_min_protrusion_mm) + " mm)";
+    return false;
+  }
 
   // The mirror test uses the points near the tip (the upper face, least changed by expression).
   std::vector<Eigen::Vector3f> near;
@@ -76,30 +89,16 @@ bool symmetry_fallback(const std::vector<SurfaceSample>& fine, const Eigen::Vect
   if (near.size() < 30) return false;
   const KdTree tree(pts);
   const Eigen::Vector3d x0 = up.cross(forward).normalized();
-  // Coarse-to-fine: 6 degree steps over roll +-30 and yaw +-45, then 1.5 degree steps around
-  // the best.
-  double best_cost = 1e300;
-  Eigen::Vector3d best_x = x0;
-  double best_roll = 0, best_yaw = 0;
-  const double deg = std::numbers::pi / 180.0;
-  const auto search = [&](double roll0, double yaw0, double span_roll, double span_yaw,
-                          double step) {
-    for (double roll = roll0 - span_roll; roll <= roll0 + span_roll + 1e-9; roll += step) {
-      for (double yaw = yaw0 - span_yaw; yaw <= yaw0 + span_yaw + 1e-9; yaw += step) {
-        const Eigen::Vector3d x =
-            Eigen::AngleAxisd(yaw * deg, up) * (Eigen::AngleAxisd(roll * deg, forward) * x0);
-        const double cost = symmetry_cost(near, tree, nose, x);
-        if (cost < best_cost) {
-          best_cost = cost;
-          best_x = x;
-          best_roll = roll;
-          best_yaw = yaw;
-        }
-      }
-    }
-  };
-  search(0, 0, 30, 45, 6);
-  search(best_roll, best_yaw, 4.5, 4.5, 1.5);
+  // Coarse-to-fine: 6 degree steps over roll +-30 and yaw +-45, then 1.5 degree steps.
+  SymmetrySearch search{near, tree, nose, up, forward};
+  const Eigen::Vector3d best_x = search.refine(search.refine(x0, 30, 45, 6), 4.5, 4.5, 1.5);
+  const double best_cost = search.best_cost;
+  if (std::sqrt(best_cost) > s.fallback_max_asymmetry_mm) {
+    why = "not mirror-symmetric like a face (the best plane leaves " +
+          fixed1(std::sqrt(best_cost)) + " mm RMS, limit " + fixed1(s.fallback_max_asymmetry_mm) +
+          " mm)";
+    return false;
+  }
   // Frame: x across the sagittal plane, y the vertical orthogonalised against it, z = x cross y.
   Eigen::Vector3d y = up - up.dot(best_x) * best_x;
   y.normalize();
@@ -117,7 +116,6 @@ bool symmetry_fallback(const std::vector<SurfaceSample>& fine, const Eigen::Vect
   const Eigen::Isometry3d back = r.to_canonical.inverse();
   r.right_eye_inner = {back * Eigen::Vector3d(-16.5, 30, -30), 0, false};
   r.left_eye_inner = {back * Eigen::Vector3d(16.5, 30, -30), 0, false};
-  (void)s;
   return true;
 }
 

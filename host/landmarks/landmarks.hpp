@@ -45,7 +45,12 @@ struct LandmarkSettings {
   float hole_distance_mm = 2.0f;    // a landmark with no input sample this close is rejected
   float min_nose_area_mm2 = 16.0f;  // smaller L1 peak regions are noise
   float nose_refine_mm = 10.0f;     // L2 refinement radius around the L1 peak
-  float nose_midline_mm = 8.0f;     // final tip: within this of the midline between the eyes
+  // The frame's x from the upper face's symmetry plane through the tip rather than from the
+  // eye-corner line alone (y, z follow); the corners stay where they were found.
+  bool symmetry_frame = true;
+  float nose_centroid_mm = 0.0f;  // >0: then the K-weighted peak centre within this
+  bool dense_tip = true;          // re-take the tip among the scan's own points near it
+  float nose_midline_mm = 8.0f;   // final tip: within this of the midline between the eyes
   // Where the inner eye corner lies relative to the centre of its pit region, in the canonical
   // frame (x outwards from the midline, y up, z out of the face), mm. Calibrated on sfm3448
   // scans of another seed than the evaluation's (docs/benchmarks.md, issue 5); zero disables.
@@ -54,6 +59,8 @@ struct LandmarkSettings {
   float eye_snap_mm = 4.0f;              // an eye pit's centre may move this far to rest on data
   int nose_candidates = 4;               // peak regions tried as the nose tip, best first
   bool fallback = true;                  // try the symmetry fallback when HK detection fails
+  float fallback_min_protrusion_mm = 10.0f;  // the tip over the ring 25-40 mm around it
+  float fallback_max_asymmetry_mm = 2.5f;    // RMS mirror distance of the best plane
   FrameSettings frame;
 };
 
