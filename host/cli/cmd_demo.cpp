@@ -1,7 +1,8 @@
 // mpuface demo: the longest end-to-end pipeline that exists, on the built-in model with no data
 // files: device self-test, a synthetic GavabDB-layout dataset, its statistics and renders,
-// enrollment of its gallery scans into a SQLite gallery.
+// landmark detection against its truth, enrollment of its gallery scans into a SQLite gallery.
 #include <cstdio>
+#include <optional>
 
 #include "cl/devices.hpp"
 #include "cl/selftest.hpp"
@@ -9,6 +10,7 @@
 #include "cli/progress.hpp"
 #include "enroll/enroll_batch.hpp"
 #include "geometry/scan_stats.hpp"
+#include "landmarks/landmark_eval.hpp"
 #include "mpuface/scan_io.hpp"
 #include "synth/dataset.hpp"
 #include "synth/render.hpp"
@@ -62,7 +64,24 @@ void add_demo_command(CLI::App& app, const GlobalOptions& global, Handler& handl
             synth::render_scan(read_scan(dataset / e.path), synth::landmark_markers(e)), png);
         std::printf("   %s\n", png.string().c_str());
       }
-      std::printf("== 5. enrollment: MPU implicit + baked template of every gallery scan\n");
+      std::printf("== 5. landmarks (HK curvature on coarse MPU levels) against the truth\n");
+      LandmarkEvalSettings ls;
+      ls.categories = {"frontal1", "arriba", "sonrisa"};  // neutral, pose, expression
+      std::optional<ProgressBar> lm_bar;                  // the total is known at the first call
+      const LandmarkEvalReport lr = evaluate_landmarks(dataset / "manifest.csv", ls,
+                                                       [&](std::size_t done, std::size_t total) {
+                                                         if (!lm_bar)
+                                                           lm_bar.emplace("   landmarks", total);
+                                                         lm_bar->update(done);
+                                                       });
+      if (lm_bar) lm_bar->finish();
+      std::printf(
+          "   %zu scans, %.0f ms a scan: nose tip median %.1f mm, inner eye corners %.1f / %.1f "
+          "mm\n   (the built-in face's eye-corner vertex lies ~9 mm from its socket pit; see "
+          "docs/benchmarks.md), %zu without landmarks\n",
+          lr.all.scans, lr.all.ms_per_scan, lr.all.landmarks[0].median_mm,
+          lr.all.landmarks[1].median_mm, lr.all.landmarks[2].median_mm, lr.all.failed);
+      std::printf("== 6. enrollment: MPU implicit, landmarks, canonical upper face baked\n");
       const std::filesystem::path db = s->out / "gallery.db";
       for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(db.string() + suffix);
       GalleryStore store = GalleryStore::open(db, true);
