@@ -65,7 +65,7 @@ find_package(PNG REQUIRED)
 find_package(SQLite3 REQUIRED)
 
 file(GLOB MPUFACE_LIB_SOURCES CONFIGURE_DEPENDS host/cl/*.cpp host/geometry/*.cpp host/synth/*.cpp
-     host/landmarks/*.cpp
+     host/landmarks/*.cpp host/match/*.cpp
      gallery/*/*.cpp)
 add_library(mpuface STATIC ${MPUFACE_LIB_SOURCES} ${MPUFACE_KERNELS_CPP})
 target_include_directories(mpuface PUBLIC host/include ${CMAKE_SOURCE_DIR}/kernels

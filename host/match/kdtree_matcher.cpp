@@ -1,0 +1,95 @@
+// The kd-tree ICP baseline (Ben Amor et al., ICPR 2006): each probe point corresponds to its
+// nearest neighbour on the registered gallery scan (nanoflann through KdTree), point-to-plane with
+// the gallery normal, or point-to-point. Trimming, the tolerance schedule, the solve and stopping
+// are the shared loop's (run_icp), so the baseline differs from the adaptive matchers only in
+// where a probe point lands.
+#include "match/kdtree_matcher.hpp"
+
+#include <cmath>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "match/matchers.hpp"
+#include "mpuface/error.hpp"
+
+namespace mpuface {
+
+Correspondence KdTreeCorrespondence::operator()(const Eigen::Vector3d& p,
+                                                const Eigen::Vector3d& n) const {
+  Correspondence c;
+  const std::int64_t i = tree->nearest(p.cast<float>());
+  if (i < 0) return c;
+  const auto k = static_cast<std::size_t>(i);
+  c.target = scan->points[k].cast<double>();
+  const Eigen::Vector3d d = p - c.target;
+  if (point_to_plane) {
+    c.normal = probe_normal && n.squaredNorm() > 0 ? n : scan->normals[k].cast<double>();
+    c.distance = d.dot(c.normal);
+  } else {
+    c.distance = d.norm();
+    if (c.distance > 0) c.normal = d / c.distance;  // p = y: zero, the term adds nothing
+  }
+  c.valid = true;
+  return c;
+}
+
+namespace {
+
+class KdTreeMatcher final : public Matcher {
+ public:
+  explicit KdTreeMatcher(bool point_to_plane) : point_to_plane_(point_to_plane) {}
+
+  std::string name() const override { return point_to_plane_ ? "kdtree" : "kdtree-point-to-point"; }
+
+  void prepare(const std::vector<GalleryItem>& gallery) override {
+    std::vector<const Scan*> scans;
+    std::vector<KdTree> trees;
+    scans.reserve(gallery.size());
+    trees.reserve(gallery.size());
+    for (std::size_t i = 0; i < gallery.size(); ++i) {
+      const Scan* scan = gallery[i].scan ? gallery[i].scan : &empty_;
+      if (point_to_plane_ && scan->normals.size() != scan->points.size()) {
+        throw Error(ErrorKind::kUsage, "kdtree matcher: gallery item " + std::to_string(i) +
+                                           " has " + std::to_string(scan->normals.size()) +
+                                           " normals for " + std::to_string(scan->points.size()) +
+                                           " points (point-to-plane needs one per point)");
+      }
+      scans.push_back(scan);
+      trees.emplace_back(scan->points);
+    }
+    scans_ = std::move(scans);
+    trees_ = std::move(trees);
+  }
+
+  MatchResult match(const Scan& probe, std::size_t item, const Eigen::Isometry3d& initial,
+                    const IcpSettings& settings) const override {
+    if (item >= trees_.size()) {
+      throw Error(ErrorKind::kUsage, "kdtree matcher: gallery item " + std::to_string(item) +
+                                         " out of range (" + std::to_string(trees_.size()) +
+                                         " prepared)");
+    }
+    const KdTreeCorrespondence step{&trees_[item], scans_[item], point_to_plane_,
+                                    settings.normal == CorrespondenceNormal::kProbeNormal};
+    const bool normals = probe.normals.size() == probe.points.size();
+    return run_icp(probe.points, normals ? probe.normals : no_normals_, CorrespondenceFn(step),
+                   initial, settings);
+  }
+
+ private:
+  bool point_to_plane_;
+  Scan empty_;                               // stands in for a missing gallery scan
+  std::vector<Eigen::Vector3f> no_normals_;  // a probe without (matching) normals
+  std::vector<const Scan*> scans_;
+  std::vector<KdTree> trees_;  // trees_[i] indexes scans_[i]->points
+};
+
+}  // namespace
+
+std::unique_ptr<Matcher> make_kdtree_matcher(bool point_to_plane) {
+  return std::make_unique<KdTreeMatcher>(point_to_plane);
+}
+
+}  // namespace mpuface

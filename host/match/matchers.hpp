@@ -1,0 +1,21 @@
+// The concrete matchers (each in its own file) and the score.
+#pragma once
+
+#include <memory>
+
+#include "match/matcher.hpp"
+
+namespace mpuface {
+
+// adaptive_cpu.cpp: correspondences y = p - f(p) n from the baked template (Hu & Liu eq. 6),
+// sampled with the C++ sampler (gallery/bake): the oracle of the OpenCL kernels.
+std::unique_ptr<Matcher> make_adaptive_cpu_matcher();
+
+// kdtree_matcher.cpp: nearest neighbour on the registered gallery scan (nanoflann via KdTree),
+// point-to-plane with the gallery normal (or point-to-point when `point_to_plane` is false).
+std::unique_ptr<Matcher> make_kdtree_matcher(bool point_to_plane = true);
+
+// score.cpp: the similarity score of a result (higher = more similar); documented there.
+double match_score(const MatchResult& r);
+
+}  // namespace mpuface
