@@ -12,13 +12,13 @@
 #include "landmarks/crop.hpp"
 #include "landmarks/landmarks.hpp"
 #include "match/matchers.hpp"
+#include "match_test_util.hpp"
 #include "mpuface/error.hpp"
 #include "synth/capture.hpp"
 
 namespace mpuface {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr int kSubjects = 3;
 constexpr std::uint64_t kSeed = 9;
 
@@ -66,11 +66,7 @@ Scan subsample(const Scan& s, std::size_t target = 3000) {
 }
 
 Eigen::Isometry3d offset(double degrees, double mm) {
-  Eigen::Isometry3d m = Eigen::Isometry3d::Identity();
-  m.linear() = Eigen::AngleAxisd(degrees * kPi / 180, Eigen::Vector3d(1, 2, 3).normalized())
-                   .toRotationMatrix();
-  m.translation() = mm * Eigen::Vector3d(1, -1, 2).normalized();
-  return m;
+  return testing::rigid_offset(degrees, mm);
 }
 
 // A probe from a capture in the canonical frame, as matching gets it: cleaned, landmarks on the

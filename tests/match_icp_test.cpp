@@ -9,18 +9,13 @@
 
 #include "match/icp.hpp"
 #include "match/matchers.hpp"
+#include "match_test_util.hpp"
 
 namespace mpuface {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-
 Eigen::Isometry3d offset(double degrees, double mm) {
-  Eigen::Isometry3d m = Eigen::Isometry3d::Identity();
-  m.linear() = Eigen::AngleAxisd(degrees * kPi / 180, Eigen::Vector3d(1, 2, 3).normalized())
-                   .toRotationMatrix();
-  m.translation() = mm * Eigen::Vector3d(1, -1, 2).normalized();
-  return m;
+  return testing::rigid_offset(degrees, mm);
 }
 
 double rotation_angle(const Eigen::Matrix3d& r) {
