@@ -2,14 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdint>
-#include <limits>
+#include <vector>
+
+#include "geometry/preprocess.hpp"
 
 namespace mpuface {
 
 namespace {
-
-constexpr std::uint32_t kDropped = std::numeric_limits<std::uint32_t>::max();
 
 Eigen::Vector3f apply(const Eigen::Isometry3d& t, const Eigen::Vector3f& p) {
   return (t * p.cast<double>()).cast<float>();
@@ -39,23 +38,10 @@ bool in_upper_face(const Eigen::Vector3f& p, const CropSettings& s) {
 
 Scan crop_upper_face(const Scan& scan, const Eigen::Isometry3d& to_canonical,
                      const CropSettings& s) {
-  const Eigen::Matrix3d r = to_canonical.rotation();
-  Scan out;
-  std::vector<std::uint32_t> index(scan.points.size(), kDropped);
-  for (std::size_t i = 0; i < scan.points.size(); ++i) {
-    const Eigen::Vector3f p = apply(to_canonical, scan.points[i]);
-    if (!in_upper_face(p, s)) continue;
-    index[i] = static_cast<std::uint32_t>(out.points.size());
-    out.points.push_back(p);
-    if (scan.has_normals()) out.normals.push_back(rotate(r, scan.normals[i]));
-    if (scan.has_colors()) out.colors.push_back(scan.colors[i]);
-  }
-  for (const Triangle& t : scan.triangles) {
-    const Triangle kept = {index[t[0]], index[t[1]], index[t[2]]};
-    if (kept[0] != kDropped && kept[1] != kDropped && kept[2] != kDropped) {
-      out.triangles.push_back(kept);
-    }
-  }
+  Scan out = transform_scan(scan, to_canonical);
+  std::vector<char> keep(out.points.size());
+  for (std::size_t i = 0; i < keep.size(); ++i) keep[i] = in_upper_face(out.points[i], s);
+  keep_points(out, keep);  // also drops the triangles that lose a corner
   return out;
 }
 

@@ -65,7 +65,7 @@ bool detect_hk(const std::vector<SurfaceSample>& coarse, const std::vector<Surfa
         best_triple(nose, eye_pits(eyes, eyes_supported, nose.position, s), forward, s);
     if (t.score < 0) continue;
     // A less protruding peak must have a clearly better eye pair to win.
-    const double score = t.score * std::exp(-(top - nose.score) / 15.0) * saturate(nose.mass);
+    const double score = t.score * nose_prior(nose, top);
     if (score > best_score) {
       best_score = score;
       best = t;
@@ -86,7 +86,7 @@ bool detect_hk(const std::vector<SurfaceSample>& coarse, const std::vector<Surfa
       const Eigen::Isometry3d t = canonical_transform({c.position, best.right, best.left}, s.frame);
       const double height = 0.5 * (t * best.right + t * best.left).y();
       const double f = std::exp(-0.5 * std::pow((height - s.eye_height_typical_mm) / 8.0, 2)) *
-                       std::exp(-(top - c.score) / 15.0) * saturate(c.mass);
+                       nose_prior(c, top);
       if (f > fit) {
         fit = f;
         nose = c.position;

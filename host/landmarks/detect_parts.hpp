@@ -2,6 +2,7 @@
 // candidates, and the symmetry fallback. Positions are in the scan frame, mm.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -32,6 +33,11 @@ struct NoseCandidate {
 // mass / (mass + half): how much a region's total curvature counts as evidence.
 inline double saturate(double mass, double half = 0.3) {
   return mass / (mass + half);
+}
+// The prior of a nose candidate: peaks behind the most protruding one (`top`, mm) and peaks of
+// little total curvature count less.
+inline double nose_prior(const NoseCandidate& c, double top) {
+  return std::exp(-(top - c.score) / 15.0) * saturate(c.mass);
 }
 // Peak regions of L1, best first (by protrusion along `forward` and area x mean K), each
 // refined to the most protruding convex elliptical L2 sample near it.
