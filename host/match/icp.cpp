@@ -39,17 +39,6 @@ struct Partial {
   }
 };
 
-// Ben Amor's tolerance T_k: geometric from start to end over the schedule, then constant.
-double tolerance_at(const IcpSettings& s, int k) {
-  const int last = s.schedule_iterations - 1;
-  if (last <= 0 || k >= last) return s.tolerance_end_mm;
-  const double t = static_cast<double>(k) / last;
-  if (s.tolerance_start_mm > 0 && s.tolerance_end_mm > 0) {
-    return s.tolerance_start_mm * std::pow(s.tolerance_end_mm / s.tolerance_start_mm, t);
-  }
-  return s.tolerance_start_mm + (s.tolerance_end_mm - s.tolerance_start_mm) * t;
-}
-
 struct Probe {
   const std::vector<Eigen::Vector3f>& points;
   const std::vector<Eigen::Vector3f>& normals;
@@ -133,6 +122,17 @@ Vec6 solve_step(const Partial& total) {
 }
 
 }  // namespace
+
+// Ben Amor's tolerance T_k: geometric from start to end over the schedule, then constant.
+double tolerance_at(const IcpSettings& s, int k) {
+  const int last = s.schedule_iterations - 1;
+  if (last <= 0 || k >= last) return s.tolerance_end_mm;
+  const double t = static_cast<double>(k) / last;
+  if (s.tolerance_start_mm > 0 && s.tolerance_end_mm > 0) {
+    return s.tolerance_start_mm * std::pow(s.tolerance_end_mm / s.tolerance_start_mm, t);
+  }
+  return s.tolerance_start_mm + (s.tolerance_end_mm - s.tolerance_start_mm) * t;
+}
 
 MatchResult run_icp(const std::vector<Eigen::Vector3f>& points,
                     const std::vector<Eigen::Vector3f>& normals, const CorrespondenceFn& correspond,

@@ -62,6 +62,11 @@ struct MatchResult {
 
 namespace mpuface {
 
+// Ben Amor's tolerance T_k (mm) of iteration k (0-based): geometric from tolerance_start_mm to
+// tolerance_end_mm over schedule_iterations, then tolerance_end_mm. Shared with the OpenCL
+// matcher, which computes the schedule on the host.
+double tolerance_at(const IcpSettings& settings, int k);
+
 // Runs the loop from `initial` (probe frame -> template frame). Per iteration: transform the
 // points, ask `correspond` (called concurrently from OpenMP threads: it must be thread-safe),
 // reject |distance| > T or invalid, accumulate the 6x6 point-to-plane normal equations in fixed

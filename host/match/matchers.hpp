@@ -11,9 +11,18 @@ namespace mpuface {
 // sampled with the C++ sampler (gallery/bake): the oracle of the OpenCL kernels.
 std::unique_ptr<Matcher> make_adaptive_cpu_matcher();
 
+// adaptive_ocl.cpp: the same algorithm as adaptive-cpu, the whole ICP loop of many (probe,
+// template) pairs in one OpenCL launch (kernels/icp_batch.cl), a work-group a pair.
+std::unique_ptr<Matcher> make_adaptive_ocl_matcher(const MatcherOptions& options);
+
 // kdtree_matcher.cpp: nearest neighbour on the registered gallery scan (nanoflann via KdTree),
 // point-to-plane with the gallery normal (or point-to-point when `point_to_plane` is false).
 std::unique_ptr<Matcher> make_kdtree_matcher(bool point_to_plane = true);
+
+// embree_matcher.cpp: correspondences on the registered gallery mesh with Embree:
+// the closest point (rtcPointQuery) or, when `ray` is true, the intersection of the probe
+// normal's line with the mesh (rays cast both ways).
+std::unique_ptr<Matcher> make_embree_matcher(bool ray);
 
 // score.cpp: the similarity score of a result (higher = more similar); documented there.
 double match_score(const MatchResult& r);

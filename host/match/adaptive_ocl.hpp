@@ -1,0 +1,120 @@
+// The OpenCL side of the "adaptive" matcher (issue 6): the template arena in device buffers, the
+// sampler kernel (kernels/sample_points.cl, for the oracle tests and the benchmarks) and the
+// batched ICP kernel (kernels/icp_batch.cl: the whole ICP loop of many pairs in one launch).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "bake/bake.hpp"
+#include "cl/runtime.hpp"
+#include "match/matcher.hpp"
+
+namespace mpuface {
+
+// Knobs of kernels/icp_batch.cl, all compile-time options; 0 = by device type, as measured
+// (bench/ocl_match_bench.cpp): on a CPU one work-item a pair with MPU_LANES SIMD lanes, on a
+// GPU many one-point work-items a pair.
+struct OclIcpTuning {
+  // Work-items per pair, a power of two (clamped to the device). 0: CPU 1, GPU 128.
+  int local_size = 0;
+  // Points a work-item samples at once: 1, 4, 8 or 16. 0: CPU 16, GPU 1.
+  int lanes = 0;
+  // Lane groups a work-item keeps in flight (lanes > 1; lanes x blocks <= 64). 0: 1.
+  int blocks = 0;
+};
+
+// Writes the aproned bricks of one grid (template_apron.h) to out[0 .. brick_count() *
+// MPU_APRON_STRIDE): MPU_APRON_INVALID where the 8^3 sampler would find an invalid voxel or an
+// empty brick. Throws Error(kParse) naming `item` for a valid voxel whose code is
+// MPU_APRON_INVALID (bake never writes it).
+void write_apron_bricks(const TemplateGrid& grid, std::size_t item, std::int8_t* out);
+
+// Every template of a gallery packed with pack_arena and uploaded once (read-only buffers): the
+// headers, 1 / voxel_mm, the brick index and the aproned bricks the ICP kernel samples, and
+// with `mirror` also the 8^3 codes and validity masks (for the mirror sampler's oracle test).
+class OclTemplateArena {
+ public:
+  OclTemplateArena() = default;
+  // Throws Error(kUsage) for a null or inconsistent grid, Error(kParse) for a grid holding the
+  // code MPU_APRON_INVALID in a valid voxel, Error(kOpenCl) for a failed upload (with the bytes
+  // asked and what the device allows in one buffer).
+  OclTemplateArena(cl::Runtime& runtime, const std::vector<const TemplateGrid*>& grids,
+                   bool mirror = false);
+
+  std::size_t size() const { return count_; }   // templates
+  std::size_t bytes() const { return bytes_; }  // device bytes of all buffers
+  // Kernel arguments first .. first + 3: headers, 1 / voxel_mm, brick index, aproned bricks.
+  void set_apron_args(::cl::Kernel& kernel, cl_uint first) const;
+  // Kernel arguments first .. first + 4: headers, 1 / voxel_mm, brick index, codes, validity.
+  void set_mirror_args(::cl::Kernel& kernel, cl_uint first) const;
+
+ private:
+  ::cl::Buffer headers_, inv_h_, index_, apron_, codes_, valid_;
+  std::size_t count_ = 0, bytes_ = 0;
+  bool mirror_ = false;
+};
+
+enum class OclSamplerKind {
+  kMirror,  // sample_points: template_sample.h on the 8^3 bricks (needs a `mirror` arena)
+  kApron,   // sample_points_apron: the ICP kernel's one-point sampler
+  kLanes,   // sample_points_lanes: the ICP kernel's 8-lane sampler
+};
+
+// kernels/sample_points.cl: one template sampled at many points.
+class OclSampler {
+ public:
+  OclSampler(cl::Runtime& runtime, OclSamplerKind kind = OclSamplerKind::kMirror);
+  void set_points(const std::vector<Eigen::Vector3f>& points);  // uploads them once
+  // Samples template `item` at the uploaded points: one launch, then clFinish.
+  void run(const OclTemplateArena& arena, std::size_t item);
+  std::vector<TemplateSample> read() const;  // the samples of the last run
+  std::vector<TemplateSample> sample(const OclTemplateArena& arena, std::size_t item,
+                                     const std::vector<Eigen::Vector3f>& points);
+
+ private:
+  cl::Runtime& runtime_;
+  OclSamplerKind kind_;
+  ::cl::Kernel kernel_;
+  ::cl::Buffer points_, out_, out_valid_;
+  std::size_t count_ = 0;
+};
+
+// kernels/icp_batch.cl built for one device and local size.
+class OclIcpKernel {
+ public:
+  OclIcpKernel(cl::Runtime& runtime, const OclIcpTuning& tuning);
+  std::size_t local_size() const { return local_; }
+  int lanes() const { return lanes_; }
+  int blocks() const { return blocks_; }
+  // Runs every pair in one launch and converts the outputs into results (pose, statistics,
+  // histogram, score). Pairs must name existing probes and templates (checked by the caller).
+  std::vector<MatchResult> run(const OclTemplateArena& arena,
+                               const std::vector<const Scan*>& probes,
+                               const std::vector<MatchPair>& pairs,
+                               const IcpSettings& settings) const;
+
+ private:
+  cl::Runtime& runtime_;
+  std::size_t local_ = 0;
+  int lanes_ = 1;
+  int blocks_ = 1;
+  mutable ::cl::Kernel kernel_;
+};
+
+// A read-only device copy of `bytes` bytes at `data` (one word when empty: OpenCL has no empty
+// buffers). Error(kOpenCl) naming `what` when the upload fails or exceeds the device's largest
+// allocation.
+::cl::Buffer ocl_upload(cl::Runtime& runtime, const void* data, std::size_t bytes,
+                        const char* what);
+
+// The "adaptive" matcher with explicit tuning (benchmarks); make_adaptive_ocl_matcher(options)
+// in matchers.hpp uses the defaults.
+std::unique_ptr<Matcher> make_adaptive_ocl_matcher(const MatcherOptions& options,
+                                                   const OclIcpTuning& tuning);
+
+}  // namespace mpuface
