@@ -173,3 +173,115 @@ mpuface_cli_test(render_curvature_not_a_face 4 "quad.obj: too few points for a f
                       --out ${MPUFACE_CLI_TMP}/x.png)
 mpuface_cli_test(render_bad_level 105 "--level: Value 0 not in range"
                  ARGS render ${MPUFACE_SAMPLE} --curvature --level 0 --out ${MPUFACE_CLI_TMP}/x.png)
+
+# --- Identification (issue 6): mpuface identify | verify | match (self-contained block) ---
+# A 3-subject synthetic gallery (frontal1 enrolled); frontal2 and sonrisa are the probes, and
+# derecha (a profile) is a face-sized scan on which no landmarks are found. The default matcher
+# ("adaptive", OpenCL) unless a test names another.
+set(MPUFACE_IDN ${MPUFACE_CLI_TMP}/identify)
+set(MPUFACE_IDN_DB ${MPUFACE_IDN}/g.db)
+set(MPUFACE_IDN_NUM "[0-9.e+-]+")
+add_test(NAME cli.identify_clean COMMAND ${CMAKE_COMMAND} -E rm -rf ${MPUFACE_IDN})
+set_tests_properties(cli.identify_clean PROPERTIES FIXTURES_SETUP identify_clean)
+mpuface_cli_test(identify_synth 0 "wrote 12 scans of 3 subjects"
+                 ARGS synth --subjects 3 --seed 5 --categories frontal1,frontal2,sonrisa,derecha
+                      --out ${MPUFACE_IDN})
+mpuface_cli_test(identify_enroll 0 "enrolled 3 of 3 scans"
+                 ARGS enroll --gallery ${MPUFACE_IDN_DB} --manifest ${MPUFACE_IDN}/manifest.csv)
+set_tests_properties(cli.identify_synth PROPERTIES FIXTURES_REQUIRED identify_clean
+                                                   FIXTURES_SETUP identify_synth)
+set_tests_properties(cli.identify_enroll PROPERTIES FIXTURES_REQUIRED identify_synth
+                                                    FIXTURES_SETUP identify_gallery)
+set(MPUFACE_IDN_TESTS "")
+# A function, not a macro: a macro would expand the regex escapes a second time.
+function(mpuface_identify_test name)
+  mpuface_cli_test(${name} ${ARGN})
+  set(MPUFACE_IDN_TESTS ${MPUFACE_IDN_TESTS} cli.${name} PARENT_SCOPE)
+endfunction()
+
+# identify: the table (rank 1 is the probe's subject), top-k, JSON keys, other matchers.
+mpuface_identify_test(identify_text 0
+    "rank +subject +score +mse mm\\^2 +inliers +iterations\n +1 +cara2 +0\\.[0-9]+ [^\n]*\n +2 +cara[13] [^\n]*\n +3 +cara[13] .*matcher adaptive: 3 matches in [0-9.]+ ms \\([0-9]+ matches/s"
+    ARGS identify --gallery ${MPUFACE_IDN_DB} ${MPUFACE_IDN}/cara2_frontal2.ply)
+mpuface_identify_test(identify_top_k 0 "\n +1 +cara3 +0\\.[0-9]+ "
+    ARGS identify --gallery ${MPUFACE_IDN_DB} ${MPUFACE_IDN}/cara3_sonrisa.ply -k 1
+    REJECT "\n +2 +cara")
+# nlohmann::json writes keys in sorted order; [^}]* skips the extra keys between them. A literal
+# "[" is matched with "." : an unbalanced bracket would stop CMake splitting the argument list.
+mpuface_identify_test(identify_json 0
+    "\"candidates\": .\n +{[^}]*\"inlier_fraction\": ${MPUFACE_IDN_NUM},[^}]*\"mse\": ${MPUFACE_IDN_NUM},[^}]*\"rank\": 1,[^}]*\"score\": ${MPUFACE_IDN_NUM},[^}]*\"subject\": \"cara1\"[^}]*}.*\"rank\": 3,.*\"matcher\": \"adaptive\",.*\"ms\": ${MPUFACE_IDN_NUM},"
+    ARGS identify --gallery ${MPUFACE_IDN_DB} ${MPUFACE_IDN}/cara1_frontal2.ply --json)
+mpuface_identify_test(identify_cpu_probe_normals 0
+    "\"rank\": 1,[^}]*\"subject\": \"cara1\".*\"matcher\": \"adaptive-cpu\",.*\"normal\": \"probe\""
+    ARGS identify --gallery ${MPUFACE_IDN_DB} ${MPUFACE_IDN}/cara1_sonrisa.ply --json
+         --matcher adaptive-cpu --normal probe)
+mpuface_identify_test(identify_kdtree 0 "\n +1 +cara3 .*matcher kdtree: 3 matches"
+    ARGS identify --gallery ${MPUFACE_IDN_DB} ${MPUFACE_IDN}/cara3_frontal2.ply --matcher kdtree)
+
+# verify: accepted (exit 0), rejected (exit 10), JSON, and a chosen threshold.
+mpuface_identify_test(verify_accepted 0
+    "cara2_sonrisa.ply as 'cara2': ACCEPTED \\(score 0\\.[0-9]+ >= threshold 0\\.7500\\).*matcher adaptive:"
+    ARGS verify --gallery ${MPUFACE_IDN_DB} --subject cara2 ${MPUFACE_IDN}/cara2_sonrisa.ply)
+mpuface_identify_test(verify_rejected 10 "as 'cara1': REJECTED \\(score 0\\.[0-9]+ < threshold"
+    ARGS verify --gallery ${MPUFACE_IDN_DB} --subject cara1 ${MPUFACE_IDN}/cara2_frontal2.ply)
+mpuface_identify_test(verify_json 0
+    "\"accepted\": true,.*\"score\": ${MPUFACE_IDN_NUM},.*\"subject\": \"cara3\",.*\"threshold\": 0\\.5"
+    ARGS verify --gallery ${MPUFACE_IDN_DB} --subject cara3 ${MPUFACE_IDN}/cara3_frontal2.ply
+         --threshold 0.5 --json)
+mpuface_identify_test(verify_threshold_one 10 "\"accepted\": false,.*\"threshold\": 1\\.0"
+    ARGS verify --gallery ${MPUFACE_IDN_DB} --subject cara3 ${MPUFACE_IDN}/cara3_frontal2.ply
+         --threshold 1 --json)
+
+# match: one pair, the whole result, the coloured aligned probe as PLY and PNG.
+set(MPUFACE_IDN_OUT ${MPUFACE_IDN}/aligned.ply ${MPUFACE_IDN}/aligned.png)
+mpuface_identify_test(match_pair 0
+    "upper-face points.*template of [0-9]+ bricks.*matcher adaptive: [0-9]+ iterations, converged, [0-9]+ inliers.*score 0\\.[0-9]+.*pose \\(probe -> template frame\\):\n( +-?[0-9.]+)+\n( +-?[0-9.]+)+\n( +-?[0-9.]+)+\n +0\\.0+ +0\\.0+ +0\\.0+ +1\\.0+\n.*deviation histogram.*wrote [^\n]*aligned.ply: the aligned probe coloured by signed deviation.*wrote [^\n]*aligned.png: 320 x [0-9]+"
+    ARGS match ${MPUFACE_IDN}/cara1_sonrisa.ply ${MPUFACE_IDN}/cara1_frontal1.ply
+         --out-aligned ${MPUFACE_IDN}/aligned.ply --png ${MPUFACE_IDN}/aligned.png --width 320)
+set_tests_properties(cli.match_pair PROPERTIES FIXTURES_SETUP identify_aligned)
+mpuface_cli_test(match_aligned_ply 0 "\"colors\": true,.*\"normals\": true,.*\"points\": [1-9][0-9]+"
+                 ARGS info ${MPUFACE_IDN}/aligned.ply --json)
+add_test(NAME cli.match_files_written COMMAND ${CMAKE_COMMAND} -E sha256sum ${MPUFACE_IDN_OUT})
+set_tests_properties(cli.match_aligned_ply cli.match_files_written
+                     PROPERTIES FIXTURES_REQUIRED identify_aligned)
+mpuface_identify_test(match_json 0
+    "\"converged\": true,.*\"histogram\": .[0-9, \n]+.,.*\"inlier_fraction\": ${MPUFACE_IDN_NUM},.*\"mse\": ${MPUFACE_IDN_NUM},.*\"pose\": ..*\"score\": ${MPUFACE_IDN_NUM},.*\"sd\": ${MPUFACE_IDN_NUM}"
+    ARGS match ${MPUFACE_IDN}/cara2_frontal2.ply ${MPUFACE_IDN}/cara2_frontal1.ply --json)
+
+# Errors: the file (or name) in the message, the exit status of its kind.
+mpuface_identify_test(identify_no_landmarks 4 "cara1_derecha.ply: no landmarks found"
+    ARGS identify --gallery ${MPUFACE_IDN_DB} ${MPUFACE_IDN}/cara1_derecha.ply)
+mpuface_identify_test(identify_missing_scan 3 "nowhere.ply: cannot read"
+    ARGS identify --gallery ${MPUFACE_IDN_DB} ${MPUFACE_IDN}/nowhere.ply)
+mpuface_identify_test(identify_unknown_matcher 2 "unknown matcher 'nope' \\(known: adaptive, "
+    ARGS identify --gallery ${MPUFACE_IDN_DB} ${MPUFACE_IDN}/cara1_frontal2.ply --matcher nope)
+mpuface_identify_test(verify_unknown_subject 2 "g.db: no subject 'nobody'"
+    ARGS verify --gallery ${MPUFACE_IDN_DB} --subject nobody ${MPUFACE_IDN}/cara1_frontal2.ply)
+mpuface_identify_test(match_not_a_face 4 "quad.obj: too few points for a face scan"
+    ARGS match ${MPUFACE_IDN}/cara1_frontal2.ply ${CMAKE_SOURCE_DIR}/tests/fuzz/corpus/obj/quad.obj)
+# An empty gallery (the rejected enrollment still creates it): no candidates, not an error.
+mpuface_cli_test(identify_empty_setup 4 "enrolled 0 of 1 scans"
+                 ARGS enroll --gallery ${MPUFACE_IDN}/empty.db --subject x
+                      ${CMAKE_SOURCE_DIR}/tests/fuzz/corpus/obj/quad.obj)
+set_tests_properties(cli.identify_empty_setup PROPERTIES FIXTURES_REQUIRED identify_synth
+                                                         FIXTURES_SETUP identify_empty)
+mpuface_cli_test(identify_empty_gallery 0
+                 "0 templates of 0 subjects.*no candidates: the gallery is empty"
+                 ARGS identify --gallery ${MPUFACE_IDN}/empty.db ${MPUFACE_IDN}/cara1_frontal2.ply)
+mpuface_cli_test(identify_empty_gallery_json 0 "\"candidates\": .],"
+                 ARGS identify --gallery ${MPUFACE_IDN}/empty.db ${MPUFACE_IDN}/cara1_frontal2.ply
+                      --json)
+set_tests_properties(cli.identify_empty_gallery cli.identify_empty_gallery_json
+                     PROPERTIES FIXTURES_REQUIRED identify_empty)
+set_tests_properties(${MPUFACE_IDN_TESTS} PROPERTIES FIXTURES_REQUIRED identify_gallery)
+# These need no gallery fixture.
+mpuface_cli_test(identify_missing_gallery 3 "nowhere.db: no such gallery"
+                 ARGS identify --gallery ${MPUFACE_CLI_TMP}/nowhere.db ${MPUFACE_SAMPLE})
+mpuface_cli_test(identify_not_a_gallery 2 "face_sample.wrl is not an mpuface gallery"
+                 ARGS identify --gallery ${MPUFACE_SAMPLE} ${MPUFACE_SAMPLE})
+mpuface_cli_test(identify_needs_gallery 106 "--gallery is required" ARGS identify ${MPUFACE_SAMPLE})
+mpuface_cli_test(verify_bad_threshold 105 "--threshold: Value 2 not in range"
+                 ARGS verify --gallery x.db --subject a ${MPUFACE_SAMPLE} --threshold 2)
+mpuface_cli_test(match_missing_gallery_scan 3 "nowhere.ply: cannot read"
+                 ARGS match ${MPUFACE_SAMPLE} ${MPUFACE_CLI_TMP}/nowhere.ply)
+# --- end of identification block ---

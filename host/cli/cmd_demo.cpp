@@ -1,12 +1,14 @@
 // mpuface demo: the longest end-to-end pipeline that exists, on the built-in model with no data
 // files: device self-test, a synthetic GavabDB-layout dataset, its statistics and renders,
-// landmark detection against its truth, enrollment of its gallery scans into a SQLite gallery.
+// landmark detection against its truth, enrollment of its gallery scans into a SQLite gallery,
+// identification of probes of the enrolled subjects against it.
 #include <cstdio>
 #include <optional>
 
 #include "cl/devices.hpp"
 #include "cl/selftest.hpp"
 #include "cli/commands.hpp"
+#include "cli/match_cli.hpp"
 #include "cli/progress.hpp"
 #include "enroll/enroll_batch.hpp"
 #include "geometry/scan_stats.hpp"
@@ -100,11 +102,14 @@ void add_demo_command(CLI::App& app, const GlobalOptions& global, Handler& handl
           static_cast<double>(bytes) / n / 1024.0, er.total.fit_ms / n, er.total.bake_ms / n);
       const CheckReport check = store.check();
       std::printf("   gallery check: %s\n", check.ok() ? "OK" : check.problems.front().c_str());
+      std::printf("== 7. identification: frontal2 and sonrisa of each enrolled subject (1:N)\n");
+      const bool identified = demo_identification(dataset, store, global);
       std::printf(
           "demo done: look at the PNGs above; manifest at %s; try\n  mpuface gallery list "
-          "--gallery %s\n",
-          (dataset / "manifest.csv").string().c_str(), db.string().c_str());
-      return st.pass && check.ok() && er.rejected.empty() ? 0 : 1;
+          "--gallery %s\n  mpuface identify --gallery %s %s\n",
+          (dataset / "manifest.csv").string().c_str(), db.string().c_str(), db.string().c_str(),
+          (dataset / "cara1_sonrisa.ply").string().c_str());
+      return st.pass && check.ok() && er.rejected.empty() && identified ? 0 : 1;
     };
   });
 }

@@ -25,5 +25,9 @@ void add_demo_command(CLI::App& app, const GlobalOptions& global, Handler& handl
 void add_enroll_command(CLI::App& app, const GlobalOptions& global, Handler& handler);
 void add_gallery_command(CLI::App& app, const GlobalOptions& global, Handler& handler);
 void add_landmarks_command(CLI::App& app, const GlobalOptions& global, Handler& handler);
+void add_identify_command(CLI::App& app, const GlobalOptions& global, Handler& handler);
+void add_verify_command(CLI::App& app, const GlobalOptions& global, Handler& handler);
+void add_match_command(CLI::App& app, const GlobalOptions& global, Handler& handler);
+void add_bench_command(CLI::App& app, const GlobalOptions& global, Handler& handler);
 
 }  // namespace mpuface::cli

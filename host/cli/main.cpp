@@ -31,6 +31,10 @@ int main(int argc, char** argv) {
   cli::add_enroll_command(app, global, handler);
   cli::add_gallery_command(app, global, handler);
   cli::add_landmarks_command(app, global, handler);
+  cli::add_identify_command(app, global, handler);
+  cli::add_verify_command(app, global, handler);
+  cli::add_match_command(app, global, handler);
+  cli::add_bench_command(app, global, handler);
 
   try {
     app.parse(argc, argv);

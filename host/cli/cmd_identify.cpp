@@ -1,0 +1,119 @@
+// mpuface identify --gallery G.db SCAN [-k K] [--matcher NAME] [--normal gradient|probe] [--json]:
+// the probe prepared like a gallery scan (canonical frame, upper face, 2 mm resampling) and
+// matched against every template in one batch (host/match/identify.hpp), ranked by score.
+#include <cstdio>
+#include <set>
+
+#include "cli/match_cli.hpp"
+#include "mpuface/error.hpp"
+
+namespace mpuface::cli {
+
+namespace {
+
+struct IdentifyOptions {
+  std::string gallery, scan;
+  std::size_t top_k = 10;
+  MatchCliOptions match;
+};
+
+int run_identify(const IdentifyOptions& o, const GlobalOptions& global) {
+  const Clock::time_point t_total = Clock::now();
+  const std::unique_ptr<Matcher> matcher = make_cli_matcher(o.match, global);
+  const IcpSettings icp = icp_settings(o.match);
+  Clock::time_point t0 = Clock::now();
+  const LoadedGallery gallery = open_gallery(o.gallery, o.match.matcher);
+  const double load_ms = ms_since(t0);
+
+  const Clock::time_point t_ident = Clock::now();
+  const CliProbe probe = load_probe(o.scan);
+  t0 = Clock::now();
+  matcher->prepare(gallery.items());
+  const double prepare_ms = ms_since(t0);
+  IdentifySettings settings;
+  settings.top_k = o.top_k;
+  settings.icp = icp;
+  t0 = Clock::now();
+  const std::vector<Candidate> cs = identify(*matcher, gallery, probe.prepared.scan, settings);
+  const double match_ms = ms_since(t0);
+  const double ms = ms_since(t_ident);
+  const double total_ms = ms_since(t_total);
+  const double per_s = match_ms > 0 ? 1000.0 * static_cast<double>(gallery.size()) / match_ms : 0;
+  const std::set<std::string> subjects(gallery.subjects.begin(), gallery.subjects.end());
+
+  if (o.match.json) {
+    nlohmann::json out = {{"candidates", nlohmann::json::array()},
+                          {"ms", ms},
+                          {"probe_ms", probe.ms},
+                          {"prepare_ms", prepare_ms},
+                          {"match_ms", match_ms},
+                          {"load_ms", load_ms},
+                          {"total_ms", total_ms},
+                          {"matches", gallery.size()},
+                          {"matches_per_s", per_s},
+                          {"matcher", matcher->name()},
+                          {"normal", normal_name(icp.normal)},
+                          {"probe_points", probe.prepared.scan.points.size()},
+                          {"gallery", o.gallery},
+                          {"templates", gallery.size()},
+                          {"subjects", subjects.size()}};
+    for (const Candidate& c : cs) {
+      out["candidates"].push_back({{"rank", c.rank},
+                                   {"subject", c.subject},
+                                   {"score", c.result.score},
+                                   {"mse", c.result.mse_mm2},
+                                   {"inlier_fraction", c.result.inlier_fraction},
+                                   {"template_id", c.template_id},
+                                   {"iterations", c.result.iterations},
+                                   {"converged", c.result.converged}});
+    }
+    std::printf("%s\n", out.dump(2).c_str());
+    return 0;
+  }
+  std::printf("gallery %s: %zu templates of %zu subjects (loaded in %.0f ms)\n", o.gallery.c_str(),
+              gallery.size(), subjects.size(), load_ms);
+  std::printf("probe %s: %zu upper-face points (landmarks %s, prepared in %.0f ms)\n",
+              o.scan.c_str(), probe.prepared.scan.points.size(),
+              landmark_method_name(probe.prepared.landmarks.method), probe.ms);
+  if (cs.empty()) {
+    std::printf("no candidates: the gallery is empty\n");
+  } else {
+    std::printf("%4s  %-16s %8s %10s %8s %10s\n", "rank", "subject", "score", "mse mm^2", "inliers",
+                "iterations");
+    for (const Candidate& c : cs) {
+      std::printf("%4zu  %-16s %8.4f %10.4f %8.3f %10d%s\n", c.rank, c.subject.c_str(),
+                  c.result.score, c.result.mse_mm2, c.result.inlier_fraction, c.result.iterations,
+                  c.result.converged ? "" : " (not converged)");
+    }
+  }
+  std::printf(
+      "matcher %s: %zu matches in %.1f ms (%.0f matches/s, prepare %.0f ms); identification %.0f "
+      "ms (probe + prepare + matching)\n",
+      matcher->name().c_str(), gallery.size(), match_ms, per_s, prepare_ms, ms);
+  return 0;
+}
+
+}  // namespace
+
+void add_identify_command(CLI::App& app, const GlobalOptions& global, Handler& handler) {
+  auto* cmd = app.add_subcommand(
+      "identify",
+      "Rank the gallery's subjects against a probe scan (1:N).\n"
+      "The probe is cleaned, registered by its landmarks, cut to the upper face and resampled to "
+      "2 mm; every template is matched in one batch and each subject keeps its best score.\n"
+      "Times: \"ms\" (JSON) is the identification after the gallery is loaded: reading and "
+      "preparing the probe, preparing the matcher (kd-trees, device upload) and matching; "
+      "\"match_ms\" is the matching alone, \"probe_ms\", \"prepare_ms\" and \"load_ms\" (gallery) "
+      "the other parts.");
+  auto o = std::make_shared<IdentifyOptions>();
+  cmd->add_option("--gallery", o->gallery, "Gallery database")->required();
+  cmd->add_option("SCAN", o->scan, "Probe scan file")->required();
+  cmd->add_option("-k,--top", o->top_k, "Candidates shown (0 = all subjects)")
+      ->check(CLI::Range(0, 1000000))
+      ->capture_default_str();
+  add_match_cli_options(cmd, o->match);
+  cmd->callback(
+      [&global, &handler, o] { handler = [&global, o] { return run_identify(*o, global); }; });
+}
+
+}  // namespace mpuface::cli

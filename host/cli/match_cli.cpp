@@ -1,0 +1,74 @@
+#include "cli/match_cli.hpp"
+
+#include "match/matchers.hpp"
+#include "mpuface/error.hpp"
+#include "mpuface/scan_io.hpp"
+#include "store/gallery_store.hpp"
+
+namespace mpuface::cli {
+
+void add_match_cli_options(CLI::App* cmd, MatchCliOptions& o) {
+  std::string names;
+  for (const std::string& n : matcher_names()) names += (names.empty() ? "" : ", ") + n;
+  cmd->add_option("--matcher", o.matcher, "Matcher: " + names)->capture_default_str();
+  cmd->add_option("--normal", o.normal,
+                  std::string("Correspondence normal n in y = p - f(p) n (adaptive matchers): "
+                              "gradient (the template's) or probe (the paper's) [default: ") +
+                      normal_name(IcpSettings{}.normal) + "]")
+      ->check(CLI::IsMember({"gradient", "probe"}));
+  cmd->add_flag("--json", o.json, "Machine-readable output");
+}
+
+const char* normal_name(CorrespondenceNormal n) {
+  return n == CorrespondenceNormal::kProbeNormal ? "probe" : "gradient";
+}
+
+IcpSettings icp_settings(const MatchCliOptions& o) {
+  IcpSettings s;
+  if (o.normal == "gradient") s.normal = CorrespondenceNormal::kSdfGradient;
+  if (o.normal == "probe") s.normal = CorrespondenceNormal::kProbeNormal;
+  return s;
+}
+
+std::unique_ptr<Matcher> make_cli_matcher(const MatchCliOptions& o, const GlobalOptions& global) {
+  MatcherOptions m;
+  m.device = global.device;
+  return make_matcher(o.matcher, m);
+}
+
+CliProbe load_probe(const std::string& path) {
+  const Clock::time_point t0 = Clock::now();
+  CliProbe p;
+  p.prepared = prepare_probe(read_scan(path), path);
+  p.ms = ms_since(t0);
+  return p;
+}
+
+LoadedGallery open_gallery(const std::string& path, const std::string& matcher) {
+  const GalleryStore store = GalleryStore::open(path, false);
+  return load_gallery(store, matcher_needs_scans(matcher));
+}
+
+nlohmann::json pose_json(const Eigen::Isometry3d& pose) {
+  const Eigen::Matrix4d m = pose.matrix();
+  nlohmann::json rows = nlohmann::json::array();
+  for (int i = 0; i < 4; ++i) rows.push_back({m(i, 0), m(i, 1), m(i, 2), m(i, 3)});
+  return rows;
+}
+
+nlohmann::json result_json(const MatchResult& r, const IcpSettings& icp) {
+  return {{"pose", pose_json(r.pose)},
+          {"iterations", r.iterations},
+          {"converged", r.converged},
+          {"inliers", r.inliers},
+          {"inlier_fraction", r.inlier_fraction},
+          {"mse", r.mse_mm2},
+          {"mean", r.mean_mm},
+          {"sd", r.sd_mm},
+          {"histogram", r.histogram},
+          {"histogram_max_mm", icp.histogram_max_mm},
+          {"tolerance_mm", icp.tolerance_end_mm},
+          {"score", r.score}};
+}
+
+}  // namespace mpuface::cli

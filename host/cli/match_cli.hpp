@@ -1,0 +1,64 @@
+// What the identify, verify and match commands share: the matcher options, the probe as matching
+// takes it (read + prepare_probe), the matcher on the chosen device, and the JSON and text of a
+// MatchResult.
+#pragma once
+
+#include <chrono>
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "cli/commands.hpp"
+#include "match/identify.hpp"
+#include "match/probe.hpp"
+
+namespace mpuface::cli {
+
+// Exit status of `mpuface verify` for a probe that was matched and rejected: a result, not an
+// error, so it lies outside the error codes of mpuface::exit_code (2-6, 70) and CLI11's (1xx).
+inline constexpr int kExitRejected = 10;
+
+using Clock = std::chrono::steady_clock;
+inline double ms_since(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+struct MatchCliOptions {
+  std::string matcher = "adaptive";  // make_matcher name
+  std::string normal;                // "gradient" | "probe"; empty = IcpSettings' default
+  bool json = false;
+};
+
+// --matcher, --normal, --json.
+void add_match_cli_options(CLI::App* cmd, MatchCliOptions& o);
+IcpSettings icp_settings(const MatchCliOptions& o);
+const char* normal_name(CorrespondenceNormal n);
+// make_matcher(o.matcher) on the global --device.
+std::unique_ptr<Matcher> make_cli_matcher(const MatchCliOptions& o, const GlobalOptions& global);
+
+// read_scan + prepare_probe; `ms` covers both.
+struct CliProbe {
+  PreparedProbe prepared;
+  double ms = 0;
+};
+CliProbe load_probe(const std::string& path);
+
+// The gallery for a matcher: templates, and the registered scans when the matcher needs them.
+// Error(kIo) for a missing file, Error(kUsage) for a file that is not a gallery (GalleryStore).
+LoadedGallery open_gallery(const std::string& path, const std::string& matcher);
+
+// pose: the 4x4 matrix row by row.
+nlohmann::json pose_json(const Eigen::Isometry3d& pose);
+// Every field of a MatchResult: pose, iterations, converged, inliers, inlier_fraction, mse,
+// mean, sd, histogram (and its range), score.
+nlohmann::json result_json(const MatchResult& r, const IcpSettings& icp);
+
+// The demo's last step (demo_identify.cpp): frontal2 and sonrisa of every enrolled subject of
+// the demo dataset identified against `store` in one batch with "adaptive", else adaptive-cpu;
+// prints rank-1 and ms a match. False when no probe could be prepared.
+bool demo_identification(const std::filesystem::path& dataset, const GalleryStore& store,
+                         const GlobalOptions& global);
+
+}  // namespace mpuface::cli

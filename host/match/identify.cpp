@@ -1,0 +1,168 @@
+// Identification and verification (issue 6): the probe against gallery items in one
+// match_batch, then ranking by match_score. The score is Ben Amor et al.'s ranking criterion
+// (ICPR 2006, Sect. 4: the final residual of the trimmed alignment) weighted by the overlap; see
+// score.cpp. Everything here is ordering and bookkeeping; the matching is the matcher's.
+#include "match/identify.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <set>
+#include <string>
+
+#include "mpuface/error.hpp"
+
+namespace mpuface {
+
+std::vector<GalleryItem> LoadedGallery::items() const {
+  std::vector<GalleryItem> out(templates.size());
+  for (std::size_t i = 0; i < templates.size(); ++i) {
+    out[i].tmpl = &templates[i];
+    if (i < scans.size()) out[i].scan = &scans[i];
+  }
+  return out;
+}
+
+LoadedGallery load_gallery(const GalleryStore& store, bool with_scans) {
+  LoadedGallery g;
+  g.name = store.path().string();
+  std::vector<GalleryStore::Loaded> loaded = store.load_templates();
+  g.templates.reserve(loaded.size());
+  for (GalleryStore::Loaded& l : loaded) {
+    g.subjects.push_back(l.row.subject);
+    g.template_ids.push_back(l.row.id);
+    g.templates.push_back(std::move(l.tmpl));
+  }
+  if (with_scans) {
+    g.scans.reserve(g.template_ids.size());
+    for (const std::int64_t id : g.template_ids) g.scans.push_back(store.load_scan(id));
+  }
+  return g;
+}
+
+bool matcher_needs_scans(const std::string& matcher_name) {
+  return matcher_name != "adaptive" && matcher_name != "adaptive-cpu";
+}
+
+namespace {
+
+// Sort key: a NaN or infinite score (a broken matcher) must not break the strict weak order.
+double rank_key(double score) {
+  return std::isfinite(score) ? score : -std::numeric_limits<double>::infinity();
+}
+
+Candidate make_candidate(const LoadedGallery& gallery, std::size_t item, MatchResult result) {
+  Candidate c;
+  c.subject = gallery.subjects.at(item);
+  c.template_id = gallery.template_ids.at(item);
+  c.item = item;
+  c.result = std::move(result);
+  return c;
+}
+
+// Higher score first; equal scores by item index, so the order is total and reproducible.
+void sort_candidates(std::vector<Candidate>& cs) {
+  std::sort(cs.begin(), cs.end(), [](const Candidate& a, const Candidate& b) {
+    const double ka = rank_key(a.result.score), kb = rank_key(b.result.score);
+    if (ka != kb) return ka > kb;
+    return a.item < b.item;
+  });
+}
+
+// Sorted candidates -> per-subject best (the first of each subject in sorted order), top_k cut,
+// ranks 1..k.
+std::vector<Candidate> rank(std::vector<Candidate> cs, const IdentifySettings& settings) {
+  sort_candidates(cs);
+  if (settings.per_subject) {
+    std::set<std::string> seen;
+    std::vector<Candidate> best;
+    for (Candidate& c : cs) {
+      if (seen.insert(c.subject).second) best.push_back(std::move(c));
+    }
+    cs = std::move(best);
+  }
+  if (settings.top_k > 0 && cs.size() > settings.top_k) cs.resize(settings.top_k);
+  for (std::size_t i = 0; i < cs.size(); ++i) cs[i].rank = i + 1;
+  return cs;
+}
+
+void check_gallery(const LoadedGallery& gallery) {
+  if (gallery.subjects.size() != gallery.size() || gallery.template_ids.size() != gallery.size()) {
+    throw Error(ErrorKind::kInternal,
+                "gallery '" + gallery.name + "': " + std::to_string(gallery.size()) +
+                    " templates but " + std::to_string(gallery.subjects.size()) + " subjects and " +
+                    std::to_string(gallery.template_ids.size()) + " ids");
+  }
+}
+
+std::vector<MatchResult> run_batch(const Matcher& matcher, const std::vector<const Scan*>& probes,
+                                   const std::vector<MatchPair>& pairs, const IcpSettings& icp) {
+  if (pairs.empty()) return {};
+  std::vector<MatchResult> results = matcher.match_batch(probes, pairs, icp);
+  if (results.size() != pairs.size()) {
+    throw Error(ErrorKind::kInternal, matcher.name() + ": match_batch returned " +
+                                          std::to_string(results.size()) + " results for " +
+                                          std::to_string(pairs.size()) + " pairs");
+  }
+  return results;
+}
+
+}  // namespace
+
+std::vector<std::vector<Candidate>> identify_batch(const Matcher& matcher,
+                                                   const LoadedGallery& gallery,
+                                                   const std::vector<const Scan*>& probes,
+                                                   const IdentifySettings& settings) {
+  check_gallery(gallery);
+  const std::size_t n = gallery.size();
+  // Probe-major pairs, each from the identity (both sides are in the canonical frame).
+  std::vector<MatchPair> pairs;
+  pairs.reserve(probes.size() * n);
+  for (std::size_t p = 0; p < probes.size(); ++p) {
+    for (std::size_t i = 0; i < n; ++i) pairs.push_back({p, i, Eigen::Isometry3d::Identity()});
+  }
+  std::vector<MatchResult> results = run_batch(matcher, probes, pairs, settings.icp);
+  std::vector<std::vector<Candidate>> out(probes.size());
+  for (std::size_t p = 0; p < probes.size(); ++p) {
+    std::vector<Candidate> cs;
+    cs.reserve(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      cs.push_back(make_candidate(gallery, i, std::move(results[p * n + i])));
+    }
+    out[p] = rank(std::move(cs), settings);
+  }
+  return out;
+}
+
+std::vector<Candidate> identify(const Matcher& matcher, const LoadedGallery& gallery,
+                                const Scan& probe, const IdentifySettings& settings) {
+  return std::move(identify_batch(matcher, gallery, {&probe}, settings).front());
+}
+
+Verification verify(const Matcher& matcher, const LoadedGallery& gallery, const Scan& probe,
+                    const std::string& subject, double threshold, const IcpSettings& icp) {
+  check_gallery(gallery);
+  std::vector<MatchPair> pairs;
+  for (std::size_t i = 0; i < gallery.size(); ++i) {
+    if (gallery.subjects[i] == subject) pairs.push_back({0, i, Eigen::Isometry3d::Identity()});
+  }
+  if (pairs.empty()) {
+    const std::set<std::string> known(gallery.subjects.begin(), gallery.subjects.end());
+    throw Error(ErrorKind::kUsage, gallery.name + ": no subject '" + subject + "' (" +
+                                       std::to_string(known.size()) + " subjects enrolled)");
+  }
+  std::vector<MatchResult> results = run_batch(matcher, {&probe}, pairs, icp);
+  std::vector<Candidate> cs;
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    cs.push_back(make_candidate(gallery, pairs[k].item, std::move(results[k])));
+  }
+  sort_candidates(cs);
+  Verification v;
+  v.subject = subject;
+  v.threshold = threshold;
+  v.best = std::move(cs.front());
+  v.accepted = std::isfinite(v.best.result.score) && v.best.result.score >= threshold;
+  return v;
+}
+
+}  // namespace mpuface
