@@ -244,6 +244,16 @@ TEST(MatchIdentify, SecondCaptureIdentifiesItsSubjectFromSqlite) {
     }
     EXPECT_EQ(cs[0].subject, "cara" + std::to_string(s));
     EXPECT_GT(cs[0].result.score, cs[1].result.score);
+    // The cascade (screen all with ~400 points, refine the best one) finds the same subject, and
+    // its refined match is the full match of that template (both from the identity).
+    IdentifySettings cascade;
+    cascade.rerank = 1;
+    const std::vector<Candidate> cc = identify(*m, g, p.scan, cascade);
+    ASSERT_EQ(cc.size(), 3u);
+    EXPECT_EQ(cc[0].subject, cs[0].subject);
+    EXPECT_TRUE(cc[0].refined);
+    EXPECT_FALSE(cc[1].refined);
+    EXPECT_EQ(cc[0].result.score, cs[0].result.score);
     const Verification v = verify(*m, g, p.scan, cs[0].subject, kDefaultVerifyThreshold);
     EXPECT_EQ(v.best.result.score, cs[0].result.score);  // the same pair, the same result
     EXPECT_TRUE(v.accepted) << v.best.result.score;

@@ -60,9 +60,11 @@ Candidate make_candidate(const LoadedGallery& gallery, std::size_t item, MatchRe
   return c;
 }
 
-// Higher score first; equal scores by item index, so the order is total and reproducible.
+// Refined (fully matched) candidates first, then higher score first; equal scores by item
+// index, so the order is total and reproducible.
 void sort_candidates(std::vector<Candidate>& cs) {
   std::sort(cs.begin(), cs.end(), [](const Candidate& a, const Candidate& b) {
+    if (a.refined != b.refined) return a.refined;
     const double ka = rank_key(a.result.score), kb = rank_key(b.result.score);
     if (ka != kb) return ka > kb;
     return a.item < b.item;
@@ -107,6 +109,39 @@ std::vector<MatchResult> run_batch(const Matcher& matcher, const std::vector<con
   return results;
 }
 
+// Every k-th point (and normal) of a probe: about `target` points, spread over the whole crop
+// because prepare_probe's resampling orders points by grid cell.
+Scan sparse_probe(const Scan& probe, std::size_t target) {
+  const std::size_t stride =
+      std::max<std::size_t>(1, probe.points.size() / std::max<std::size_t>(target, 1));
+  if (stride == 1) return probe;
+  Scan out;
+  for (std::size_t i = 0; i < probe.points.size(); i += stride) {
+    out.points.push_back(probe.points[i]);
+    if (probe.has_normals()) out.normals.push_back(probe.normals[i]);
+  }
+  return out;
+}
+
+// The cascade's first stage: each probe's sparse version against every item, in one batch.
+// Returns the screening results, probe-major (probe p, item i at p * n + i).
+std::vector<MatchResult> screen(const Matcher& matcher, const std::vector<const Scan*>& probes,
+                                std::size_t n, const IdentifySettings& settings) {
+  std::vector<Scan> sparse;
+  sparse.reserve(probes.size());
+  for (const Scan* p : probes) sparse.push_back(sparse_probe(*p, settings.screen_points));
+  std::vector<const Scan*> sparse_ptrs;
+  for (const Scan& p : sparse) sparse_ptrs.push_back(&p);
+  IcpSettings icp = settings.icp;
+  icp.max_iterations = std::min(icp.max_iterations, std::max(settings.screen_iterations, 1));
+  std::vector<MatchPair> pairs;
+  pairs.reserve(probes.size() * n);
+  for (std::size_t p = 0; p < probes.size(); ++p) {
+    for (std::size_t i = 0; i < n; ++i) pairs.push_back({p, i, Eigen::Isometry3d::Identity()});
+  }
+  return run_batch(matcher, sparse_ptrs, pairs, icp);
+}
+
 }  // namespace
 
 std::vector<std::vector<Candidate>> identify_batch(const Matcher& matcher,
@@ -115,19 +150,52 @@ std::vector<std::vector<Candidate>> identify_batch(const Matcher& matcher,
                                                    const IdentifySettings& settings) {
   check_gallery(gallery);
   const std::size_t n = gallery.size();
-  // Probe-major pairs, each from the identity (both sides are in the canonical frame).
+  const bool cascade = settings.rerank > 0 && n > settings.rerank;
+  // Probe-major pairs, each from the identity (both sides are in the canonical frame), or, with
+  // the cascade, the screening's best items (from the identity too, unless asked otherwise).
+  std::vector<MatchResult> screened;
   std::vector<MatchPair> pairs;
-  pairs.reserve(probes.size() * n);
-  for (std::size_t p = 0; p < probes.size(); ++p) {
-    for (std::size_t i = 0; i < n; ++i) pairs.push_back({p, i, Eigen::Isometry3d::Identity()});
+  if (cascade) {
+    screened = screen(matcher, probes, n, settings);
+    for (std::size_t p = 0; p < probes.size(); ++p) {
+      std::vector<std::size_t> order(n);
+      for (std::size_t i = 0; i < n; ++i) order[i] = i;
+      const MatchResult* r = screened.data() + p * n;
+      std::partial_sort(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(settings.rerank),
+                        order.end(), [r](std::size_t a, std::size_t b) {
+                          const double ka = rank_key(r[a].score), kb = rank_key(r[b].score);
+                          return ka != kb ? ka > kb : a < b;
+                        });
+      for (std::size_t k = 0; k < settings.rerank; ++k) {
+        pairs.push_back({p, order[k],
+                         settings.refine_from_screening_pose ? r[order[k]].pose
+                                                             : Eigen::Isometry3d::Identity()});
+      }
+    }
+  } else {
+    pairs.reserve(probes.size() * n);
+    for (std::size_t p = 0; p < probes.size(); ++p) {
+      for (std::size_t i = 0; i < n; ++i) pairs.push_back({p, i, Eigen::Isometry3d::Identity()});
+    }
   }
   std::vector<MatchResult> results = run_batch(matcher, probes, pairs, settings.icp);
   std::vector<std::vector<Candidate>> out(probes.size());
+  std::vector<std::vector<Candidate>> per_probe(probes.size());
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    per_probe[pairs[k].probe].push_back(
+        make_candidate(gallery, pairs[k].item, std::move(results[k])));
+  }
   for (std::size_t p = 0; p < probes.size(); ++p) {
-    std::vector<Candidate> cs;
-    cs.reserve(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      cs.push_back(make_candidate(gallery, i, std::move(results[p * n + i])));
+    std::vector<Candidate>& cs = per_probe[p];
+    if (cascade) {
+      std::vector<bool> done(n, false);
+      for (const Candidate& c : cs) done[c.item] = true;
+      for (std::size_t i = 0; i < n; ++i) {
+        if (done[i]) continue;
+        Candidate c = make_candidate(gallery, i, std::move(screened[p * n + i]));
+        c.refined = false;
+        cs.push_back(std::move(c));
+      }
     }
     out[p] = rank(std::move(cs), settings);
   }

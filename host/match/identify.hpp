@@ -37,6 +37,19 @@ struct IdentifySettings {
   std::size_t top_k = 10;   // candidates returned (0 = all)
   bool per_subject = true;  // one candidate a subject: its best-scoring template
   IcpSettings icp;
+  // Two-stage 1:N for large galleries (a cascade): every template is first scored with a sparse
+  // probe (every k-th point, about screen_points of them, at most screen_iterations ICP
+  // iterations); the `rerank` best templates of each probe are then matched with the full probe
+  // from the identity, exactly as without the cascade (so a shortlisted template gets the very
+  // result of a full match), and ranked ahead of the rest (which keep their screening
+  // results, Candidate::refined false). Off (every template fully matched) when rerank is 0 or
+  // the gallery has no more than rerank templates. Measured in docs/benchmarks.md (issue 6).
+  std::size_t rerank = 32;
+  std::size_t screen_points = 400;
+  int screen_iterations = 12;
+  // Start the refinement from the screening's pose instead. Measured: fewer iterations but
+  // slightly different optima, 3 more rank-1 misses of 366 on sfm3448 (docs/benchmarks.md).
+  bool refine_from_screening_pose = false;
 };
 
 struct Candidate {
@@ -45,6 +58,7 @@ struct Candidate {
   std::int64_t template_id = 0;
   std::size_t item = 0;
   MatchResult result;
+  bool refined = true;  // false: only the cascade's screening match was run (IdentifySettings)
 };
 
 // `matcher` must have been prepared with gallery.items(). Every pair starts from the identity:
