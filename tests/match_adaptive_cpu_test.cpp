@@ -9,6 +9,7 @@
 
 #include "bake/bake.hpp"
 #include "enroll/enroll.hpp"
+#include "geometry/preprocess.hpp"
 #include "landmarks/crop.hpp"
 #include "landmarks/landmarks.hpp"
 #include "match/matchers.hpp"
@@ -54,15 +55,8 @@ const Matcher& matcher() {
   return *m;
 }
 
-// Every k-th point (and normal), about `target` points.
 Scan subsample(const Scan& s, std::size_t target = 3000) {
-  Scan out;
-  const std::size_t stride = std::max<std::size_t>(1, s.points.size() / target);
-  for (std::size_t i = 0; i < s.points.size(); i += stride) {
-    out.points.push_back(s.points[i]);
-    if (s.has_normals()) out.normals.push_back(s.normals[i]);
-  }
-  return out;
+  return subsample_stride(s, target);
 }
 
 Eigen::Isometry3d offset(double degrees, double mm) {

@@ -13,6 +13,7 @@
 
 #include "cl/devices.hpp"
 #include "enroll/enroll.hpp"
+#include "geometry/preprocess.hpp"
 #include "match/adaptive_ocl.hpp"
 #include "match/matchers.hpp"
 #include "mpuface/error.hpp"
@@ -85,13 +86,7 @@ inline const Matcher& cpu() {
 }
 
 inline Scan subsample(const Scan& s, std::size_t target = 2500) {
-  Scan out;
-  const std::size_t stride = std::max<std::size_t>(1, s.points.size() / target);
-  for (std::size_t i = 0; i < s.points.size(); i += stride) {
-    out.points.push_back(s.points[i]);
-    if (s.has_normals()) out.normals.push_back(s.normals[i]);
-  }
-  return out;
+  return subsample_stride(s, target);
 }
 
 // A random rigid motion: angle up to `degrees` about a random axis, up to `mm` along a random

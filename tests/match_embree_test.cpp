@@ -49,21 +49,7 @@ const Matcher& matcher(bool ray) {
   return ray ? *rays : *closest;
 }
 
-// The registered gallery scan, every k-th point (~3,000), moved by `motion`, with Gaussian noise
-// of `noise_mm` per coordinate (fixed seed); normals moved with it.
-Scan probe_of(const Scan& gallery, const Eigen::Isometry3d& motion, float noise_mm = 0) {
-  const std::size_t stride = std::max<std::size_t>(1, gallery.points.size() / 3000);
-  const Eigen::Isometry3f m = motion.cast<float>();
-  std::mt19937 rng(5);
-  std::normal_distribution<float> noise(0.0f, 1.0f);
-  Scan p;
-  for (std::size_t i = stride / 2; i < gallery.points.size(); i += stride) {
-    const Eigen::Vector3f e(noise(rng), noise(rng), noise(rng));
-    p.points.push_back(m * (gallery.points[i] + noise_mm * e));
-    p.normals.push_back(m.linear() * gallery.normals[i]);
-  }
-  return p;
-}
+using testing::probe_of;
 
 // RMS over the probe points of |pose q - truth q|.
 double pose_rms(const Scan& probe, const Eigen::Isometry3d& pose, const Eigen::Isometry3d& truth) {

@@ -12,6 +12,7 @@
 #include "enroll/enroll.hpp"
 #include "match/kdtree_matcher.hpp"
 #include "match/matchers.hpp"
+#include "match_test_util.hpp"
 #include "synth/capture.hpp"
 #include "test_util.hpp"
 
@@ -85,21 +86,7 @@ const EnrollResult& face() {
   return r;
 }
 
-// The registered gallery scan, every k-th point (~3,000), moved by `motion`, with Gaussian noise
-// of `noise_mm` per coordinate (fixed seed).
-Scan probe_of(const Scan& gallery, const Eigen::Isometry3d& motion, float noise_mm = 0) {
-  const std::size_t stride = std::max<std::size_t>(1, gallery.points.size() / 3000);
-  const Eigen::Isometry3f m = motion.cast<float>();
-  std::mt19937 rng(5);
-  std::normal_distribution<float> noise(0.0f, 1.0f);
-  Scan p;
-  for (std::size_t i = stride / 2; i < gallery.points.size(); i += stride) {
-    const Eigen::Vector3f e(noise(rng), noise(rng), noise(rng));
-    p.points.push_back(m * (gallery.points[i] + noise_mm * e));
-    p.normals.push_back(m.linear() * gallery.normals[i]);
-  }
-  return p;
-}
+using testing::probe_of;
 
 Eigen::Isometry3d motion(double deg, double mm) {
   Eigen::Isometry3d m = Eigen::Isometry3d::Identity();

@@ -42,6 +42,11 @@ std::size_t remove_statistical_outliers(Scan& scan, const OutlierSettings& setti
 // by their (x, y, z) index from the bounding box's corner. Error(kUsage) for spacing <= 0.
 Scan resample_uniform(const Scan& scan, float spacing_mm);
 
+// Every k-th point (with its normal), k = max(1, size / target): about `target` points in the
+// scan's own order (spread over the whole scan when that order is spatial, as
+// resample_uniform's is). Drops triangles; returns the scan itself when k is 1.
+Scan subsample_stride(const Scan& scan, std::size_t target);
+
 // Keeps the points with keep[i] != 0, remapping triangles; returns the number removed.
 std::size_t keep_points(Scan& scan, const std::vector<char>& keep);
 

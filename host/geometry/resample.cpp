@@ -74,4 +74,16 @@ Scan resample_uniform(const Scan& scan, float spacing_mm) {
   return out;
 }
 
+Scan subsample_stride(const Scan& scan, std::size_t target) {
+  const std::size_t stride =
+      std::max<std::size_t>(1, scan.points.size() / std::max<std::size_t>(target, 1));
+  if (stride == 1) return scan;
+  Scan out;
+  for (std::size_t i = 0; i < scan.points.size(); i += stride) {
+    out.points.push_back(scan.points[i]);
+    if (scan.has_normals()) out.normals.push_back(scan.normals[i]);
+  }
+  return out;
+}
+
 }  // namespace mpuface

@@ -10,6 +10,7 @@
 #include <set>
 #include <string>
 
+#include "geometry/preprocess.hpp"
 #include "mpuface/error.hpp"
 
 namespace mpuface {
@@ -109,27 +110,13 @@ std::vector<MatchResult> run_batch(const Matcher& matcher, const std::vector<con
   return results;
 }
 
-// Every k-th point (and normal) of a probe: about `target` points, spread over the whole crop
-// because prepare_probe's resampling orders points by grid cell.
-Scan sparse_probe(const Scan& probe, std::size_t target) {
-  const std::size_t stride =
-      std::max<std::size_t>(1, probe.points.size() / std::max<std::size_t>(target, 1));
-  if (stride == 1) return probe;
-  Scan out;
-  for (std::size_t i = 0; i < probe.points.size(); i += stride) {
-    out.points.push_back(probe.points[i]);
-    if (probe.has_normals()) out.normals.push_back(probe.normals[i]);
-  }
-  return out;
-}
-
 // The cascade's first stage: each probe's sparse version against every item, in one batch.
 // Returns the screening results, probe-major (probe p, item i at p * n + i).
 std::vector<MatchResult> screen(const Matcher& matcher, const std::vector<const Scan*>& probes,
                                 std::size_t n, const IdentifySettings& settings) {
   std::vector<Scan> sparse;
   sparse.reserve(probes.size());
-  for (const Scan* p : probes) sparse.push_back(sparse_probe(*p, settings.screen_points));
+  for (const Scan* p : probes) sparse.push_back(subsample_stride(*p, settings.screen_points));
   std::vector<const Scan*> sparse_ptrs;
   for (const Scan& p : sparse) sparse_ptrs.push_back(&p);
   IcpSettings icp = settings.icp;
