@@ -40,6 +40,18 @@ add_custom_command(
   DEPENDS ${MPUFACE_KERNEL_FILES} ${CMAKE_SOURCE_DIR}/cmake/embed_kernels.cmake
   COMMENT "Embedding OpenCL kernels"
   VERBATIM)
+# The evaluation's plotting script, embedded the same way (mpuface::eval_embedded), so that
+# `mpuface eval` can write it next to its data without a source tree.
+set(MPUFACE_EVAL_SCRIPTS ${CMAKE_SOURCE_DIR}/host/eval/plot_eval.py)
+set(MPUFACE_EVAL_SCRIPTS_CPP ${CMAKE_BINARY_DIR}/generated/eval_embedded.cpp)
+add_custom_command(
+  OUTPUT ${MPUFACE_EVAL_SCRIPTS_CPP}
+  COMMAND ${CMAKE_COMMAND} -DOUT=${MPUFACE_EVAL_SCRIPTS_CPP} "-DFILES=${MPUFACE_EVAL_SCRIPTS}"
+          -DNAMESPACE=eval_embedded -DFROM=host/eval/
+          -P ${CMAKE_SOURCE_DIR}/cmake/embed_kernels.cmake
+  DEPENDS ${MPUFACE_EVAL_SCRIPTS} ${CMAKE_SOURCE_DIR}/cmake/embed_kernels.cmake
+  COMMENT "Embedding the evaluation's plotting script"
+  VERBATIM)
 
 # The I/O core: no dependency but Eigen, so that the fuzzers can build it alone.
 file(GLOB MPUFACE_IO_SOURCES CONFIGURE_DEPENDS host/core/*.cpp host/io/*.cpp)
@@ -65,9 +77,10 @@ find_package(PNG REQUIRED)
 find_package(SQLite3 REQUIRED)
 
 file(GLOB MPUFACE_LIB_SOURCES CONFIGURE_DEPENDS host/cl/*.cpp host/geometry/*.cpp host/synth/*.cpp
-     host/landmarks/*.cpp host/match/*.cpp
+     host/landmarks/*.cpp host/match/*.cpp host/eval/*.cpp
      gallery/*/*.cpp)
-add_library(mpuface STATIC ${MPUFACE_LIB_SOURCES} ${MPUFACE_KERNELS_CPP})
+add_library(mpuface STATIC ${MPUFACE_LIB_SOURCES} ${MPUFACE_KERNELS_CPP}
+                            ${MPUFACE_EVAL_SCRIPTS_CPP})
 target_include_directories(mpuface PUBLIC host/include ${CMAKE_SOURCE_DIR}/kernels
                                    ${CMAKE_SOURCE_DIR}/gallery PRIVATE host)
 target_compile_definitions(mpuface PUBLIC CL_HPP_TARGET_OPENCL_VERSION=120
@@ -76,6 +89,15 @@ target_link_libraries(mpuface PUBLIC mpuface_io OpenCL::OpenCL OpenMP::OpenMP_CX
                                      nlohmann_json::nlohmann_json Threads::Threads
                               PRIVATE embree OpenMeshCore OpenMeshTools PNG::PNG SQLite::SQLite3)
 target_compile_options(mpuface PRIVATE ${MPUFACE_WARNINGS})
+# The version reports carry: the project version and the commit the build was configured at.
+execute_process(COMMAND git describe --always --dirty WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                OUTPUT_VARIABLE MPUFACE_GIT_DESCRIBE OUTPUT_STRIP_TRAILING_WHITESPACE
+                ERROR_QUIET)
+if(NOT MPUFACE_GIT_DESCRIBE)
+  set(MPUFACE_GIT_DESCRIBE "unknown commit")
+endif()
+set_property(SOURCE host/eval/eval.cpp APPEND PROPERTY COMPILE_DEFINITIONS
+             MPUFACE_VERSION="${PROJECT_VERSION}" MPUFACE_GIT_DESCRIBE="${MPUFACE_GIT_DESCRIBE}")
 
 file(GLOB MPUFACE_CLI_SOURCES CONFIGURE_DEPENDS host/cli/*.cpp)
 add_executable(mpuface_cli ${MPUFACE_CLI_SOURCES})

@@ -25,3 +25,4 @@ endif()
 # Command-line tests: each runs the real binary and checks its exit status and output.
 include(${CMAKE_CURRENT_SOURCE_DIR}/cli_tests.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/cli_bench_tests.cmake)
+include(${CMAKE_CURRENT_SOURCE_DIR}/cli_eval_tests.cmake)

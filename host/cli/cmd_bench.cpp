@@ -1,7 +1,6 @@
 // mpuface bench --dataset DIR --matchers LIST [--gallery-size N] [--probes CATS] [--json]
 //   [--normal gradient|probe|both] [--basin] [--threads 2]: the side-by-side harness of issue 6
 // (host/match/side_by_side.hpp); this file parses options, shows progress and prints.
-#include <chrono>
 #include <cstdio>
 #include <memory>
 #include <sstream>
@@ -12,8 +11,6 @@
 #include "mpuface/error.hpp"
 
 namespace mpuface::cli {
-namespace {
-
 std::vector<std::string> split_list(const std::string& text) {
   std::vector<std::string> out;
   std::stringstream list(text);
@@ -24,41 +21,6 @@ std::vector<std::string> split_list(const std::string& text) {
   }
   return out;
 }
-
-// Stages with a count (enrollment, probes) get a progress bar; the others a line each on stderr.
-class StageProgress {
- public:
-  void operator()(const std::string& stage, std::size_t done, std::size_t total) {
-    if (stage == "enroll" || stage == "probes") {
-      if (!bar_ || stage != stage_) {
-        if (bar_) bar_->finish();
-        bar_ = std::make_unique<ProgressBar>(stage, total);
-        stage_ = stage;
-      }
-      bar_->update(done);
-      if (done == total) {
-        bar_->finish();
-        bar_.reset();
-      }
-      return;
-    }
-    if (done == 0) {
-      start_ = std::chrono::steady_clock::now();
-      std::fprintf(stderr, "%s ...\n", stage.c_str());
-    } else {
-      const double s =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
-      std::fprintf(stderr, "%s: done in %.1f s\n", stage.c_str(), s);
-    }
-  }
-
- private:
-  std::unique_ptr<ProgressBar> bar_;
-  std::string stage_;
-  std::chrono::steady_clock::time_point start_;
-};
-
-}  // namespace
 
 void add_bench_command(CLI::App& app, const GlobalOptions& global, Handler& handler) {
   auto* cmd = app.add_subcommand(

@@ -1,19 +1,20 @@
 // mpuface demo: the longest end-to-end pipeline that exists, on the built-in model with no data
 // files: device self-test, a synthetic GavabDB-layout dataset, its statistics and renders,
-// landmark detection against its truth, enrollment of its gallery scans into a SQLite gallery,
-// identification of probes of the enrolled subjects against it.
+// landmark detection against its truth, then the evaluation of issue 7: enrollment of the
+// frontal1 scans, every other capture identified, adaptive against kdtree, a report with plots.
 #include <cstdio>
 #include <optional>
 
 #include "cl/devices.hpp"
 #include "cl/selftest.hpp"
 #include "cli/commands.hpp"
-#include "cli/match_cli.hpp"
 #include "cli/progress.hpp"
-#include "enroll/enroll_batch.hpp"
+#include "eval/eval.hpp"
+#include "eval/report.hpp"
 #include "geometry/scan_stats.hpp"
 #include "landmarks/landmark_eval.hpp"
 #include "mpuface/scan_io.hpp"
+#include "store/gallery_store.hpp"
 #include "synth/dataset.hpp"
 #include "synth/render.hpp"
 
@@ -22,7 +23,7 @@ namespace mpuface::cli {
 void add_demo_command(CLI::App& app, const GlobalOptions& global, Handler& handler) {
   auto* cmd = app.add_subcommand("demo", "Run the whole pipeline on the built-in face model");
   auto s = std::make_shared<synth::SynthSettings>();
-  s->subjects = 10;
+  s->subjects = 30;
   s->out = "out/demo";
   cmd->add_option("--subjects", s->subjects, "Synthetic subjects")->capture_default_str();
   cmd->add_option("--seed", s->seed, "Random seed")->capture_default_str();
@@ -68,8 +69,8 @@ void add_demo_command(CLI::App& app, const GlobalOptions& global, Handler& handl
       }
       std::printf("== 5. landmarks (HK curvature on coarse MPU levels) against the truth\n");
       LandmarkEvalSettings ls;
-      ls.categories = {"frontal1", "arriba", "sonrisa"};  // neutral, pose, expression
-      std::optional<ProgressBar> lm_bar;                  // the total is known at the first call
+      ls.categories = {"frontal1", "sonrisa"};  // neutral, expression
+      std::optional<ProgressBar> lm_bar;        // the total is known at the first call
       const LandmarkEvalReport lr = evaluate_landmarks(dataset / "manifest.csv", ls,
                                                        [&](std::size_t done, std::size_t total) {
                                                          if (!lm_bar)
@@ -83,33 +84,56 @@ void add_demo_command(CLI::App& app, const GlobalOptions& global, Handler& handl
           "docs/benchmarks.md), %zu without landmarks\n",
           lr.all.scans, lr.all.ms_per_scan, lr.all.landmarks[0].median_mm,
           lr.all.landmarks[1].median_mm, lr.all.landmarks[2].median_mm, lr.all.failed);
-      std::printf("== 6. enrollment: MPU implicit, landmarks, canonical upper face baked\n");
-      const std::filesystem::path db = s->out / "gallery.db";
-      for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(db.string() + suffix);
-      GalleryStore store = GalleryStore::open(db, true);
-      const auto jobs = manifest_jobs(dataset / "manifest.csv", "gallery");
-      ProgressBar enroll_bar("   enroll", jobs.size());
-      const EnrollBatchReport er = enroll_batch(store, jobs, EnrollSettings{},
-                                                [&](std::size_t done) { enroll_bar.update(done); });
-      enroll_bar.finish();
-      std::size_t bytes = 0;
-      for (const EnrolledTemplate& t : er.enrolled) bytes += t.bytes;
-      const double n = er.enrolled.empty() ? 1.0 : static_cast<double>(er.enrolled.size());
       std::printf(
-          "   %zu templates (%zu rejected) in %.1f s into %s: %.0f KB a template, MPU fit "
-          "%.0f ms, bake %.0f ms a scan\n",
-          er.enrolled.size(), er.rejected.size(), er.seconds, db.string().c_str(),
-          static_cast<double>(bytes) / n / 1024.0, er.total.fit_ms / n, er.total.bake_ms / n);
-      const CheckReport check = store.check();
-      std::printf("   gallery check: %s\n", check.ok() ? "OK" : check.problems.front().c_str());
-      std::printf("== 7. identification: frontal2 and sonrisa of each enrolled subject (1:N)\n");
-      const bool identified = demo_identification(dataset, store, global);
+          "== 6. evaluation (issue 7): enroll frontal1 (MPU implicit, landmarks, canonical upper "
+          "face baked), probe with every other capture, adaptive (OpenCL) against kdtree\n");
+      eval::EvalSettings es;
+      es.dataset = dataset;
+      es.matchers = {"adaptive", "kdtree"};
+      es.device = global.device;
+      es.cache_dir = s->out / "report" / "cache";
+      StageProgress progress;
+      const eval::EvalReport report = eval::run_eval(
+          es, [&progress](const std::string& stage, std::size_t done, std::size_t total) {
+            progress("   " + stage, done, total);
+          });
+      const eval::WrittenReport written = eval::write_report(report, s->out / "report");
+      std::printf("%s", eval::rank1_table(report).c_str());
+      bool matched = true;
+      double adaptive_ms = 0, kdtree_ms = 0;
+      for (const eval::MatcherEval& m : report.matchers) {
+        if (!m.error.empty()) {
+          std::printf("   %s failed: %s\n", m.name.c_str(), m.error.c_str());
+          matched = false;
+          continue;
+        }
+        (m.name == "adaptive" ? adaptive_ms : kdtree_ms) = m.ms_per_match;
+        std::printf("   %-9s EER %.1f %%, FNMR at FMR 1 %% %.1f %%, %.3f ms a match\n",
+                    m.name.c_str(), 100 * m.verify.eer, 100 * m.verify.fnmr_at_fmr_1e2,
+                    m.ms_per_match);
+      }
+      if (adaptive_ms > 0 && kdtree_ms > 0) {
+        std::printf("   speed: adaptive is %.1fx kdtree (same pairs, same ICP settings)\n",
+                    kdtree_ms / adaptive_ms);
+      }
       std::printf(
-          "demo done: look at the PNGs above; manifest at %s; try\n  mpuface gallery list "
-          "--gallery %s\n  mpuface identify --gallery %s %s\n",
+          "   %zu of %zu gallery scans enrolled, %zu of %zu probes without landmarks "
+          "(misses; the profiles)\n",
+          report.gallery_subjects.size(), report.gallery_scans, report.failed_to_acquire,
+          report.probes.size());
+      std::printf("   report: %s (%zu files%s%s)\n",
+                  (s->out / "report" / "report.md").string().c_str(), written.files.size(),
+                  written.plot_error.empty() ? "" : "; ", written.plot_error.c_str());
+      std::filesystem::path db = dataset / "eval_gallery.db";
+      if (!std::filesystem::exists(db)) db = es.cache_dir / "eval_gallery.db";
+      const CheckReport check = GalleryStore::open(db, false).check();
+      std::printf("== 7. gallery check: %s\n", check.ok() ? "OK" : check.problems.front().c_str());
+      std::printf(
+          "demo done: look at the PNGs above and the report; manifest at %s; try\n  mpuface "
+          "gallery list --gallery %s\n  mpuface identify --gallery %s %s\n",
           (dataset / "manifest.csv").string().c_str(), db.string().c_str(), db.string().c_str(),
           (dataset / "cara1_sonrisa.ply").string().c_str());
-      return st.pass && check.ok() && er.rejected.empty() && identified ? 0 : 1;
+      return st.pass && check.ok() && matched ? 0 : 1;
     };
   });
 }

@@ -27,6 +27,9 @@ void add_synth_command(CLI::App& app, const GlobalOptions&, Handler& handler) {
                   "izquierda,derecha (default: all)");
   cmd->add_option("--gallery-category", s->gallery_category, "Category with role 'gallery'")
       ->capture_default_str();
+  cmd->add_option("--set", s->preset_overrides,
+                  "Override a preset number, key=value (repeatable; keys as in dataset.json's "
+                  "preset, e.g. expression_strength=0.6)");
   cmd->add_option("--out", s->out, "Output folder")->required();
   cmd->callback([&handler, s, categories] {
     handler = [s, categories] {

@@ -3,6 +3,7 @@
 
 #include <functional>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
@@ -29,5 +30,9 @@ void add_identify_command(CLI::App& app, const GlobalOptions& global, Handler& h
 void add_verify_command(CLI::App& app, const GlobalOptions& global, Handler& handler);
 void add_match_command(CLI::App& app, const GlobalOptions& global, Handler& handler);
 void add_bench_command(CLI::App& app, const GlobalOptions& global, Handler& handler);
+void add_eval_command(CLI::App& app, const GlobalOptions& global, Handler& handler);
+
+// "a, b,c" -> {"a", "b", "c"} (blanks trimmed, empty items dropped).
+std::vector<std::string> split_list(const std::string& text);
 
 }  // namespace mpuface::cli

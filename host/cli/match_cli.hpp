@@ -55,10 +55,4 @@ nlohmann::json pose_json(const Eigen::Isometry3d& pose);
 // mean, sd, histogram (and its range), score.
 nlohmann::json result_json(const MatchResult& r, const IcpSettings& icp);
 
-// The demo's last step (demo_identify.cpp): frontal2 and sonrisa of every enrolled subject of
-// the demo dataset identified against `store` in one batch with "adaptive", else adaptive-cpu;
-// prints rank-1 and ms a match. False when no probe could be prepared.
-bool demo_identification(const std::filesystem::path& dataset, const GalleryStore& store,
-                         const GlobalOptions& global);
-
 }  // namespace mpuface::cli

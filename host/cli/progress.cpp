@@ -40,4 +40,28 @@ void ProgressBar::finish() {
   if (tty_) std::fprintf(stderr, "\n");
 }
 
+void StageProgress::operator()(const std::string& stage, std::size_t done, std::size_t total) {
+  if (total > 1) {
+    if (!bar_ || stage != stage_) {
+      if (bar_) bar_->finish();
+      bar_ = std::make_unique<ProgressBar>(stage, total);
+      stage_ = stage;
+    }
+    bar_->update(done);
+    if (done == total) {
+      bar_->finish();
+      bar_.reset();
+    }
+    return;
+  }
+  if (done == 0) {
+    start_ = std::chrono::steady_clock::now();
+    std::fprintf(stderr, "%s ...\n", stage.c_str());
+  } else {
+    const double s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    std::fprintf(stderr, "%s: done in %.1f s\n", stage.c_str(), s);
+  }
+}
+
 }  // namespace mpuface::cli

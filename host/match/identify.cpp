@@ -32,6 +32,7 @@ LoadedGallery load_gallery(const GalleryStore& store, bool with_scans) {
   for (GalleryStore::Loaded& l : loaded) {
     g.subjects.push_back(l.row.subject);
     g.template_ids.push_back(l.row.id);
+    g.sources.push_back(l.row.source_name);
     g.templates.push_back(std::move(l.tmpl));
   }
   if (with_scans) {
@@ -43,6 +44,10 @@ LoadedGallery load_gallery(const GalleryStore& store, bool with_scans) {
 
 bool matcher_needs_scans(const std::string& matcher_name) {
   return matcher_name != "adaptive" && matcher_name != "adaptive-cpu";
+}
+
+bool matcher_whole_face(const std::string& matcher_name) {
+  return matcher_name == "kdtree-classic";
 }
 
 namespace {

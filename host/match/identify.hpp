@@ -20,7 +20,8 @@ struct LoadedGallery {
   std::vector<Scan> scans;  // registered scans, item order; empty unless loaded
   std::vector<std::string> subjects;
   std::vector<std::int64_t> template_ids;
-  std::string name;  // where it came from (the store's path), for error messages
+  std::vector<std::string> sources;  // the enrolled scan's source name, item order
+  std::string name;                  // where it came from (the store's path), for error messages
 
   std::size_t size() const { return templates.size(); }
   std::vector<GalleryItem> items() const;  // scan pointers null when scans are not loaded
@@ -32,6 +33,11 @@ LoadedGallery load_gallery(const GalleryStore& store, bool with_scans);
 // Whether a matcher needs the registered scans (the baselines) or only the templates
 // ("adaptive", "adaptive-cpu"): what load_gallery's `with_scans` should be for it.
 bool matcher_needs_scans(const std::string& matcher_name);
+
+// Whether a matcher works on whole faces ("kdtree-classic": the papers' classic ICP) rather than
+// on the upper-face crops the templates and prepared probes hold: its probes are prepared with
+// ProbeSettings::upper_face_only off, and its gallery scans are the whole canonical faces.
+bool matcher_whole_face(const std::string& matcher_name);
 
 struct IdentifySettings {
   std::size_t top_k = 10;   // candidates returned (0 = all)

@@ -40,9 +40,13 @@ namespace {
 
 class KdTreeMatcher final : public Matcher {
  public:
-  explicit KdTreeMatcher(bool point_to_plane) : point_to_plane_(point_to_plane) {}
+  KdTreeMatcher(bool point_to_plane, bool classic)
+      : point_to_plane_(point_to_plane && !classic), classic_(classic) {}
 
-  std::string name() const override { return point_to_plane_ ? "kdtree" : "kdtree-point-to-point"; }
+  std::string name() const override {
+    if (classic_) return "kdtree-classic";
+    return point_to_plane_ ? "kdtree" : "kdtree-point-to-point";
+  }
 
   void prepare(const std::vector<GalleryItem>& gallery) override {
     std::vector<const Scan*> scans;
@@ -74,12 +78,21 @@ class KdTreeMatcher final : public Matcher {
     const KdTreeCorrespondence step{&trees_[item], scans_[item], point_to_plane_,
                                     settings.normal == CorrespondenceNormal::kProbeNormal};
     const bool normals = probe.normals.size() == probe.points.size();
+    IcpSettings icp = settings;
+    if (classic_) {
+      // The classic ICP of the papers' baselines (Besl & McKay; Mahoor's "ICP" column): every
+      // point counts at every iteration, so T is effectively infinite. Probe and target are the
+      // whole faces the caller gives (matcher_whole_face), not the upper-face crops.
+      icp.tolerance_start_mm = icp.tolerance_end_mm = kClassicToleranceMm;
+    }
     return run_icp(probe.points, normals ? probe.normals : no_normals_, CorrespondenceFn(step),
-                   initial, settings);
+                   initial, icp);
   }
 
  private:
+  static constexpr double kClassicToleranceMm = 1e9;
   bool point_to_plane_;
+  bool classic_;
   Scan empty_;                               // stands in for a missing gallery scan
   std::vector<Eigen::Vector3f> no_normals_;  // a probe without (matching) normals
   std::vector<const Scan*> scans_;
@@ -89,7 +102,11 @@ class KdTreeMatcher final : public Matcher {
 }  // namespace
 
 std::unique_ptr<Matcher> make_kdtree_matcher(bool point_to_plane) {
-  return std::make_unique<KdTreeMatcher>(point_to_plane);
+  return std::make_unique<KdTreeMatcher>(point_to_plane, false);
+}
+
+std::unique_ptr<Matcher> make_kdtree_classic_matcher() {
+  return std::make_unique<KdTreeMatcher>(false, true);
 }
 
 }  // namespace mpuface

@@ -7,8 +7,8 @@
 namespace mpuface {
 
 std::vector<std::string> matcher_names() {
-  return {"adaptive",       "adaptive-cpu", "kdtree", "kdtree-point-to-point",
-          "embree-closest", "embree-ray"};
+  return {"adaptive",       "adaptive-cpu",   "kdtree",    "kdtree-point-to-point",
+          "kdtree-classic", "embree-closest", "embree-ray"};
 }
 
 std::unique_ptr<Matcher> make_matcher(const std::string& name, const MatcherOptions& options) {
@@ -17,6 +17,7 @@ std::unique_ptr<Matcher> make_matcher(const std::string& name, const MatcherOpti
   if (name == "adaptive-cpu") return make_adaptive_cpu_matcher();
   if (name == "kdtree") return make_kdtree_matcher(true);
   if (name == "kdtree-point-to-point") return make_kdtree_matcher(false);
+  if (name == "kdtree-classic") return make_kdtree_classic_matcher();
   if (name == "embree-closest") return make_embree_matcher(false);
   if (name == "embree-ray") return make_embree_matcher(true);
   std::string known;

@@ -18,6 +18,10 @@ std::unique_ptr<Matcher> make_adaptive_ocl_matcher(const MatcherOptions& options
 // kdtree_matcher.cpp: nearest neighbour on the registered gallery scan (nanoflann via KdTree),
 // point-to-plane with the gallery normal (or point-to-point when `point_to_plane` is false).
 std::unique_ptr<Matcher> make_kdtree_matcher(bool point_to_plane = true);
+// "kdtree-classic" (issue 7): the papers' classic ICP baseline, point-to-point on the whole face
+// with no trimming (every point at every iteration); give it whole-face probes and gallery scans
+// (matcher_whole_face in identify.hpp).
+std::unique_ptr<Matcher> make_kdtree_classic_matcher();
 
 // embree_matcher.cpp: correspondences on the registered gallery mesh with Embree:
 // the closest point (rtcPointQuery) or, when `ray` is true, the intersection of the probe

@@ -21,12 +21,15 @@ PreparedProbe prepare_probe(const Scan& raw, const std::string& source_name,
                                  ") and the fallback is off");
   }
   out.to_canonical = out.landmarks.to_canonical;
-  Scan crop = crop_upper_face(clean, out.to_canonical, settings.crop);
+  Scan crop = settings.upper_face_only ? crop_upper_face(clean, out.to_canonical, settings.crop)
+                                       : transform_scan(clean, out.to_canonical);
   if (settings.spacing_mm > 0 && !crop.empty()) crop = resample_uniform(crop, settings.spacing_mm);
   constexpr std::size_t kMinPoints = 100;
   if (crop.points.size() < kMinPoints) {
-    throw_parse(source_name, "the upper-face crop keeps " + std::to_string(crop.points.size()) +
-                                 " points (fewer than " + std::to_string(kMinPoints) + ")");
+    throw_parse(source_name,
+                std::string(settings.upper_face_only ? "the upper-face crop" : "the face") +
+                    " keeps " + std::to_string(crop.points.size()) + " points (fewer than " +
+                    std::to_string(kMinPoints) + ")");
   }
   out.scan = std::move(crop);
   out.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();

@@ -16,10 +16,11 @@
 namespace mpuface {
 
 struct ProbeSettings {
-  EnrollSettings clean;        // the same checks and cleaning as enrollment (and its MPU settings)
-  CropSettings crop;           // the same upper-face crop as the templates
-  float spacing_mm = 2.0f;     // uniform resampling of the crop (0 keeps every point)
-  bool allow_fallback = true;  // accept a symmetry-fallback frame (else Error)
+  EnrollSettings clean;         // the same checks and cleaning as enrollment (and its MPU settings)
+  CropSettings crop;            // the same upper-face crop as the templates
+  bool upper_face_only = true;  // false: the whole canonical face (kdtree-classic, issue 7)
+  float spacing_mm = 2.0f;      // uniform resampling of the crop (0 keeps every point)
+  bool allow_fallback = true;   // accept a symmetry-fallback frame (else Error)
 };
 
 struct PreparedProbe {

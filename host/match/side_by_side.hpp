@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "bake/template.hpp"
+#include "enroll/enroll_batch.hpp"
 #include "match/basin.hpp"
 #include "match/matcher.hpp"
 #include "match/probe.hpp"
@@ -29,6 +30,7 @@ using BenchProgress =
 
 struct BenchGallery {
   std::vector<std::string> subjects;  // one template a subject, in manifest order
+  std::vector<std::string> sources;   // the enrolled scan's file name, item order
   std::vector<Template> templates;
   std::vector<Scan> scans;            // registered scans (the baselines' targets)
   std::vector<std::string> rejected;  // gallery scans enrollment refused, "path: reason"
@@ -45,10 +47,11 @@ BenchGallery load_bench_gallery(const std::filesystem::path& dataset,
 
 struct BenchProbe {
   std::string subject, category, path;
-  Scan scan;            // canonical upper face, resampled (empty when preparation failed)
-  std::string error;    // why prepare_probe refused it (the probe then counts as a miss)
-  double prep_ms = 0;   // prepare_probe's time (when it ran; the cache keeps the first run's)
-  bool cached = false;  // read back from DIR/bench_probes/ (same source bytes and settings)
+  Scan scan;              // canonical upper face, resampled (empty when preparation failed)
+  std::string error;      // why prepare_probe refused it (the probe then counts as a miss)
+  std::string landmarks;  // how its frame was found: "hk" or "fallback" (empty on failure)
+  double prep_ms = 0;     // prepare_probe's time (when it ran; the cache keeps the first run's)
+  bool cached = false;    // read back from DIR/bench_probes/ (same source bytes and settings)
 };
 
 // The probes of `categories` whose subject is in `subjects`, prepared in parallel, manifest order;
@@ -58,6 +61,28 @@ std::vector<BenchProbe> load_bench_probes(const std::filesystem::path& dataset,
                                           const std::vector<std::string>& subjects,
                                           const ProbeSettings& settings = {},
                                           const BenchProgress& progress = {});
+
+// The same two loaders on explicit lists (`mpuface eval`: manifest roles, GavabDB folders).
+// The gallery is cached as cache_dir/<cache_name>.db (+ .key: the jobs' bytes, the settings and
+// `key_extra`); with one_per_subject false every job's template is kept. Probes are cached in
+// cache_dir/<probe_cache_dir(settings)>/, keyed per scan.
+struct ProbeJob {
+  std::string subject, category;
+  std::filesystem::path path;
+};
+BenchGallery load_gallery_jobs(const std::vector<EnrollJob>& jobs,
+                               const std::filesystem::path& cache_dir,
+                               const std::string& cache_name, const std::string& key_extra,
+                               const EnrollSettings& enroll, const BenchProgress& progress,
+                               bool one_per_subject);
+std::vector<BenchProbe> load_probe_jobs(const std::vector<ProbeJob>& jobs,
+                                        const std::filesystem::path& cache_dir,
+                                        const ProbeSettings& settings,
+                                        const BenchProgress& progress,
+                                        const std::string& stage = "probes");
+// "bench_probes" for upper-face probes, "bench_probes_whole" for whole faces (kdtree-classic),
+// with the spacing appended when it is not the default 2 mm.
+std::string probe_cache_dir(const ProbeSettings& settings);
 
 enum class NormalChoice { kGradient, kProbe, kBoth };  // --normal gradient|probe|both
 

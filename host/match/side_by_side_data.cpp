@@ -31,16 +31,15 @@ std::string hex64(std::uint64_t v) {
 
 // What the cached gallery depends on: the manifest, every gallery scan's bytes and the
 // enrollment settings that change a template. A different key means re-enrollment.
-std::string cache_key(const std::string& manifest_bytes, const std::vector<EnrollJob>& jobs,
-                      const std::string& category, const EnrollSettings& s) {
+std::string cache_key(const std::string& key_extra, const std::vector<EnrollJob>& jobs,
+                      const EnrollSettings& s) {
   std::ostringstream key;
-  key << "mpuface bench gallery v1\ncategory " << category << "\nmanifest "
-      << hex64(fnv1a64(manifest_bytes)) << "\nbake voxel " << s.bake.voxel_mm << " band "
-      << s.bake.band_mm << " validity " << s.bake.validity_radius_mm << "\nmpu eps "
-      << s.mpu.epsilon_mm << " level " << s.mpu.max_level << " nmin " << s.mpu.n_min
-      << "\nfallback " << s.allow_fallback << "\ncrop " << s.crop.below_mm << ' ' << s.crop.above_mm
-      << ' ' << s.crop.half_width_mm << ' ' << s.crop.depth_mm << ' ' << s.crop.corner_radius_mm
-      << '\n';
+  key << "mpuface bench gallery v1\n"
+      << key_extra << "\nbake voxel " << s.bake.voxel_mm << " band " << s.bake.band_mm
+      << " validity " << s.bake.validity_radius_mm << "\nmpu eps " << s.mpu.epsilon_mm << " level "
+      << s.mpu.max_level << " nmin " << s.mpu.n_min << "\nfallback " << s.allow_fallback
+      << "\ncrop " << s.crop.below_mm << ' ' << s.crop.above_mm << ' ' << s.crop.half_width_mm
+      << ' ' << s.crop.depth_mm << ' ' << s.crop.corner_radius_mm << '\n';
   for (const EnrollJob& j : jobs) {
     key << j.subject << ' ' << j.path.filename().string() << ' '
         << hex64(fnv1a64(read_file_bytes(j.path))) << '\n';
@@ -78,13 +77,13 @@ void remove_db(const std::filesystem::path& db) {
 // <scan>.key holding what it depends on (the source bytes, the probe settings) and the outcome.
 std::string probe_key(const std::string& source_bytes, const ProbeSettings& s) {
   std::ostringstream key;
-  key << "mpuface bench probe v1\nsource " << hex64(fnv1a64(source_bytes)) << "\nspacing "
-      << s.spacing_mm << "\ncrop " << s.crop.below_mm << ' ' << s.crop.above_mm << ' '
-      << s.crop.half_width_mm << ' ' << s.crop.depth_mm << ' ' << s.crop.corner_radius_mm
-      << "\nmpu eps " << s.clean.mpu.epsilon_mm << " level " << s.clean.mpu.max_level << " nmin "
-      << s.clean.mpu.n_min << "\nfallback " << s.allow_fallback << ' ' << s.clean.allow_fallback
-      << "\nclean " << s.clean.min_points << ' ' << s.clean.remove_spikes << ' '
-      << s.clean.remove_outliers << '\n';
+  key << "mpuface bench probe v2\nsource " << hex64(fnv1a64(source_bytes)) << "\nspacing "
+      << s.spacing_mm << "\nupper face " << s.upper_face_only << "\ncrop " << s.crop.below_mm << ' '
+      << s.crop.above_mm << ' ' << s.crop.half_width_mm << ' ' << s.crop.depth_mm << ' '
+      << s.crop.corner_radius_mm << "\nmpu eps " << s.clean.mpu.epsilon_mm << " level "
+      << s.clean.mpu.max_level << " nmin " << s.clean.mpu.n_min << "\nfallback " << s.allow_fallback
+      << ' ' << s.clean.allow_fallback << "\nclean " << s.clean.min_points << ' '
+      << s.clean.remove_spikes << ' ' << s.clean.remove_outliers << '\n';
   return key.str();
 }
 constexpr const char* kResultMarker = "-- result\n";
@@ -106,6 +105,7 @@ bool load_cached_probe(const std::filesystem::path& stem, const std::string& key
     p.error = word.substr(6);
     return true;
   }
+  if (word.rfind("landmarks ", 0) == 0) p.landmarks = word.substr(10);
   try {
     p.scan = read_scan(stem.string() + ".ply");
   } catch (const Error&) {
@@ -120,6 +120,7 @@ void store_cached_probe(const std::filesystem::path& stem, const std::string& ke
     if (p.error.empty()) write_scan(p.scan, stem.string() + ".ply");
     std::string text = key + kResultMarker + "ms " + std::to_string(p.prep_ms) + "\n";
     if (!p.error.empty()) text += "error " + p.error + "\n";
+    if (p.error.empty()) text += "landmarks " + p.landmarks + "\n";
     write_file_bytes(stem.string() + ".key", text);  // last: a half-written entry has no key
   } catch (const Error&) {
     // A read-only dataset only loses the cache.
@@ -127,6 +128,54 @@ void store_cached_probe(const std::filesystem::path& stem, const std::string& ke
 }
 
 }  // namespace
+
+std::string probe_cache_dir(const ProbeSettings& settings) {
+  std::string dir = settings.upper_face_only ? "bench_probes" : "bench_probes_whole";
+  if (settings.spacing_mm != 2.0f) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "_%.2gmm", static_cast<double>(settings.spacing_mm));
+    dir += buf;
+  }
+  return dir;
+}
+
+BenchGallery load_gallery_jobs(const std::vector<EnrollJob>& jobs,
+                               const std::filesystem::path& cache_dir,
+                               const std::string& cache_name, const std::string& key_extra,
+                               const EnrollSettings& enroll, const BenchProgress& progress,
+                               bool one_per_subject) {
+  const std::string key = cache_key(key_extra, jobs, enroll);
+  const std::filesystem::path db = cache_dir / (cache_name + ".db");
+  const std::filesystem::path key_file = cache_dir / (cache_name + ".key");
+  BenchGallery g;
+  g.from_cache = std::filesystem::exists(db) && read_cache_key(key_file, key, g.rejected);
+  if (!g.from_cache) {
+    g.rejected.clear();
+    remove_db(db);
+    std::error_code ec;
+    std::filesystem::remove(key_file, ec);
+    GalleryStore store = GalleryStore::open(db, true);
+    if (progress) progress("enroll", 0, jobs.size());
+    const EnrollBatchReport r = enroll_batch(store, jobs, enroll, [&](std::size_t done) {
+      if (progress) progress("enroll", done, jobs.size());
+    });
+    for (const auto& [job, reason] : r.rejected) g.rejected.push_back(reason);
+    g.enroll_seconds = r.seconds;
+    std::string text = key + kRejectedMarker + "\n";
+    for (const std::string& line : g.rejected) text += line + "\n";
+    write_file_bytes(key_file, text);  // written last: an interrupted run re-enrolls
+  }
+  LoadedGallery loaded = load_gallery(GalleryStore::open(db, false), true);
+  std::set<std::string> have;
+  for (std::size_t i = 0; i < loaded.size(); ++i) {
+    if (one_per_subject && !have.insert(loaded.subjects[i]).second) continue;
+    g.subjects.push_back(loaded.subjects[i]);
+    g.sources.push_back(i < loaded.sources.size() ? loaded.sources[i] : std::string());
+    g.templates.push_back(std::move(loaded.templates[i]));
+    g.scans.push_back(std::move(loaded.scans[i]));
+  }
+  return g;
+}
 
 BenchGallery load_bench_gallery(const std::filesystem::path& dataset,
                                 const std::string& gallery_category, const EnrollSettings& enroll,
@@ -145,60 +194,29 @@ BenchGallery load_bench_gallery(const std::filesystem::path& dataset,
     throw Error(ErrorKind::kUsage, manifest_path.string() + " has no '" + gallery_category +
                                        "' scans to enroll as the gallery");
   }
-  const std::string key = cache_key(manifest_bytes, jobs, gallery_category, enroll);
-  const std::filesystem::path db = dataset / kCacheDb;
-  BenchGallery g;
-  g.from_cache =
-      std::filesystem::exists(db) && read_cache_key(dataset / kCacheKey, key, g.rejected);
-  if (!g.from_cache) {
-    g.rejected.clear();
-    remove_db(db);
-    std::error_code ec;
-    std::filesystem::remove(dataset / kCacheKey, ec);
-    GalleryStore store = GalleryStore::open(db, true);
-    if (progress) progress("enroll", 0, jobs.size());
-    const EnrollBatchReport r = enroll_batch(store, jobs, enroll, [&](std::size_t done) {
-      if (progress) progress("enroll", done, jobs.size());
-    });
-    for (const auto& [job, reason] : r.rejected) g.rejected.push_back(reason);
-    g.enroll_seconds = r.seconds;
-    std::string text = key + kRejectedMarker + "\n";
-    for (const std::string& line : g.rejected) text += line + "\n";
-    write_file_bytes(dataset / kCacheKey, text);  // written last: an interrupted run re-enrolls
-  }
-  LoadedGallery loaded = load_gallery(GalleryStore::open(db, false), true);
-  std::set<std::string> have;
-  for (std::size_t i = 0; i < loaded.size(); ++i) {
-    if (!have.insert(loaded.subjects[i]).second) continue;  // one template a subject
-    g.subjects.push_back(loaded.subjects[i]);
-    g.templates.push_back(std::move(loaded.templates[i]));
-    g.scans.push_back(std::move(loaded.scans[i]));
-  }
-  return g;
+  const std::string extra =
+      "category " + gallery_category + "\nmanifest " + hex64(fnv1a64(manifest_bytes));
+  return load_gallery_jobs(jobs, dataset, "bench_gallery", extra, enroll, progress, true);
 }
 
-std::vector<BenchProbe> load_bench_probes(const std::filesystem::path& dataset,
-                                          const std::vector<std::string>& categories,
-                                          const std::vector<std::string>& subjects,
-                                          const ProbeSettings& settings,
-                                          const BenchProgress& progress) {
-  const Manifest manifest = read_manifest(dataset / "manifest.csv");
-  const std::set<std::string> wanted(subjects.begin(), subjects.end());
+std::vector<BenchProbe> load_probe_jobs(const std::vector<ProbeJob>& jobs,
+                                        const std::filesystem::path& cache_root,
+                                        const ProbeSettings& settings,
+                                        const BenchProgress& progress, const std::string& stage) {
   std::vector<BenchProbe> probes;
-  for (const ManifestEntry& e : manifest.entries) {
-    if (!wanted.count(e.subject)) continue;
-    if (std::find(categories.begin(), categories.end(), e.category) == categories.end()) continue;
+  probes.reserve(jobs.size());
+  for (const ProbeJob& j : jobs) {
     BenchProbe p;
-    p.subject = e.subject;
-    p.category = e.category;
-    p.path = (dataset / e.path).string();
+    p.subject = j.subject;
+    p.category = j.category;
+    p.path = j.path.string();
     probes.push_back(std::move(p));
   }
-  const std::filesystem::path cache_dir = dataset / "bench_probes";
+  const std::filesystem::path cache_dir = cache_root / probe_cache_dir(settings);
   std::error_code ec;
   std::filesystem::create_directories(cache_dir, ec);
   std::size_t done = 0;
-  if (progress) progress("probes", 0, probes.size());
+  if (progress) progress(stage, 0, probes.size());
   const auto n = static_cast<std::ptrdiff_t>(probes.size());
 #pragma omp parallel for schedule(dynamic, 1)
   for (std::ptrdiff_t i = 0; i < n; ++i) {
@@ -214,6 +232,7 @@ std::vector<BenchProbe> load_bench_probes(const std::filesystem::path& dataset,
         PreparedProbe prepared = prepare_probe(raw, p.path, settings);
         p.scan = std::move(prepared.scan);
         p.prep_ms = prepared.ms;
+        p.landmarks = landmark_method_name(prepared.landmarks.method);
       }
     } catch (const Error& e) {
       p.error = e.what();
@@ -221,9 +240,25 @@ std::vector<BenchProbe> load_bench_probes(const std::filesystem::path& dataset,
     // Cached only once the source was read: a missing file is not remembered as a failure.
     if (!p.cached && !key.empty()) store_cached_probe(stem, key, p);
 #pragma omp critical(mpuface_bench_probe_progress)
-    if (progress) progress("probes", ++done, probes.size());
+    if (progress) progress(stage, ++done, probes.size());
   }
   return probes;
+}
+
+std::vector<BenchProbe> load_bench_probes(const std::filesystem::path& dataset,
+                                          const std::vector<std::string>& categories,
+                                          const std::vector<std::string>& subjects,
+                                          const ProbeSettings& settings,
+                                          const BenchProgress& progress) {
+  const Manifest manifest = read_manifest(dataset / "manifest.csv");
+  const std::set<std::string> wanted(subjects.begin(), subjects.end());
+  std::vector<ProbeJob> jobs;
+  for (const ManifestEntry& e : manifest.entries) {
+    if (!wanted.count(e.subject)) continue;
+    if (std::find(categories.begin(), categories.end(), e.category) == categories.end()) continue;
+    jobs.push_back({e.subject, e.category, dataset / e.path});
+  }
+  return load_probe_jobs(jobs, dataset, settings, progress);
 }
 
 }  // namespace mpuface

@@ -1,0 +1,369 @@
+// run_eval (eval.hpp): the protocol's gallery enrolled (cached), its probes prepared (cached),
+// every matcher on all (probe, template) pairs from the identity (both are in the canonical
+// frame), and the metrics (metrics.hpp) per category and over all probes.
+#include "eval/eval.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <ctime>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <nlohmann/json.hpp>
+
+#include "cl/devices.hpp"
+#include "eval/protocol.hpp"
+#include "match/identify.hpp"
+#include "mpuface/error.hpp"
+
+namespace mpuface::eval {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+double process_cpu_ms() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
+}
+
+std::string utc_now() {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+// dataset.json of a `mpuface synth` folder: the seed, model and preset.
+void read_dataset_json(const std::filesystem::path& dir, EvalReport& r) {
+  std::ifstream in(dir / "dataset.json");
+  if (!in) return;
+  try {
+    const nlohmann::json j = nlohmann::json::parse(in);
+    if (j.contains("seed") && j["seed"].is_number_unsigned()) {
+      r.seed = j["seed"].get<std::uint64_t>();
+      r.has_seed = true;
+    }
+    std::string model = j.value("model_name", std::string());
+    std::string preset;
+    if (j.contains("preset") && j["preset"].is_object()) {
+      preset = j["preset"].value("name", std::string());
+    }
+    r.dataset_name = model + (preset.empty() ? "" : ", " + preset + " preset") +
+                     (j.contains("subjects") ? ", " + j["subjects"].dump() + " subjects" : "");
+  } catch (const nlohmann::json::exception&) {
+    r.dataset_name = "(dataset.json unreadable)";
+  }
+}
+
+// A folder we may write caches into: the dataset itself, else the report folder's cache/.
+bool writable(const std::filesystem::path& dir) {
+  const std::filesystem::path probe = dir / ".mpuface_write_test";
+  std::ofstream out(probe);
+  if (!out) return false;
+  out.close();
+  std::error_code ec;
+  std::filesystem::remove(probe, ec);
+  return true;
+}
+
+std::vector<std::string> ordered_categories(const std::vector<BenchProbe>& probes) {
+  std::vector<std::string> present, out;
+  for (const BenchProbe& p : probes) {
+    if (std::find(present.begin(), present.end(), p.category) == present.end()) {
+      present.push_back(p.category);
+    }
+  }
+  for (const CategoryName& c : kCategoryNames) {
+    if (std::find(present.begin(), present.end(), c.category) != present.end()) {
+      out.push_back(c.category);
+    }
+  }
+  for (const std::string& c : present) {
+    if (std::find(out.begin(), out.end(), c) == out.end()) out.push_back(c);
+  }
+  return out;
+}
+
+std::string stem_of(const std::string& path) {
+  return std::filesystem::path(path).stem().string();
+}
+
+// The matcher on every (acquired probe x template) pair, in chunks of probes so that progress
+// shows; NaN rows for the probes that were not acquired.
+void run_matcher(MatcherEval& m, const EvalSettings& s, const std::vector<GalleryItem>& items,
+                 const std::vector<BenchProbe>& probes, const EvalProgress& progress) {
+  const MatcherOptions options{s.device, s.threads};
+  std::unique_ptr<Matcher> matcher = make_matcher(m.name, options);
+  matcher->prepare(items);
+  std::vector<std::size_t> rows;
+  std::vector<const Scan*> scans;
+  for (std::size_t i = 0; i < probes.size(); ++i) {
+    if (!probes[i].error.empty()) continue;
+    rows.push_back(i);
+    scans.push_back(&probes[i].scan);
+  }
+  const std::size_t cols = items.size();
+  m.scores.scores.assign(probes.size() * cols, std::numeric_limits<double>::quiet_NaN());
+  if (!scans.empty() && cols > 0) {
+    matcher->match_batch(scans, {{0, 0, Eigen::Isometry3d::Identity()}}, s.icp);  // warm-up
+  }
+  // Chunks of about 2,000 pairs: one OpenCL launch each, and a progress step.
+  const std::size_t chunk = std::max<std::size_t>(1, 2000 / std::max<std::size_t>(cols, 1));
+  const std::string stage = "match " + m.name;
+  if (progress) progress(stage, 0, scans.size());
+  double wall = 0, cpu = 0;
+  for (std::size_t first = 0; first < scans.size(); first += chunk) {
+    const std::size_t last = std::min(scans.size(), first + chunk);
+    std::vector<MatchPair> pairs;
+    pairs.reserve((last - first) * cols);
+    for (std::size_t p = first; p < last; ++p) {
+      for (std::size_t g = 0; g < cols; ++g) pairs.push_back({p, g, Eigen::Isometry3d::Identity()});
+    }
+    const double cpu0 = process_cpu_ms();
+    const auto t0 = Clock::now();
+    const std::vector<MatchResult> results = matcher->match_batch(scans, pairs, s.icp);
+    wall += seconds_since(t0);
+    cpu += process_cpu_ms() - cpu0;
+    for (std::size_t k = 0; k < pairs.size(); ++k) {
+      m.scores.scores[rows[pairs[k].probe] * cols + pairs[k].item] = results[k].score;
+    }
+    m.pairs += pairs.size();
+    if (progress) progress(stage, last, scans.size());
+  }
+  m.wall_s = wall;
+  if (m.pairs > 0) {
+    m.ms_per_match = 1000.0 * wall / static_cast<double>(m.pairs);
+    m.cpu_ms_per_match = cpu / static_cast<double>(m.pairs);
+  }
+}
+
+void score(MatcherEval& m, const EvalReport& r, const EvalSettings& s) {
+  m.ranks = probe_ranks(m.scores);
+  std::vector<std::size_t> all(r.probes.size());
+  for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
+  m.all = identification(m.ranks, all, s.max_rank);
+  for (const std::string& c : r.categories) {
+    std::vector<std::size_t> rows;
+    for (std::size_t i = 0; i < r.probes.size(); ++i) {
+      if (r.probes[i].category == c) rows.push_back(i);
+    }
+    m.categories[c] = identification(m.ranks, rows, s.max_rank);
+  }
+  m.verify = verification(m.scores);
+  m.histograms = score_histograms(m.scores, s.histogram_bins);
+}
+
+// The gallery scans of `dir` (its own protocol) appended as distractor identities.
+void add_distractors(BenchGallery& g, const std::filesystem::path& dir, const EvalSettings& s,
+                     const EvalProgress& progress) {
+  const Protocol p = make_protocol(dir, s.gallery_category, {}, s.use_manifest_roles);
+  std::filesystem::path cache = dir;
+  if (!writable(cache)) {
+    cache = s.cache_dir / ("distractors_" + dir.filename().string());
+    std::filesystem::create_directories(cache);
+  }
+  BenchGallery d = load_gallery_jobs(p.gallery, cache, "eval_gallery", "eval gallery", s.enroll,
+                                     progress, false);
+  const std::string prefix = std::filesystem::absolute(dir).lexically_normal().filename().string();
+  for (std::size_t i = 0; i < d.templates.size(); ++i) {
+    g.subjects.push_back(prefix + "/" + d.subjects[i]);
+    g.sources.push_back(prefix + "/" + std::filesystem::path(d.sources[i]).filename().string());
+    g.templates.push_back(std::move(d.templates[i]));
+    g.scans.push_back(std::move(d.scans[i]));
+  }
+  for (const std::string& why : d.rejected) g.rejected.push_back(prefix + "/" + why);
+}
+
+// Rank-1 against the first N gallery columns, for each N asked for (at most the gallery).
+void score_scale(EvalReport& r, const EvalSettings& s) {
+  for (const MatcherEval& m : r.matchers) {
+    if (!m.error.empty()) continue;
+    for (const std::size_t wanted : s.gallery_sizes) {
+      const std::size_t n = std::min(wanted, m.scores.cols());
+      ScoreMatrix sub;
+      sub.probe_labels = m.scores.probe_labels;
+      sub.probe_subjects = m.scores.probe_subjects;
+      sub.gallery_labels.assign(m.scores.gallery_labels.begin(),
+                                m.scores.gallery_labels.begin() + n);
+      sub.gallery_subjects.assign(m.scores.gallery_subjects.begin(),
+                                  m.scores.gallery_subjects.begin() + n);
+      sub.scores.reserve(sub.rows() * n);
+      for (std::size_t p = 0; p < sub.rows(); ++p) {
+        for (std::size_t g = 0; g < n; ++g) sub.scores.push_back(m.scores.at(p, g));
+      }
+      std::vector<std::size_t> all(sub.rows());
+      for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
+      ScaleRow row;
+      row.matcher = m.name;
+      row.gallery_size = n;
+      row.id = identification(probe_ranks(sub), all, s.max_rank);
+      row.ms_per_probe = m.ms_per_match * static_cast<double>(n);
+      r.scale.push_back(std::move(row));
+    }
+  }
+}
+
+}  // namespace
+
+std::string category_label(const std::string& category) {
+  for (const CategoryName& c : kCategoryNames) {
+    if (category == c.category) return c.label;
+  }
+  return category;
+}
+
+EvalReport run_eval(const EvalSettings& s, const EvalProgress& progress) {
+  if (s.matchers.empty()) throw Error(ErrorKind::kUsage, "eval: no matchers given (--matchers)");
+  const std::vector<std::string> known = matcher_names();
+  for (const std::string& name : s.matchers) {
+    if (std::find(known.begin(), known.end(), name) == known.end()) {
+      make_matcher(name);  // throws Error(kUsage) listing the known names
+    }
+  }
+  if (s.threads > 0) omp_set_num_threads(s.threads);
+  EvalReport r;
+  r.dataset = s.dataset.string();
+  r.started_utc = utc_now();
+  r.version = std::string("mpuface ") + MPUFACE_VERSION + " (" + MPUFACE_GIT_DESCRIBE + ")";
+  r.threads = s.threads > 0 ? s.threads : omp_get_max_threads();
+  read_dataset_json(s.dataset, r);
+  auto t0 = Clock::now();
+  const Protocol protocol =
+      make_protocol(s.dataset, s.gallery_category, s.probe_categories, s.use_manifest_roles);
+  r.protocol = protocol.description;
+  std::filesystem::path cache = s.dataset;
+  if (!writable(cache)) {
+    cache = s.cache_dir;
+    std::filesystem::create_directories(cache);
+  }
+
+  // Enrollment (failures to enroll are counted; their subjects' probes have no mate).
+  BenchGallery gallery = load_gallery_jobs(protocol.gallery, cache, "eval_gallery", "eval gallery",
+                                           s.enroll, progress, false);
+  const std::size_t own_templates = gallery.templates.size();
+  for (const std::filesystem::path& dir : s.distractors) add_distractors(gallery, dir, s, progress);
+  r.stages.push_back({gallery.from_cache ? "enroll (cached)" : "enroll", seconds_since(t0)});
+  r.distractor_templates = gallery.templates.size() - own_templates;
+  r.gallery_scans = protocol.gallery.size();
+  r.failed_to_enroll = gallery.rejected;
+  r.gallery_subjects = gallery.subjects;
+  if (gallery.templates.empty()) {
+    throw Error(ErrorKind::kUsage,
+                "eval: every gallery scan was refused (" +
+                    (r.failed_to_enroll.empty() ? std::string() : r.failed_to_enroll.front()) +
+                    ")");
+  }
+
+  // Probes: the upper-face crops, and the whole faces when a classic matcher runs.
+  const bool need_crop = std::any_of(s.matchers.begin(), s.matchers.end(),
+                                     [](const std::string& n) { return !matcher_whole_face(n); });
+  const bool need_whole = std::any_of(s.matchers.begin(), s.matchers.end(),
+                                      [](const std::string& n) { return matcher_whole_face(n); });
+  t0 = Clock::now();
+  std::vector<BenchProbe> cropped, whole, gallery_whole;
+  if (need_crop) cropped = load_probe_jobs(protocol.probes, cache, s.probe, progress, "probes");
+  if (need_whole) {
+    ProbeSettings ws = s.probe;
+    ws.upper_face_only = false;
+    ws.spacing_mm = s.whole_probe_spacing_mm;
+    whole = load_probe_jobs(protocol.probes, cache, ws, progress, "probes (whole face)");
+    std::vector<ProbeJob> jobs;
+    for (const EnrollJob& j : protocol.gallery) jobs.push_back({j.subject, "", j.path});
+    ws.spacing_mm = s.whole_gallery_spacing_mm;
+    gallery_whole = load_probe_jobs(jobs, cache, ws, progress, "gallery (whole face)");
+  }
+  r.stages.push_back({"probes", seconds_since(t0)});
+  const std::vector<BenchProbe>& main = need_crop ? cropped : whole;
+  r.categories = ordered_categories(main);
+  double points = 0;
+  std::size_t acquired = 0;
+  for (const BenchProbe& p : main) {
+    ProbeOutcome o;
+    o.label = stem_of(p.path);
+    o.subject = p.subject;
+    o.category = p.category;
+    o.path = p.path;
+    o.acquired = p.error.empty();
+    o.landmarks = o.acquired ? (p.landmarks.empty() ? "ok" : p.landmarks) : "failed: " + p.error;
+    o.has_mate = std::find(gallery.subjects.begin(), gallery.subjects.end(), p.subject) !=
+                 gallery.subjects.end();
+    if (!o.acquired) ++r.failed_to_acquire;
+    if (o.acquired) {
+      points += static_cast<double>(p.scan.points.size());
+      ++acquired;
+    }
+    r.probes.push_back(std::move(o));
+  }
+  r.probe_points = acquired ? points / static_cast<double>(acquired) : 0;
+
+  // Gallery items: templates with their registered (cropped) scans, or the whole faces.
+  std::map<std::string, const Scan*> whole_by_path;
+  for (const BenchProbe& g : gallery_whole) {
+    if (g.error.empty()) whole_by_path[std::filesystem::path(g.path).filename().string()] = &g.scan;
+  }
+  static const Scan kEmpty;
+  std::vector<GalleryItem> cropped_items, whole_items;
+  for (std::size_t i = 0; i < gallery.templates.size(); ++i) {
+    cropped_items.push_back({&gallery.templates[i], &gallery.scans[i]});
+    const std::string file = std::filesystem::path(gallery.sources[i]).filename().string();
+    const auto it = whole_by_path.find(file);
+    whole_items.push_back(
+        {&gallery.templates[i], it == whole_by_path.end() ? &kEmpty : it->second});
+  }
+
+  ScoreMatrix base;
+  for (const ProbeOutcome& o : r.probes) {
+    base.probe_labels.push_back(o.label);
+    base.probe_subjects.push_back(o.subject);
+  }
+  for (std::size_t i = 0; i < gallery.templates.size(); ++i) {
+    // Distractors keep their folder prefix: their file names repeat the enrolled subjects'.
+    std::string label =
+        i < own_templates ? stem_of(gallery.sources[i])
+                          : std::filesystem::path(gallery.sources[i]).replace_extension().string();
+    if (label.empty()) label = gallery.subjects[i] + "#" + std::to_string(i);
+    base.gallery_labels.push_back(label);
+    base.gallery_subjects.push_back(gallery.subjects[i]);
+  }
+  for (const std::string& name : s.matchers) {
+    MatcherEval m;
+    m.name = name;
+    m.scores = base;
+    t0 = Clock::now();
+    const bool classic = matcher_whole_face(name);
+    try {
+      run_matcher(m, s, classic ? whole_items : cropped_items, classic ? whole : cropped, progress);
+      // A probe acquired for one probe set but not the other is a miss for the matcher whose
+      // set lost it: its row stays NaN.
+      score(m, r, s);
+    } catch (const std::exception& e) {
+      m.error = e.what();
+    }
+    r.stages.push_back({"match " + name, seconds_since(t0)});
+    r.matchers.push_back(std::move(m));
+  }
+
+  if (!s.gallery_sizes.empty()) score_scale(r, s);
+  r.device = "cpu";
+  if (std::find(s.matchers.begin(), s.matchers.end(), "adaptive") != s.matchers.end()) {
+    try {
+      const cl::DeviceInfo d = cl::select_device(s.device);
+      r.device = "opencl: " + d.name + " (" + d.platform + ")";
+    } catch (const std::exception& e) {
+      r.device = std::string("opencl: unavailable (") + e.what() + ")";
+    }
+  }
+  return r;
+}
+
+}  // namespace mpuface::eval

@@ -1,0 +1,119 @@
+// `mpuface eval` (issue 7): a dataset under a stated protocol, every matcher on all
+// (probe, gallery template) pairs, and the error rates users judge a matcher by.
+//
+// Protocol: a manifest whose rows carry roles "gallery" / "probe" (and whose gallery rows do not
+// all share the probe categories) is used as written; otherwise gallery = the gallery_category
+// scan of each subject and probes = every other scan (GavabDB: frontal1 vs the rest).
+// Failures are counted, never hidden: a gallery scan enrollment refuses is a failure to enroll
+// (its subject's probes then have no mate: misses); a probe whose landmarks are not found is a
+// failure to acquire (a NaN row: a miss at every rank, excluded from FMR/FNMR as ISO 19795-1
+// does, and reported).
+#pragma once
+
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "eval/metrics.hpp"
+#include "match/side_by_side.hpp"
+
+namespace mpuface::eval {
+
+// Probe categories in the paper's words (Hu & Liu Table 1; GavabDB suffixes), report order.
+struct CategoryName {
+  const char* category;
+  const char* label;
+};
+inline constexpr CategoryName kCategoryNames[] = {
+    {"frontal2", "neutral"},       {"arriba", "looking up"},    {"abajo", "looking down"},
+    {"sonrisa", "smiling"},        {"gesto", "random gesture"}, {"risa", "laugh"},
+    {"izquierda", "left profile"}, {"derecha", "right profile"}};
+std::string category_label(const std::string& category);  // the category itself when unknown
+
+struct EvalSettings {
+  std::filesystem::path dataset;
+  std::vector<std::string> matchers = {"adaptive", "kdtree"};
+  std::string gallery_category = "frontal1";  // default protocol only
+  std::vector<std::string> probe_categories;  // empty = every non-gallery category present
+  bool use_manifest_roles = true;   // false: gallery_category decides even when roles exist
+  std::filesystem::path cache_dir;  // caches when the dataset folder is read-only
+  int threads = 2;
+  std::string device;  // OpenCL device spec for "adaptive"
+  IcpSettings icp;
+  EnrollSettings enroll;
+  ProbeSettings probe;
+  // Scale (rank-1 against gallery size): the gallery scans of these folders join the gallery as
+  // distractor identities ("<folder name>/<subject>"; no probes), and the identification is
+  // also scored on the first N gallery columns for each N of gallery_sizes.
+  std::vector<std::filesystem::path> distractors;
+  std::vector<std::size_t> gallery_sizes;
+  float whole_probe_spacing_mm = 4.0f;    // kdtree-classic's whole-face probes
+  float whole_gallery_spacing_mm = 2.0f;  // ... and its whole-face targets
+  std::size_t max_rank = 10;              // CMC length
+  std::size_t histogram_bins = 50;
+};
+
+struct ProbeOutcome {
+  std::string label, subject, category, path;
+  std::string landmarks = "ok";  // "ok", "fallback" or "failed: <reason>"
+  bool acquired = true;          // prepared and matched
+  bool has_mate = true;          // its subject is enrolled
+};
+
+struct MatcherEval {
+  std::string name;
+  std::string error;  // the matcher could not run: no figures
+  double ms_per_match = 0, cpu_ms_per_match = 0, wall_s = 0;
+  std::size_t pairs = 0;
+  ScoreMatrix scores;
+  std::vector<ProbeRank> ranks;                      // per probe, probe order
+  Identification all;                                // every probe
+  std::map<std::string, Identification> categories;  // by manifest category
+  Verification verify;
+  ScoreHistograms histograms;
+};
+
+// Rank-1 of one matcher over every probe against the first `gallery_size` gallery columns.
+struct ScaleRow {
+  std::string matcher;
+  std::size_t gallery_size = 0;
+  Identification id;
+  double ms_per_probe = 0;  // ms_per_match x gallery_size (full matching is linear in N)
+};
+
+struct StageTime {
+  std::string stage;
+  double seconds = 0;
+};
+
+struct EvalReport {
+  std::string protocol;      // in words: "gallery = frontal1 (61), probes = ... (manifest roles)"
+  std::string dataset;       // the folder
+  std::string dataset_name;  // model and preset from dataset.json when present
+  std::uint64_t seed = 0;    // dataset.json's seed (0 = unknown)
+  bool has_seed = false;
+  std::string version;  // mpuface version + git describe
+  std::string started_utc;
+  std::string device;
+  int threads = 0;
+  std::vector<std::string> gallery_subjects;  // enrolled, column order
+  std::vector<std::string> failed_to_enroll;  // "path: reason"
+  std::size_t gallery_scans = 0;              // attempted
+  std::vector<ProbeOutcome> probes;           // row order
+  std::size_t failed_to_acquire = 0;
+  std::vector<std::string> categories;  // probe categories present, kCategoryNames order first
+  std::vector<MatcherEval> matchers;
+  std::vector<StageTime> stages;
+  std::vector<ScaleRow> scale;  // when gallery_sizes was given
+  std::size_t distractor_templates = 0;
+  double probe_points = 0;  // mean over the acquired probes
+};
+
+using EvalProgress = BenchProgress;  // (stage, done, total)
+
+// Error(kUsage) for an unknown matcher or an empty protocol; Error(kIo/kParse) for the dataset.
+EvalReport run_eval(const EvalSettings& settings, const EvalProgress& progress = {});
+
+}  // namespace mpuface::eval

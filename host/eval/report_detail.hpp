@@ -1,0 +1,30 @@
+// Helpers shared by the report writers (report.cpp, report_json.cpp, report_markdown.cpp);
+// internal to them, not part of the report interface.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "eval/eval.hpp"
+
+namespace mpuface::eval::detail {
+
+std::string format(const char* fmt, ...) __attribute__((format(printf, 1, 2)));
+
+// The rows of every per-category table: report.categories in its order (kCategoryNames order
+// first, as run_eval sorts it), then any category a matcher has that the list lacks.
+std::vector<std::string> report_categories(const EvalReport& report);
+
+// The identification of `category` for `m`, or nullptr when the matcher has none.
+const Identification* find_category(const MatcherEval& m, const std::string& category);
+
+// The kd-tree baseline (the speed reference of issue 6), or nullptr when absent or failed.
+const MatcherEval* kdtree_reference(const EvalReport& report);
+
+// kdtree ms per match / this matcher's (> 1 = faster than the kd-tree); 0 when not defined.
+double speedup_vs_kdtree(const EvalReport& report, const MatcherEval& m);
+
+// The shortest text that reads back as exactly `value` (std::to_chars); "" for NaN/inf.
+std::string number_text(double value);
+
+}  // namespace mpuface::eval::detail

@@ -1,0 +1,195 @@
+// `mpuface eval` end to end (host/eval/eval.hpp) on a tiny built-in dataset (5 subjects:
+// frontal1 enrolled; frontal2, sonrisa and a profile as probes): failures to acquire counted as
+// misses, the score matrix and the ranks against a brute-force reading of it, the OpenCL
+// matcher's scores against its CPU oracle, the whole-face classic baseline, the report files,
+// and the scale study (distractors that tie with the mates count against them).
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+#include <nlohmann/json.hpp>
+
+#include "eval/eval.hpp"
+#include "eval/report.hpp"
+#include "mpuface/error.hpp"
+#include "synth/dataset.hpp"
+
+namespace mpuface::eval {
+namespace {
+
+const std::filesystem::path& dataset() {
+  static const std::filesystem::path dir = [] {
+    const std::filesystem::path d =
+        std::filesystem::path(::testing::TempDir()) / ("mpuface_eval_" + std::to_string(getpid()));
+    std::filesystem::remove_all(d);
+    synth::SynthSettings s;
+    s.subjects = 5;
+    s.seed = 11;
+    s.categories = {"frontal1", "frontal2", "sonrisa", "izquierda"};
+    s.out = d / "data";
+    synth::generate_dataset(s);
+    struct Cleanup {
+      std::filesystem::path path;
+      ~Cleanup() {
+        std::error_code ec;
+        std::filesystem::remove_all(path, ec);
+      }
+    };
+    static const Cleanup cleanup{d};
+    return d;
+  }();
+  return dir;
+}
+
+EvalSettings settings(std::vector<std::string> matchers) {
+  EvalSettings s;
+  s.dataset = dataset() / "data";
+  s.matchers = std::move(matchers);
+  s.cache_dir = dataset() / "cache";
+  return s;
+}
+
+const EvalReport& report() {
+  static const EvalReport r =
+      run_eval(settings({"adaptive", "adaptive-cpu", "kdtree", "kdtree-classic"}));
+  return r;
+}
+
+const MatcherEval& matcher(const std::string& name) {
+  for (const MatcherEval& m : report().matchers) {
+    if (m.name == name) return m;
+  }
+  throw std::runtime_error("no matcher " + name);
+}
+
+TEST(EvalRun, CountsFailuresAndKeepsEveryProbe) {
+  const EvalReport& r = report();
+  EXPECT_NE(r.protocol.find("manifest role 'gallery'"), std::string::npos) << r.protocol;
+  EXPECT_TRUE(r.has_seed);
+  EXPECT_EQ(r.seed, 11u);
+  EXPECT_EQ(r.gallery_scans, 5u);
+  EXPECT_EQ(r.gallery_subjects.size() + r.failed_to_enroll.size(), 5u);
+  ASSERT_EQ(r.probes.size(), 15u);
+  EXPECT_EQ(r.categories, (std::vector<std::string>{"frontal2", "sonrisa", "izquierda"}));
+  std::size_t failed = 0;
+  for (const ProbeOutcome& p : r.probes) {
+    if (!p.acquired) {
+      ++failed;
+      EXPECT_EQ(p.landmarks.rfind("failed: ", 0), 0u) << p.landmarks;
+    }
+  }
+  EXPECT_EQ(failed, r.failed_to_acquire);
+  EXPECT_GE(failed, 3u) << "the built-in profiles have no landmarks";
+  for (const MatcherEval& m : r.matchers) {
+    ASSERT_TRUE(m.error.empty()) << m.name << ": " << m.error;
+    EXPECT_EQ(m.all.probes, 15u) << m.name;  // failures stay in the denominator
+    EXPECT_EQ(m.categories.at("izquierda").probes, 5u);
+    EXPECT_GT(m.ms_per_match, 0) << m.name;
+  }
+}
+
+TEST(EvalRun, RanksReadTheScoreMatrixBruteForce) {
+  const EvalReport& r = report();
+  for (const MatcherEval& m : r.matchers) {
+    const ScoreMatrix& s = m.scores;
+    ASSERT_EQ(s.rows(), r.probes.size());
+    ASSERT_EQ(s.cols(), r.gallery_subjects.size());
+    std::size_t hits = 0, genuine = 0, impostor = 0;
+    for (std::size_t p = 0; p < s.rows(); ++p) {
+      if (!r.probes[p].acquired && m.name != "kdtree-classic") {
+        for (std::size_t g = 0; g < s.cols(); ++g) EXPECT_TRUE(std::isnan(s.at(p, g)));
+      }
+      if (std::isnan(s.at(p, 0))) {
+        EXPECT_EQ(m.ranks[p].rank, 0u);
+        continue;
+      }
+      double mate = -1;
+      for (std::size_t g = 0; g < s.cols(); ++g) {
+        if (s.gallery_subjects[g] == s.probe_subjects[p]) mate = s.at(p, g);
+        ++(s.gallery_subjects[g] == s.probe_subjects[p] ? genuine : impostor);
+      }
+      std::size_t ahead = 0;
+      for (std::size_t g = 0; g < s.cols(); ++g) {
+        if (s.gallery_subjects[g] != s.probe_subjects[p] && s.at(p, g) >= mate) ++ahead;
+      }
+      EXPECT_EQ(m.ranks[p].rank, 1 + ahead) << m.name << " probe " << s.probe_labels[p];
+      if (ahead == 0) ++hits;
+    }
+    EXPECT_EQ(m.all.hits, hits) << m.name;
+    EXPECT_EQ(m.verify.genuine, genuine) << m.name;
+    EXPECT_EQ(m.verify.impostor, impostor) << m.name;
+    EXPECT_EQ(m.pairs, genuine + impostor) << m.name;
+  }
+}
+
+TEST(EvalRun, OpenClScoresMatchTheCpuOracle) {
+  const ScoreMatrix& ocl = matcher("adaptive").scores;
+  const ScoreMatrix& cpu = matcher("adaptive-cpu").scores;
+  ASSERT_EQ(ocl.scores.size(), cpu.scores.size());
+  for (std::size_t i = 0; i < ocl.scores.size(); ++i) {
+    if (std::isnan(cpu.scores[i])) {
+      EXPECT_TRUE(std::isnan(ocl.scores[i]));
+    } else {
+      EXPECT_NEAR(ocl.scores[i], cpu.scores[i], 1e-3) << "pair " << i;
+    }
+  }
+  EXPECT_EQ(matcher("adaptive").all.hits, matcher("adaptive-cpu").all.hits);
+}
+
+TEST(EvalRun, ClassicBaselineMatchesWholeFaces) {
+  // Untrimmed whole faces: a genuine pair's score is not the cropped, trimmed kd-tree's.
+  const ScoreMatrix& classic = matcher("kdtree-classic").scores;
+  const ScoreMatrix& kd = matcher("kdtree").scores;
+  double differ = 0;
+  for (std::size_t i = 0; i < kd.scores.size(); ++i) {
+    if (!std::isnan(kd.scores[i]) && !std::isnan(classic.scores[i])) {
+      differ = std::max(differ, std::abs(kd.scores[i] - classic.scores[i]));
+    }
+  }
+  EXPECT_GT(differ, 1e-3);
+}
+
+TEST(EvalRun, WritesTheReportAndItsScoreFiles) {
+  const std::filesystem::path out = dataset() / "report";
+  const WrittenReport w = write_report(report(), out, false);
+  for (const char* f : {"report.md", "report.json", "per_probe_adaptive.csv",
+                        "scores_kdtree-classic.bob4", "scores_adaptive.mtx", "scores.mask"}) {
+    EXPECT_TRUE(std::filesystem::is_regular_file(out / f)) << f;
+  }
+  std::ifstream in(out / "report.json");
+  const nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["seed"], 11);
+  EXPECT_EQ(j["matchers"]["kdtree"]["categories"]["frontal2"]["probes"], 5);
+  EXPECT_TRUE(j["matchers"]["adaptive"].contains("fnmr_at_fmr_0.001"));
+}
+
+TEST(EvalRun, DistractorsThatTieWithTheMatesCountAgainstThem) {
+  // The dataset as its own distractors: every template gets an identical copy under another
+  // name, so with both in the gallery no probe is first any more.
+  EvalSettings s = settings({"adaptive"});
+  s.distractors = {dataset() / "data"};
+  s.gallery_sizes = {5, 10};
+  const EvalReport r = run_eval(s);
+  EXPECT_EQ(r.distractor_templates, r.gallery_subjects.size() / 2);
+  ASSERT_EQ(r.scale.size(), 2u);
+  EXPECT_EQ(r.scale[0].gallery_size, 5u);
+  EXPECT_EQ(r.scale[0].id.hits, matcher("adaptive").all.hits);
+  EXPECT_EQ(r.scale[1].gallery_size, 10u);
+  EXPECT_EQ(r.scale[1].id.hits, 0u);
+  EXPECT_NEAR(r.scale[1].ms_per_probe, 2 * r.scale[0].ms_per_probe, 1e-9);
+}
+
+TEST(EvalRun, UsageErrors) {
+  EvalSettings s = settings({"adaptive", "nope"});
+  EXPECT_THROW(run_eval(s), Error);
+  s.matchers = {};
+  EXPECT_THROW(run_eval(s), Error);
+  s.matchers = {"kdtree"};
+  s.dataset = dataset() / "nowhere";
+  EXPECT_THROW(run_eval(s), Error);
+}
+
+}  // namespace
+}  // namespace mpuface::eval
