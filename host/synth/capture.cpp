@@ -70,6 +70,14 @@ std::vector<float> expression_weights(const FaceModel& model, const std::string&
   return w;
 }
 
+// The per-category scale of the expression weights (the gavabdb calibration of issue 7).
+float category_strength(const Preset& p, const std::string& category) {
+  if (category == "sonrisa") return p.smile_strength;
+  if (category == "risa") return p.laugh_strength;
+  if (category == "gesto") return p.gesture_strength;
+  return 1.0f;
+}
+
 struct Pose {
   float yaw = 0, pitch = 0, roll = 0;
 };
@@ -127,8 +135,9 @@ Capture capture_scan(const FaceModel& model, const Preset& preset, std::uint64_t
   std::vector<float> identity(model.identity_modes());
   for (float& a : identity) a = static_cast<float>(std::clamp(identity_rng.normal(), -3.0, 3.0));
   Rng expression_rng(mix(seed, {s, c, kExpression}));
-  const std::vector<float> expression =
-      expression_weights(model, category, preset.expression_strength, expression_rng);
+  const std::vector<float> expression = expression_weights(
+      model, category, preset.expression_strength * category_strength(preset, category),
+      expression_rng);
   FaceMesh face = instantiate(model, identity, expression);
   if (preset.jitter_mm > 0) add_jitter(face.vertices, preset.jitter_mm, mix(seed, {s, c, kJitter}));
   for (auto& [name, position] : face.landmarks) position = face.vertices[model.landmarks.at(name)];

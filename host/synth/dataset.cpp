@@ -43,6 +43,9 @@ nlohmann::json preset_json(const Preset& p) {
           {"updown_deg", p.updown_deg},
           {"pose_spread_deg", p.pose_spread_deg},
           {"expression_strength", p.expression_strength},
+          {"smile_strength", p.smile_strength},
+          {"laugh_strength", p.laugh_strength},
+          {"gesture_strength", p.gesture_strength},
           {"max_edge_mm", p.max_edge_mm}};
 }
 
@@ -62,7 +65,8 @@ SynthReport generate_dataset(const SynthSettings& settings, const Progress& prog
       throw Error(ErrorKind::kUsage, "unknown category '" + c + "'");
     }
   }
-  const Preset preset = make_preset(settings.preset);
+  Preset preset = make_preset(settings.preset);
+  for (const std::string& o : settings.preset_overrides) apply_preset_override(preset, o);
   std::error_code ec;
   std::filesystem::create_directories(settings.out, ec);
   if (ec) throw Error(ErrorKind::kIo, settings.out.string() + ": cannot create: " + ec.message());

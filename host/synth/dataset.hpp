@@ -34,16 +34,25 @@ struct Preset {
   float updown_deg = 35;          // arriba/abajo pitch
   float pose_spread_deg = 3;      // +-spread around the nominal arriba/abajo/profile pose
   float expression_strength = 1;  // scales every expression weight
-  float max_edge_mm = 3;          // range-grid triangles longer than this stay open
+  float smile_strength = 1;       // ... and those of one category (sonrisa, risa, gesto)
+  float laugh_strength = 1;
+  float gesture_strength = 1;
+  float max_edge_mm = 3;  // range-grid triangles longer than this stay open
 };
 
 Preset make_preset(const std::string& name);  // "gavabdb", "kinect" or "clean"
+
+// "key=value" overrides of a preset's numbers, keys as dataset.json's "preset" object names them
+// (noise_sigma_mm, hole_blobs, hair_probability, expression_strength, pose_spread_deg, ...): how
+// the gavabdb preset was calibrated (issue 7). Error(kUsage) for an unknown key or a bad value.
+void apply_preset_override(Preset& preset, const std::string& assignment);
 
 struct SynthSettings {
   std::string model = "builtin";  // "builtin" or an fmm-1 directory
   int subjects = 61;
   std::uint64_t seed = 1;
   std::string preset = "gavabdb";
+  std::vector<std::string> preset_overrides;  // apply_preset_override, in order
   std::string format = "ply";  // "ply" (binary, compact) or "wrl" (VRML 2.0, as GavabDB)
   std::filesystem::path out;
   std::vector<std::string> categories;  // empty = all nine

@@ -2,6 +2,9 @@
 // (orthographic, 0.8 mm, light noise, holes at eyes and brows, some hair); its artefact strength
 // is calibrated against the papers' classic-ICP results by issue 7. kinect is a perspective
 // depth camera; clean has no artefacts at all.
+#include <cstdlib>
+#include <map>
+
 #include "mpuface/error.hpp"
 #include "synth/dataset.hpp"
 
@@ -54,6 +57,52 @@ Preset make_preset(const std::string& name) {
     return p;
   }
   throw Error(ErrorKind::kUsage, "unknown preset '" + name + "' (gavabdb, kinect or clean)");
+}
+
+void apply_preset_override(Preset& p, const std::string& assignment) {
+  const std::size_t eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0) {
+    throw Error(ErrorKind::kUsage, "preset override '" + assignment + "' is not key=value");
+  }
+  const std::string key = assignment.substr(0, eq), text = assignment.substr(eq + 1);
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  if (text.empty() || end != text.c_str() + text.size() || !(v >= 0) || v > 1e6) {
+    throw Error(ErrorKind::kUsage,
+                "preset override '" + assignment + "': the value must be a non-negative number");
+  }
+  auto& a = p.artefacts;
+  const std::map<std::string, float*> floats = {{"noise_sigma_mm", &a.noise_sigma_mm},
+                                                {"grazing_cos", &a.grazing_cos},
+                                                {"grazing_dropout", &a.grazing_dropout},
+                                                {"hole_radius_mm", &a.hole_radius_mm},
+                                                {"eye_hole_probability", &a.eye_hole_probability},
+                                                {"brow_hole_probability", &a.brow_hole_probability},
+                                                {"spike_fraction", &a.spike_fraction},
+                                                {"spike_mm", &a.spike_mm},
+                                                {"hair_probability", &p.hair_probability},
+                                                {"hair_coverage", &p.hair.coverage},
+                                                {"beard_probability", &p.beard_probability},
+                                                {"beard_amplitude_mm", &p.beard_amplitude_mm},
+                                                {"jitter_mm", &p.jitter_mm},
+                                                {"frontal_jitter_deg", &p.frontal_jitter_deg},
+                                                {"updown_deg", &p.updown_deg},
+                                                {"pose_spread_deg", &p.pose_spread_deg},
+                                                {"expression_strength", &p.expression_strength},
+                                                {"smile_strength", &p.smile_strength},
+                                                {"laugh_strength", &p.laugh_strength},
+                                                {"gesture_strength", &p.gesture_strength},
+                                                {"max_edge_mm", &p.max_edge_mm}};
+  if (const auto it = floats.find(key); it != floats.end()) {
+    *it->second = static_cast<float>(v);
+  } else if (key == "hole_blobs") {
+    a.hole_blobs = static_cast<int>(v);
+  } else {
+    std::string known = "hole_blobs";
+    for (const auto& [k, ptr] : floats) known += ", " + k;
+    throw Error(ErrorKind::kUsage,
+                "preset override '" + assignment + "': unknown key (known: " + known + ")");
+  }
 }
 
 }  // namespace mpuface::synth

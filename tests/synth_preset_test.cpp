@@ -1,0 +1,64 @@
+// Preset overrides (synth/dataset.hpp apply_preset_override): the keys dataset.json names, the
+// per-category expression strengths they reach, and clear errors for bad assignments.
+#include <gtest/gtest.h>
+
+#include "mpuface/error.hpp"
+#include "synth/dataset.hpp"
+
+namespace mpuface::synth {
+namespace {
+
+TEST(SynthPreset, OverridesSetTheNamedNumbers) {
+  Preset p = make_preset("gavabdb");
+  apply_preset_override(p, "smile_strength=0.5");
+  apply_preset_override(p, "hole_blobs=4");
+  apply_preset_override(p, "noise_sigma_mm=0.25");
+  apply_preset_override(p, "pose_spread_deg=7.5");
+  EXPECT_FLOAT_EQ(p.smile_strength, 0.5f);
+  EXPECT_FLOAT_EQ(p.laugh_strength, 1.0f);
+  EXPECT_EQ(p.artefacts.hole_blobs, 4);
+  EXPECT_FLOAT_EQ(p.artefacts.noise_sigma_mm, 0.25f);
+  EXPECT_FLOAT_EQ(p.pose_spread_deg, 7.5f);
+}
+
+TEST(SynthPreset, BadOverridesSayWhatIsWrong) {
+  Preset p = make_preset("clean");
+  for (const char* bad : {"smile_strength", "=3", "smile_strength=", "smile_strength=-1",
+                          "smile_strength=abc", "smile_strength=1x", "wobble=2"}) {
+    try {
+      apply_preset_override(p, bad);
+      ADD_FAILURE() << bad << " was accepted";
+    } catch (const Error& e) {
+      EXPECT_EQ(e.kind(), ErrorKind::kUsage) << bad;
+      EXPECT_NE(std::string(e.what()).find(bad), std::string::npos) << e.what();
+    }
+  }
+}
+
+TEST(SynthPreset, SmileStrengthScalesOnlyTheSmile) {
+  // Two datasets that differ only in smile_strength: the sonrisa weights halve, the gesto
+  // weights do not move.
+  auto weights = [](float smile) {
+    SynthSettings s;
+    s.subjects = 1;
+    s.seed = 2;
+    s.categories = {"sonrisa", "gesto"};
+    s.out = std::filesystem::path(::testing::TempDir()) /
+            ("mpuface_preset_" + std::to_string(static_cast<int>(smile * 10)));
+    s.preset_overrides = {"smile_strength=" + std::to_string(smile)};
+    const SynthReport r = generate_dataset(s);
+    std::filesystem::remove_all(s.out);
+    return r.manifest;
+  };
+  const Manifest full = weights(1.0f), half = weights(0.5f);
+  ASSERT_EQ(full.entries.size(), 2u);
+  double smile_full = 0, smile_half = 0;
+  for (const auto& [name, w] : full.entries[0].expression) smile_full += w;
+  for (const auto& [name, w] : half.entries[0].expression) smile_half += w;
+  EXPECT_GT(smile_full, 0.5);
+  EXPECT_NEAR(smile_half, 0.5 * smile_full, 1e-5);
+  EXPECT_EQ(full.entries[1].expression, half.entries[1].expression);
+}
+
+}  // namespace
+}  // namespace mpuface::synth
