@@ -106,6 +106,7 @@ TEST(EvalProtocol, ErrorsNameTheFolder) {
   d.touch("cara1_frontal1.wrl");
   EXPECT_EQ(kind_of([&] { make_protocol(d.path, "frontal1", {}, true); }),
             ErrorKind::kUsage);  // a gallery but no probes
+  EXPECT_EQ(make_protocol(d.path, "frontal1", {}, true, false).gallery.size(), 1u);  // distractors
   EXPECT_EQ(kind_of([&] { make_protocol(d.path, "gesto", {}, true); }), ErrorKind::kUsage);
   d.write("manifest.csv", "subject,role\nx,gallery\n");  // no category / path columns
   EXPECT_EQ(kind_of([&] { make_protocol(d.path, "frontal1", {}, true); }), ErrorKind::kParse);

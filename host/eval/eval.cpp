@@ -166,7 +166,7 @@ void score(MatcherEval& m, const EvalReport& r, const EvalSettings& s) {
 // The gallery scans of `dir` (its own protocol) appended as distractor identities.
 void add_distractors(BenchGallery& g, const std::filesystem::path& dir, const EvalSettings& s,
                      const EvalProgress& progress) {
-  const Protocol p = make_protocol(dir, s.gallery_category, {}, s.use_manifest_roles);
+  const Protocol p = make_protocol(dir, s.gallery_category, {}, s.use_manifest_roles, false);
   std::filesystem::path cache = dir;
   if (!writable(cache)) {
     cache = s.cache_dir / ("distractors_" + dir.filename().string());

@@ -56,7 +56,8 @@ std::string count_by_category(const std::vector<std::string>& cats) {
 }  // namespace
 
 Protocol make_protocol(const std::filesystem::path& dir, const std::string& gallery_category,
-                       const std::vector<std::string>& probe_categories, bool use_roles) {
+                       const std::vector<std::string>& probe_categories, bool use_roles,
+                       bool require_probes) {
   Protocol p;
   std::vector<Row> rows;
   const std::filesystem::path manifest_path = dir / "manifest.csv";
@@ -111,7 +112,7 @@ Protocol make_protocol(const std::filesystem::path& dir, const std::string& gall
                                                          : "category '" + gallery_category + "'") +
                                        " in " + source + ")");
   }
-  if (p.probes.empty()) {
+  if (p.probes.empty() && require_probes) {
     throw Error(ErrorKind::kUsage,
                 dir.string() + ": no probe scans in " + source + " for the categories asked for");
   }

@@ -24,7 +24,9 @@ struct Protocol {
 // gallery = the gallery_category scan of each subject (the first one) and probes = the other
 // scans of the probe categories (all when empty). Error(kUsage) naming DIR when it has neither
 // a manifest nor GavabDB-named scans, or when the gallery or the probes come out empty.
+// `require_probes` false: a gallery-only folder (distractors) is fine.
 Protocol make_protocol(const std::filesystem::path& dir, const std::string& gallery_category,
-                       const std::vector<std::string>& probe_categories, bool use_roles);
+                       const std::vector<std::string>& probe_categories, bool use_roles,
+                       bool require_probes = true);
 
 }  // namespace mpuface::eval

@@ -86,7 +86,8 @@ Pose category_pose(const Preset& p, const std::string& category, Rng& rng) {
   const auto jitter = [&](float range) { return static_cast<float>(rng.uniform(-range, range)); };
   Pose pose;
   if (category == "arriba" || category == "abajo") {
-    pose.pitch = (category == "arriba" ? p.updown_deg : -p.updown_deg) + jitter(p.pose_spread_deg);
+    const float up = p.up_deg > 0 ? p.up_deg : p.updown_deg;
+    pose.pitch = (category == "arriba" ? up : -p.updown_deg) + jitter(p.pose_spread_deg);
     pose.yaw = jitter(p.pose_spread_deg);
     pose.roll = jitter(p.pose_spread_deg);
   } else if (category == "izquierda" || category == "derecha") {

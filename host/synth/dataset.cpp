@@ -41,6 +41,7 @@ nlohmann::json preset_json(const Preset& p) {
           {"jitter_mm", p.jitter_mm},
           {"frontal_jitter_deg", p.frontal_jitter_deg},
           {"updown_deg", p.updown_deg},
+          {"up_deg", p.up_deg},
           {"pose_spread_deg", p.pose_spread_deg},
           {"expression_strength", p.expression_strength},
           {"smile_strength", p.smile_strength},

@@ -32,6 +32,7 @@ struct Preset {
   float jitter_mm = 0;            // non-rigid jitter between captures of one subject
   float frontal_jitter_deg = 5;   // frontal1/frontal2: uniform in +-this on each axis
   float updown_deg = 35;          // arriba/abajo pitch
+  float up_deg = 0;               // arriba's pitch when > 0 (else updown_deg)
   float pose_spread_deg = 3;      // +-spread around the nominal arriba/abajo/profile pose
   float expression_strength = 1;  // scales every expression weight
   float smile_strength = 1;       // ... and those of one category (sonrisa, risa, gesto)

@@ -33,6 +33,14 @@ Preset make_preset(const std::string& name) {
     p.beard_probability = 0.15f;
     p.beard_amplitude_mm = 0.8f;
     p.jitter_mm = 0.3f;
+    // Calibrated in issue 7 against Mahoor's classic-ICP column (docs/results.md): weaker smiles
+    // (our sfm3448 smile at full weight was harder than GavabDB's), looking up less steep and
+    // looking down steeper than the nominal 35 deg (the whole-face baseline failed up and aced
+    // down), and a wider pose spread.
+    p.smile_strength = 0.6f;
+    p.up_deg = 22.0f;
+    p.updown_deg = 40.0f;
+    p.pose_spread_deg = 8.0f;
     return p;
   }
   if (name == "kinect") {
@@ -87,6 +95,7 @@ void apply_preset_override(Preset& p, const std::string& assignment) {
                                                 {"jitter_mm", &p.jitter_mm},
                                                 {"frontal_jitter_deg", &p.frontal_jitter_deg},
                                                 {"updown_deg", &p.updown_deg},
+                                                {"up_deg", &p.up_deg},
                                                 {"pose_spread_deg", &p.pose_spread_deg},
                                                 {"expression_strength", &p.expression_strength},
                                                 {"smile_strength", &p.smile_strength},
