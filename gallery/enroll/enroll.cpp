@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cstdio>
 
+#include "landmarks/frame_refine.hpp"
 #include "mpuface/error.hpp"
 
 namespace mpuface {
@@ -72,12 +73,15 @@ EnrollResult build_template(const Scan& scan, const std::string& source_name,
 
   // Hu & Liu, Sect. 2.2: landmarks on the coarse levels give the canonical frame.
   const auto t2 = Clock::now();
-  const LandmarkResult lm = detect_landmarks(mpu, clean, settings.landmarks);
-  result.timings.landmarks_ms = ms_since(t2);
+  LandmarkResult lm = detect_landmarks(mpu, clean, settings.landmarks);
+  // The same as the probes (probe.cpp): a misdetected HK frame gives way to the fallback, and a
+  // fallback frame, which follows another convention than HK frames, is brought over to theirs.
+  check_and_refine_frame(lm, clean, settings);
   if (!lm.ok() || (lm.method == LandmarkMethod::kFallback && !settings.allow_fallback)) {
     throw_parse(source_name,
                 "no landmarks: " + (lm.reason.empty() ? "fallback refused" : lm.reason));
   }
+  result.timings.landmarks_ms = ms_since(t2);
   result.landmarks = lm.method;
   result.landmark_note = lm.reason;
 

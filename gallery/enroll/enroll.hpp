@@ -50,6 +50,12 @@ struct EnrollSettings {
   BakeSettings bake = face_bake_settings();
   LandmarkSettings landmarks;
   bool allow_fallback = true;  // accept a symmetry-fallback frame (else reject the scan)
+  // Register a fallback frame to the mean face so that it follows the HK frame's convention
+  // (landmarks/frame_refine.hpp); HK frames are never refined ...
+  bool refine_fallback_frame = true;
+  // ... but checked against the mean face the same way: one it would turn far (> 20 deg) is a
+  // misdetection and gives way to the symmetry fallback (check_and_refine_frame).
+  bool check_hk_frame = true;
   CropSettings crop;
 };
 

@@ -3,6 +3,7 @@
 #include <chrono>
 
 #include "geometry/preprocess.hpp"
+#include "landmarks/frame_refine.hpp"
 #include "mpuface/error.hpp"
 
 namespace mpuface {
@@ -13,6 +14,9 @@ PreparedProbe prepare_probe(const Scan& raw, const std::string& source_name,
   PreparedProbe out;
   const Scan clean = clean_scan(raw, source_name, settings.clean);
   out.landmarks = locate_landmarks(clean, settings.clean.mpu, settings.clean.landmarks);
+  // The same as enrollment (enroll.cpp): a misdetected HK frame gives way to the fallback, and a
+  // fallback frame, which follows another convention than HK frames, is brought over to theirs.
+  check_and_refine_frame(out.landmarks, clean, settings.clean);
   if (!out.landmarks.ok()) {
     throw_parse(source_name, "no landmarks found: " + out.landmarks.reason);
   }

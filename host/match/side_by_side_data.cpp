@@ -39,7 +39,8 @@ std::string cache_key(const std::string& key_extra, const std::vector<EnrollJob>
       << " validity " << s.bake.validity_radius_mm << "\nmpu eps " << s.mpu.epsilon_mm << " level "
       << s.mpu.max_level << " nmin " << s.mpu.n_min << "\nfallback " << s.allow_fallback
       << "\ncrop " << s.crop.below_mm << ' ' << s.crop.above_mm << ' ' << s.crop.half_width_mm
-      << ' ' << s.crop.depth_mm << ' ' << s.crop.corner_radius_mm << '\n';
+      << ' ' << s.crop.depth_mm << ' ' << s.crop.corner_radius_mm << "\nrefine fallback frame "
+      << s.refine_fallback_frame << " check hk frame " << s.check_hk_frame << '\n';
   for (const EnrollJob& j : jobs) {
     key << j.subject << ' ' << j.path.filename().string() << ' '
         << hex64(fnv1a64(read_file_bytes(j.path))) << '\n';
@@ -83,7 +84,8 @@ std::string probe_key(const std::string& source_bytes, const ProbeSettings& s) {
       << s.crop.corner_radius_mm << "\nmpu eps " << s.clean.mpu.epsilon_mm << " level "
       << s.clean.mpu.max_level << " nmin " << s.clean.mpu.n_min << "\nfallback " << s.allow_fallback
       << ' ' << s.clean.allow_fallback << "\nclean " << s.clean.min_points << ' '
-      << s.clean.remove_spikes << ' ' << s.clean.remove_outliers << '\n';
+      << s.clean.remove_spikes << ' ' << s.clean.remove_outliers << "\nrefine fallback frame "
+      << s.clean.refine_fallback_frame << " check hk frame " << s.clean.check_hk_frame << '\n';
   return key.str();
 }
 constexpr const char* kResultMarker = "-- result\n";
