@@ -48,7 +48,10 @@ void expect_same(const MatchResult& got, const MatchResult& want, const Scan& pr
   for (std::size_t b = 0; b < want.histogram.size(); ++b) {
     moved += std::abs(int(got.histogram[b]) - int(want.histogram[b]));
   }
-  EXPECT_LE(moved, 2) << what << ": histogram differs in " << moved << " counts";
+  // A point whose |d| lies within float rounding of a bin edge lands on either side (the device
+  // works in float): each such flip moves 2 counts. Allow one flip plus one per 1,000 inliers.
+  const int allowed = 2 * (1 + static_cast<int>(want.inliers / 1000));
+  EXPECT_LE(moved, allowed) << what << ": histogram differs in " << moved << " counts";
 }
 
 // Random pairs (every probe against every template, two random offsets each, both normal
