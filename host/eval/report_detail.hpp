@@ -5,11 +5,12 @@
 #include <string>
 #include <vector>
 
+#include "core/format.hpp"
 #include "eval/eval.hpp"
 
 namespace mpuface::eval::detail {
 
-std::string format(const char* fmt, ...) __attribute__((format(printf, 1, 2)));
+using ::mpuface::format;  // core/format.hpp
 
 // The rows of every per-category table: report.categories in its order (kCategoryNames order
 // first, as run_eval sorts it), then any category a matcher has that the list lacks.

@@ -1,29 +1,16 @@
 // The harness's output (side_by_side.hpp): the JSON and the side-by-side table.
 #include <algorithm>
-#include <cstdarg>
 #include <cstdio>
 
 #include <nlohmann/json.hpp>
 
+#include "core/format.hpp"
 #include "match/side_by_side.hpp"
 
 namespace mpuface {
 namespace {
 
 using nlohmann::json;
-
-std::string format(const char* fmt, ...) __attribute__((format(printf, 1, 2)));
-std::string format(const char* fmt, ...) {
-  va_list args, again;
-  va_start(args, fmt);
-  va_copy(again, args);
-  const int n = std::vsnprintf(nullptr, 0, fmt, args);
-  va_end(args);
-  std::string out(n > 0 ? static_cast<std::size_t>(n) : 0, '\0');
-  if (n > 0) std::vsnprintf(out.data(), out.size() + 1, fmt, again);
-  va_end(again);
-  return out;
-}
 
 const char* normal_name(CorrespondenceNormal n) {
   return n == CorrespondenceNormal::kProbeNormal ? "probe" : "gradient";
