@@ -13,7 +13,8 @@ function(mpuface_test_binary target library)
   target_compile_options(${target} PRIVATE ${MPUFACE_WARNINGS})
   target_compile_definitions(
     ${target} PRIVATE MPUFACE_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
-                      MPUFACE_SHARED_DATA="${CMAKE_SOURCE_DIR}/../shared/data")
+                      MPUFACE_SHARED_DATA="${CMAKE_SOURCE_DIR}/../shared/data"
+                      MPUFACE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endfunction()
 

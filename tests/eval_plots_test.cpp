@@ -158,7 +158,7 @@ TEST(EvalPlots, LongCurvesAreDecimatedKeepingEndsEerAndTails) {
 }
 
 TEST(EvalPlots, EmbeddedScriptEqualsTheSourceFile) {
-  const fs::path source = fs::path(MPUFACE_TEST_DATA) / ".." / ".." / "host/eval/plot_eval.py";
+  const fs::path source = fs::path(MPUFACE_SOURCE_DIR) / "host/eval/plot_eval.py";
   ASSERT_TRUE(fs::exists(source)) << source;
   EXPECT_EQ(std::string(plot_script()), read_text(source));
 }
