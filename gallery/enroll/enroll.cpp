@@ -78,8 +78,8 @@ EnrollResult build_template(const Scan& scan, const std::string& source_name,
   // fallback frame, which follows another convention than HK frames, is brought over to theirs.
   check_and_refine_frame(lm, clean, settings);
   if (!lm.ok() || (lm.method == LandmarkMethod::kFallback && !settings.allow_fallback)) {
-    throw_parse(source_name,
-                "no landmarks: " + (lm.reason.empty() ? "fallback refused" : lm.reason));
+    throw_no_face(source_name,
+                  "no landmarks: " + (lm.reason.empty() ? "fallback refused" : lm.reason));
   }
   result.timings.landmarks_ms = ms_since(t2);
   result.landmarks = lm.method;

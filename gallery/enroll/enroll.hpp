@@ -78,8 +78,9 @@ struct EnrollResult {
 // when the scan is not usable.
 Scan clean_scan(const Scan& scan, const std::string& source_name, const EnrollSettings& settings);
 
-// Throws Error(kParse) naming `source_name` with the reason when the scan is not usable.
-// `source_hash` identifies the source file (fnv1a64 of its bytes).
+// Throws Error(kParse) naming `source_name` with the reason when the scan is not usable, and
+// Error(kNoFace) when no landmarks are found on it. `source_hash` identifies the source file
+// (fnv1a64 of its bytes).
 EnrollResult build_template(const Scan& scan, const std::string& source_name,
                             std::uint64_t source_hash, const EnrollSettings& settings = {});
 

@@ -9,6 +9,7 @@ int exit_code(ErrorKind kind) noexcept {
     case ErrorKind::kIo:
       return 3;
     case ErrorKind::kParse:
+    case ErrorKind::kNoFace:  // the same exit status as before the kind existed
       return 4;
     case ErrorKind::kOpenCl:
       return 5;
@@ -28,6 +29,8 @@ const char* kind_name(ErrorKind kind) noexcept {
       return "I/O error";
     case ErrorKind::kParse:
       return "bad input";
+    case ErrorKind::kNoFace:
+      return "no face found";
     case ErrorKind::kOpenCl:
       return "OpenCL error";
     case ErrorKind::kNoDevice:
@@ -40,6 +43,10 @@ const char* kind_name(ErrorKind kind) noexcept {
 
 void throw_parse(const std::string& file, const std::string& what) {
   throw Error(ErrorKind::kParse, file + ": " + what);
+}
+
+void throw_no_face(const std::string& file, const std::string& what) {
+  throw Error(ErrorKind::kNoFace, file + ": " + what);
 }
 
 void throw_parse_at_line(const std::string& file, std::uint64_t line, const std::string& what) {

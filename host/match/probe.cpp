@@ -18,11 +18,11 @@ PreparedProbe prepare_probe(const Scan& raw, const std::string& source_name,
   // fallback frame, which follows another convention than HK frames, is brought over to theirs.
   check_and_refine_frame(out.landmarks, clean, settings.clean);
   if (!out.landmarks.ok()) {
-    throw_parse(source_name, "no landmarks found: " + out.landmarks.reason);
+    throw_no_face(source_name, "no landmarks found: " + out.landmarks.reason);
   }
   if (out.landmarks.method == LandmarkMethod::kFallback && !settings.allow_fallback) {
-    throw_parse(source_name, "only the symmetry fallback found a frame (" + out.landmarks.reason +
-                                 ") and the fallback is off");
+    throw_no_face(source_name, "only the symmetry fallback found a frame (" + out.landmarks.reason +
+                                   ") and the fallback is off");
   }
   out.to_canonical = out.landmarks.to_canonical;
   Scan crop = settings.upper_face_only ? crop_upper_face(clean, out.to_canonical, settings.crop)

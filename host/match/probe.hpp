@@ -30,8 +30,8 @@ struct PreparedProbe {
   double ms = 0;  // wall time of the whole preparation
 };
 
-// Throws Error(kParse) naming `source_name` when the scan is unusable or has no landmarks
-// (with the detector's reason), or when the crop leaves fewer than 100 points.
+// Throws Error(kParse) naming `source_name` when the scan is unusable or the crop leaves fewer
+// than 100 points, Error(kNoFace) when it has no landmarks (with the detector's reason).
 PreparedProbe prepare_probe(const Scan& raw, const std::string& source_name,
                             const ProbeSettings& settings = {});
 

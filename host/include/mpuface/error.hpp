@@ -12,6 +12,7 @@ enum class ErrorKind {
   kUsage,     // bad command line or argument values
   kIo,        // a file could not be opened, read or written
   kParse,     // malformed input data (scan, model, template)
+  kNoFace,    // a usable scan on which no face frame (landmarks) was found
   kOpenCl,    // an OpenCL call failed
   kNoDevice,  // no OpenCL platform or no matching device
   kInternal,  // a broken invariant inside mpuface
@@ -32,6 +33,8 @@ const char* kind_name(ErrorKind kind) noexcept;
 
 // "file: line 12: what" / "file: byte 4096: what" / "file: what"
 [[noreturn]] void throw_parse(const std::string& file, const std::string& what);
+// "file: what" as Error(kNoFace).
+[[noreturn]] void throw_no_face(const std::string& file, const std::string& what);
 [[noreturn]] void throw_parse_at_line(const std::string& file, std::uint64_t line,
                                       const std::string& what);
 [[noreturn]] void throw_parse_at_byte(const std::string& file, std::uint64_t offset,
