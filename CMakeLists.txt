@@ -25,6 +25,9 @@ if(MPUFACE_WERROR)
 endif()
 
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+# Every static part is linked into the shared library of the C / C++ API (cmake/package.cmake).
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
@@ -77,7 +80,7 @@ find_package(PNG REQUIRED)
 find_package(SQLite3 REQUIRED)
 
 file(GLOB MPUFACE_LIB_SOURCES CONFIGURE_DEPENDS host/cl/*.cpp host/geometry/*.cpp host/synth/*.cpp
-     host/landmarks/*.cpp host/match/*.cpp host/eval/*.cpp
+     host/landmarks/*.cpp host/match/*.cpp host/eval/*.cpp host/api/*.cpp
      gallery/*/*.cpp)
 add_library(mpuface STATIC ${MPUFACE_LIB_SOURCES} ${MPUFACE_KERNELS_CPP}
                             ${MPUFACE_EVAL_SCRIPTS_CPP})
@@ -96,14 +99,26 @@ execute_process(COMMAND git describe --always --dirty WORKING_DIRECTORY ${CMAKE_
 if(NOT MPUFACE_GIT_DESCRIBE)
   set(MPUFACE_GIT_DESCRIBE "unknown commit")
 endif()
-set_property(SOURCE host/eval/eval.cpp APPEND PROPERTY COMPILE_DEFINITIONS
+set_property(SOURCE host/eval/eval.cpp host/api/version.cpp APPEND PROPERTY COMPILE_DEFINITIONS
              MPUFACE_VERSION="${PROJECT_VERSION}" MPUFACE_GIT_DESCRIBE="${MPUFACE_GIT_DESCRIBE}")
+
+# The HTTP service (`mpuface serve`, issue 8) over the Engine: cpp-httplib from Debian.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+file(GLOB MPUFACE_SERVICE_SOURCES CONFIGURE_DEPENDS host/service/*.cpp)
+add_library(mpuface_service STATIC ${MPUFACE_SERVICE_SOURCES})
+target_include_directories(mpuface_service PRIVATE host)
+target_link_libraries(mpuface_service PUBLIC mpuface PkgConfig::HTTPLIB)
+target_compile_options(mpuface_service PRIVATE ${MPUFACE_WARNINGS})
+
+# The installable package: libmpuface.so with mpuface.h and engine.hpp, find_package(mpuface).
+include(cmake/package.cmake)
 
 file(GLOB MPUFACE_CLI_SOURCES CONFIGURE_DEPENDS host/cli/*.cpp)
 add_executable(mpuface_cli ${MPUFACE_CLI_SOURCES})
 set_target_properties(mpuface_cli PROPERTIES OUTPUT_NAME mpuface)
 target_include_directories(mpuface_cli PRIVATE host)
-target_link_libraries(mpuface_cli PRIVATE mpuface CLI11::CLI11)
+target_link_libraries(mpuface_cli PRIVATE mpuface mpuface_service CLI11::CLI11)
 target_compile_options(mpuface_cli PRIVATE ${MPUFACE_WARNINGS})
 
 if(MPUFACE_BUILD_TESTS)

@@ -20,10 +20,12 @@ endfunction()
 
 mpuface_test_binary(mpuface_io_tests mpuface_io ${MPUFACE_IO_TEST_SOURCES})
 if(MPUFACE_TEST_SOURCES)
-  mpuface_test_binary(mpuface_tests mpuface ${MPUFACE_TEST_SOURCES})
+  mpuface_test_binary(mpuface_tests mpuface_service ${MPUFACE_TEST_SOURCES})
 endif()
 
 # Command-line tests: each runs the real binary and checks its exit status and output.
 include(${CMAKE_CURRENT_SOURCE_DIR}/cli_tests.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/cli_bench_tests.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/cli_eval_tests.cmake)
+include(${CMAKE_CURRENT_SOURCE_DIR}/cli_service_tests.cmake)
+include(${CMAKE_CURRENT_SOURCE_DIR}/cli_package_tests.cmake)

@@ -130,8 +130,13 @@ void add_demo_command(CLI::App& app, const GlobalOptions& global, Handler& handl
       std::printf("== 7. gallery check: %s\n", check.ok() ? "OK" : check.problems.front().c_str());
       std::printf(
           "demo done: look at the PNGs above and the report; manifest at %s; try\n  mpuface "
-          "gallery list --gallery %s\n  mpuface identify --gallery %s %s\n",
+          "gallery list --gallery %s\n  mpuface identify --gallery %s %s\n"
+          "or serve the gallery over HTTP (the README's \"Service\" section) and ask it:\n"
+          "  mpuface serve --gallery %s --listen 127.0.0.1:8080 &\n"
+          "  curl -s -H 'Content-Type: application/ply' --data-binary @%s "
+          "'http://127.0.0.1:8080/v1/identify?k=3'\n",
           (dataset / "manifest.csv").string().c_str(), db.string().c_str(), db.string().c_str(),
+          (dataset / "cara1_sonrisa.ply").string().c_str(), db.string().c_str(),
           (dataset / "cara1_sonrisa.ply").string().c_str());
       return st.pass && check.ok() && matched ? 0 : 1;
     };

@@ -31,6 +31,7 @@ void add_verify_command(CLI::App& app, const GlobalOptions& global, Handler& han
 void add_match_command(CLI::App& app, const GlobalOptions& global, Handler& handler);
 void add_bench_command(CLI::App& app, const GlobalOptions& global, Handler& handler);
 void add_eval_command(CLI::App& app, const GlobalOptions& global, Handler& handler);
+void add_serve_command(CLI::App& app, const GlobalOptions& global, Handler& handler);
 
 // "a, b,c" -> {"a", "b", "c"} (blanks trimmed, empty items dropped).
 std::vector<std::string> split_list(const std::string& text);

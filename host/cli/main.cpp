@@ -36,6 +36,7 @@ int main(int argc, char** argv) {
   cli::add_match_command(app, global, handler);
   cli::add_bench_command(app, global, handler);
   cli::add_eval_command(app, global, handler);
+  cli::add_serve_command(app, global, handler);
 
   try {
     app.parse(argc, argv);

@@ -23,6 +23,9 @@ class AdaptiveOclMatcher final : public Matcher {
       : runtime_(cl::select_device(options.device)), kernel_(runtime_, tuning) {}
 
   std::string name() const override { return "adaptive"; }
+  std::string device() const override {
+    return runtime_.device().platform + ": " + runtime_.device().name;
+  }
 
   void prepare(const std::vector<GalleryItem>& gallery) override {
     std::vector<const TemplateGrid*> grids(gallery.size());

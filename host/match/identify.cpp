@@ -95,11 +95,12 @@ std::vector<Candidate> rank(std::vector<Candidate> cs, const IdentifySettings& s
 }
 
 void check_gallery(const LoadedGallery& gallery) {
-  if (gallery.subjects.size() != gallery.size() || gallery.template_ids.size() != gallery.size()) {
+  if (gallery.subjects.size() != gallery.size() ||
+      (!gallery.templates.empty() && gallery.templates.size() != gallery.size())) {
     throw Error(ErrorKind::kInternal,
                 "gallery '" + gallery.name + "': " + std::to_string(gallery.size()) +
-                    " templates but " + std::to_string(gallery.subjects.size()) + " subjects and " +
-                    std::to_string(gallery.template_ids.size()) + " ids");
+                    " template ids but " + std::to_string(gallery.subjects.size()) +
+                    " subjects and " + std::to_string(gallery.templates.size()) + " templates");
   }
 }
 

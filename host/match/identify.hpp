@@ -14,7 +14,9 @@
 
 namespace mpuface {
 
-// A gallery in memory, item i = template i (in the store's template id order).
+// A gallery in memory, item i = template i (in the store's template id order). The items are
+// the template ids; `templates` may be left empty by a caller that keeps the templates elsewhere
+// (the Engine shares them between gallery versions) and prepares its matcher itself.
 struct LoadedGallery {
   std::vector<Template> templates;
   std::vector<Scan> scans;  // registered scans, item order; empty unless loaded
@@ -23,7 +25,7 @@ struct LoadedGallery {
   std::vector<std::string> sources;  // the enrolled scan's source name, item order
   std::string name;                  // where it came from (the store's path), for error messages
 
-  std::size_t size() const { return templates.size(); }
+  std::size_t size() const { return template_ids.size(); }
   std::vector<GalleryItem> items() const;  // scan pointers null when scans are not loaded
 };
 

@@ -35,6 +35,9 @@ class Matcher {
  public:
   virtual ~Matcher() = default;
   virtual std::string name() const = 0;
+  // Where it runs, for reports and the service's metrics: the OpenCL platform and device for
+  // "adaptive", "host CPU (OpenMP)" for the others.
+  virtual std::string device() const { return "host CPU (OpenMP)"; }
   // Builds per-item acceleration structures (kd-tree, BVH); called once per gallery item.
   virtual void prepare(const std::vector<GalleryItem>& gallery) = 0;
   // One (probe, gallery item) pair from `initial`.

@@ -1,0 +1,207 @@
+// The Engine (mpuface/engine.hpp): opening, identification, verification and statistics. The
+// gallery versions, enroll and remove are in engine_gallery.cpp; the batching in batcher.cpp.
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <set>
+#include <thread>
+
+#include "api/engine_impl.hpp"
+#include "api/status.hpp"
+#include "mpuface/error.hpp"
+
+namespace mpuface {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double ms_since(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+const std::vector<std::string>& engine_matchers() {
+  static const std::vector<std::string> names = {"adaptive", "adaptive-cpu", "kdtree",
+                                                 "embree-closest", "embree-ray"};
+  return names;
+}
+
+// Errors of opening or loading the file that mean "not a (sound) gallery" become kCorruptGallery.
+template <class F>
+auto as_corrupt_gallery(F&& f) {
+  try {
+    return f();
+  } catch (const Error& e) {
+    if (e.kind() == ErrorKind::kUsage || e.kind() == ErrorKind::kParse) {
+      throw api::StatusError(StatusCode::kCorruptGallery, e.what());
+    }
+    throw;
+  }
+}
+
+void check_probe(const Scan& probe, const std::string& name, std::size_t max_points) {
+  if (probe.points.size() > max_points) {
+    throw_parse(name, std::to_string(probe.points.size()) + " points, more than the " +
+                          std::to_string(max_points) + " allowed");
+  }
+  validate_scan(probe, name);
+}
+
+RankedCandidate ranked(const Candidate& c) {
+  return RankedCandidate{c.rank,         c.subject,        c.template_id,
+                         c.result.score, c.result.mse_mm2, c.result.inlier_fraction};
+}
+
+}  // namespace
+
+Engine::Impl::Impl(GalleryStore s, const EngineSettings& es) : settings(es), store(std::move(s)) {
+  if (std::find(engine_matchers().begin(), engine_matchers().end(), es.matcher) ==
+      engine_matchers().end()) {
+    throw Error(ErrorKind::kUsage, "unknown matcher '" + es.matcher +
+                                       "' (adaptive, adaptive-cpu, kdtree, embree-closest, "
+                                       "embree-ray)");
+  }
+  if (!(es.verify_threshold >= 0 && es.verify_threshold <= 1)) {
+    throw Error(ErrorKind::kUsage, "verify_threshold must lie in [0, 1]");
+  }
+  if (!(es.batch_window_ms >= 0 && es.batch_window_ms <= 10000)) {
+    throw Error(ErrorKind::kUsage, "batch_window_ms must lie in [0, 10000]");
+  }
+  probe.clean = enroll;  // the probes are cleaned like the gallery scans
+  identify.top_k = 0;    // every subject: each caller keeps its own k
+  identify.rerank = es.rerank;
+  needs_scans = matcher_needs_scans(es.matcher);
+  const std::size_t cores = std::max(1u, std::thread::hardware_concurrency());
+  preparations = std::make_unique<Slots>(es.max_preparations ? es.max_preparations : cores);
+  matcher = make_matcher(es.matcher, MatcherOptions{es.device, es.threads});
+  batcher = std::make_unique<api::IdentifyBatcher>(
+      es.max_batch, es.batch_window_ms,
+      [this](const std::vector<const Scan*>& probes) { return match_probes(probes); });
+}
+
+api::IdentifyBatcher::BatchRun Engine::Impl::match_probes(const std::vector<const Scan*>& probes) {
+  std::shared_lock<std::shared_mutex> lock(match_mutex);
+  api::IdentifyBatcher::BatchRun run;
+  run.templates = current->index.size();
+  if (run.templates == 0) {
+    run.candidates.assign(probes.size(), {});
+  } else {
+    run.candidates = identify_batch(*matcher, current->index, probes, identify);
+  }
+  return run;
+}
+
+Status Engine::Impl::count(Status s) {
+  if (!s.ok()) ++failures;
+  return s;
+}
+
+Engine::Engine(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Engine::~Engine() = default;
+
+Status Engine::open(const std::string& gallery_path, const EngineSettings& settings,
+                    std::unique_ptr<Engine>& out) {
+  out.reset();
+  std::unique_ptr<Impl> impl;
+  const Status s = api::guarded([&] {
+    if (gallery_path.empty()) throw Error(ErrorKind::kUsage, "the gallery path is empty");
+    if (!settings.create && !std::filesystem::exists(gallery_path)) {
+      throw Error(ErrorKind::kIo, "gallery '" + gallery_path + "' does not exist");
+    }
+    GalleryStore store =
+        as_corrupt_gallery([&] { return GalleryStore::open(gallery_path, settings.create); });
+    impl = std::make_unique<Impl>(std::move(store), settings);
+    std::shared_ptr<const GalleryVersion> v =
+        as_corrupt_gallery([&] { return load_version(impl->store, impl->needs_scans); });
+    impl->publish(std::move(v));
+  });
+  if (s.ok()) out.reset(new Engine(std::move(impl)));
+  return s;
+}
+
+Status Engine::identify(const Scan& probe, std::size_t k, IdentifyResult& out,
+                        const std::string& source_name) {
+  const Clock::time_point t0 = Clock::now();
+  Impl& m = *impl_;
+  return m.count(api::guarded([&] {
+    out = {};
+    check_probe(probe, source_name, m.settings.max_points);
+    const PreparedProbe p = m.prepared([&] { return prepare_probe(probe, source_name, m.probe); });
+    out.prepare_ms = p.ms;
+    api::BatchOutcome o = m.batcher->submit(p.scan);
+    const std::size_t n = k == 0 ? o.candidates.size() : std::min(k, o.candidates.size());
+    for (std::size_t i = 0; i < n; ++i) out.candidates.push_back(ranked(o.candidates[i]));
+    out.templates = o.templates;
+    out.batch_probes = o.batch_probes;
+    out.queue_ms = o.queue_ms;
+    out.match_ms = o.match_ms;
+    out.total_ms = ms_since(t0);
+    ++m.identifies;
+  }));
+}
+
+Status Engine::verify(const Scan& probe, const std::string& subject, VerifyResult& out,
+                      const std::string& source_name) {
+  const Clock::time_point t0 = Clock::now();
+  Impl& m = *impl_;
+  return m.count(api::guarded([&] {
+    out = {};
+    const auto not_found = [&] {
+      return api::StatusError(
+          StatusCode::kNotFound,
+          "subject '" + subject + "' is not in the gallery '" + m.store.path().string() + "'");
+    };
+    const auto known = [&](const GalleryVersion& v) {
+      return std::find(v.index.subjects.begin(), v.index.subjects.end(), subject) !=
+             v.index.subjects.end();
+    };
+    if (!known(*m.snapshot())) throw not_found();  // before the probe's preparation
+    check_probe(probe, source_name, m.settings.max_points);
+    const PreparedProbe p = m.prepared([&] { return prepare_probe(probe, source_name, m.probe); });
+    std::shared_lock<std::shared_mutex> lock(m.match_mutex);
+    if (!known(*m.current)) throw not_found();  // removed meanwhile
+    const Verification v = mpuface::verify(*m.matcher, m.current->index, p.scan, subject,
+                                           m.settings.verify_threshold, m.identify.icp);
+    out.subject = subject;
+    out.score = v.best.result.score;
+    out.threshold = v.threshold;
+    out.accepted = v.accepted;
+    out.template_id = v.best.template_id;
+    out.total_ms = ms_since(t0);
+    ++m.verifies;
+  }));
+}
+
+EngineStats Engine::stats() const {
+  Impl& m = *impl_;
+  EngineStats s;
+  const std::shared_ptr<const GalleryVersion> v = m.snapshot();
+  s.gallery = v->index.name;
+  s.matcher = m.matcher->name();
+  s.device = m.matcher->device();
+  s.templates = v->index.size();
+  s.subjects = std::set<std::string>(v->index.subjects.begin(), v->index.subjects.end()).size();
+  s.enrolls = m.enrolls;
+  s.removes = m.removes;
+  s.identifies = m.identifies;
+  s.verifies = m.verifies;
+  s.batches = m.batcher->batches();
+  s.batched_probes = m.batcher->probes();
+  s.failures = m.failures;
+  return s;
+}
+
+Status Engine::check() const {
+  Impl& m = *impl_;
+  return api::guarded([&] {
+    std::lock_guard<std::mutex> lock(m.write_mutex);
+    const CheckReport r = m.store.check();
+    if (r.ok()) return;
+    std::string msg = "gallery '" + m.store.path().string() +
+                      "': " + std::to_string(r.problems.size()) + " problem(s)";
+    for (const std::string& p : r.problems) msg += "\n" + p;
+    throw api::StatusError(StatusCode::kCorruptGallery, msg);
+  });
+}
+
+}  // namespace mpuface

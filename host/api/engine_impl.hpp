@@ -1,0 +1,96 @@
+// Inside the Engine (engine.hpp): the gallery as immutable versions. Every identify or verify
+// works on the version that was current when its matching began; enroll and remove build the
+// next version (sharing the unchanged templates), prepare the matcher on it and switch, all under
+// one writer lock. The matcher is re-prepared on every change (an O(gallery) device upload for
+// "adaptive", kd-trees / BVHs for the baselines): docs/benchmarks.md measures what that costs.
+#pragma once
+
+#include <atomic>
+#include <condition_variable>
+#include <memory>
+#include <mutex>
+#include <shared_mutex>
+#include <string>
+#include <vector>
+
+#include "api/batcher.hpp"
+#include "enroll/enroll.hpp"
+#include "match/identify.hpp"
+#include "match/matcher.hpp"
+#include "match/probe.hpp"
+#include "mpuface/engine.hpp"
+#include "store/gallery_store.hpp"
+
+namespace mpuface {
+
+struct GalleryVersion {
+  LoadedGallery index;  // subjects, template ids, sources (its `templates` stay empty)
+  std::vector<std::shared_ptr<const Template>> templates;
+  std::vector<std::shared_ptr<const Scan>> scans;  // the baselines' registered scans, else empty
+  std::vector<GalleryItem> items() const;
+};
+
+// At most `limit` holders at once (a counting semaphore with a run-time limit).
+class Slots {
+ public:
+  explicit Slots(std::size_t limit) : free_(limit) {}
+  void acquire() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    freed_.wait(lock, [&] { return free_ > 0; });
+    --free_;
+  }
+  void release() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      ++free_;
+    }
+    freed_.notify_one();
+  }
+
+ private:
+  std::mutex mutex_;
+  std::condition_variable freed_;
+  std::size_t free_;
+};
+
+struct Engine::Impl {
+  EngineSettings settings;
+  ProbeSettings probe;
+  EnrollSettings enroll;
+  IdentifySettings identify;
+  bool needs_scans = false;
+
+  GalleryStore store;             // used under write_mutex only
+  std::mutex write_mutex;         // serialises enroll, remove and check
+  std::shared_mutex match_mutex;  // shared: a matching runs; unique: the version switches
+  std::shared_ptr<const GalleryVersion> current;  // read and written under match_mutex
+  std::unique_ptr<Matcher> matcher;               // prepared on `current`
+  std::unique_ptr<api::IdentifyBatcher> batcher;
+  std::unique_ptr<Slots> preparations;  // EngineSettings::max_preparations
+
+  std::atomic<std::uint64_t> enrolls{0}, removes{0}, identifies{0}, verifies{0}, failures{0};
+
+  Impl(GalleryStore s, const EngineSettings& es);
+
+  // Prepares the matcher on `next` and makes it current (unique lock on match_mutex).
+  void publish(std::shared_ptr<const GalleryVersion> next);
+  std::shared_ptr<const GalleryVersion> snapshot();
+  // The batcher's work: probes against the current version, one match_batch.
+  api::IdentifyBatcher::BatchRun match_probes(const std::vector<const Scan*>& probes);
+  Status count(Status s);  // counts a failure, returns s
+  // f() while holding a preparation slot.
+  template <class F>
+  auto prepared(F&& f) {
+    preparations->acquire();
+    struct Release {
+      Slots& s;
+      ~Release() { s.release(); }
+    } release{*preparations};
+    return f();
+  }
+};
+
+// The whole store loaded as a version (with the registered scans when `with_scans`).
+std::shared_ptr<const GalleryVersion> load_version(const GalleryStore& store, bool with_scans);
+
+}  // namespace mpuface

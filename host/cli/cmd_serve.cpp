@@ -1,0 +1,196 @@
+// mpuface serve --gallery G.db [--listen 127.0.0.1:8080] [--token-file F] [limits] [engine]:
+// the HTTP/JSON service (host/service/) over an Engine on the gallery, until SIGINT / SIGTERM.
+#include <signal.h>
+
+#include <cstdio>
+#include <fstream>
+
+#include <spdlog/spdlog.h>
+
+#include "cli/commands.hpp"
+#include "mpuface/engine.hpp"
+#include "mpuface/error.hpp"
+#include "service/service.hpp"
+
+namespace mpuface::cli {
+
+namespace {
+
+struct ServeOptions {
+  std::string gallery, listen = "127.0.0.1:8080", token_file, matcher = "adaptive";
+  double max_body_mb = 64, timeout_s = 30, batch_window_ms = 0, threshold = 0.75;
+  std::size_t max_points = 2'000'000, max_concurrent = 32, max_batch = 64, rerank = 32;
+  std::size_t max_preparations = 0;
+  bool log_level_given = false;  // without --log-level a service logs at info (a line a request)
+};
+
+// "HOST:PORT" (the last colon splits, so "[::1]:80" keeps its brackets out of the host).
+std::pair<std::string, int> parse_listen(const std::string& text) {
+  const std::size_t colon = text.rfind(':');
+  const std::string port = colon == std::string::npos ? "" : text.substr(colon + 1);
+  bool digits = !port.empty() && port.size() <= 5;
+  for (const char c : port) digits = digits && c >= '0' && c <= '9';
+  if (colon == 0 || !digits || std::stoi(port) > 65535) {
+    throw Error(ErrorKind::kUsage, "--listen " + text + ": expected HOST:PORT (PORT 0..65535)");
+  }
+  std::string host = text.substr(0, colon);
+  if (host.size() > 2 && host.front() == '[' && host.back() == ']') {
+    host = host.substr(1, host.size() - 2);
+  }
+  return {host, std::stoi(port)};
+}
+
+// The first line of the token file, without surrounding blanks; a missing or empty one is an
+// error (a service that was meant to be protected must not start open).
+std::string read_token(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw Error(ErrorKind::kIo, path + ": cannot read the token file");
+  std::string line;
+  std::getline(in, line);
+  const std::size_t begin = line.find_first_not_of(" \t\r");
+  const std::size_t end = line.find_last_not_of(" \t\r");
+  if (begin == std::string::npos) {
+    throw Error(ErrorKind::kUsage, path + ": the token file's first line is empty");
+  }
+  return line.substr(begin, end - begin + 1);
+}
+
+// Engine::open's Status as the CLI's error, so the exit status is that of its kind.
+[[noreturn]] void throw_status(const Status& s) {
+  switch (s.code) {
+    case StatusCode::kRefusedInput:
+    case StatusCode::kCorruptGallery:
+      throw Error(ErrorKind::kParse, s.message);
+    case StatusCode::kNoLandmarks:
+      throw Error(ErrorKind::kNoFace, s.message);
+    case StatusCode::kDeviceError:
+      throw Error(ErrorKind::kOpenCl, s.message);
+    case StatusCode::kInvalidArgument:
+    case StatusCode::kNotFound:
+      throw Error(ErrorKind::kUsage, s.message);
+    case StatusCode::kIoError:
+      throw Error(ErrorKind::kIo, s.message);
+    case StatusCode::kOk:
+    case StatusCode::kInternal:
+      break;
+  }
+  throw Error(ErrorKind::kInternal, s.message);
+}
+
+int run_serve(const ServeOptions& o, const GlobalOptions& global) {
+  if (!o.log_level_given) spdlog::set_level(spdlog::level::info);
+  // Every thread started from here on (engine, OpenCL, HTTP workers) inherits the blocked
+  // signals, so SIGINT / SIGTERM reach only the sigwait() below: a graceful stop, not a kill.
+  sigset_t stop_signals;
+  sigemptyset(&stop_signals);
+  sigaddset(&stop_signals, SIGINT);
+  sigaddset(&stop_signals, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
+
+  const auto [host, port] = parse_listen(o.listen);
+  service::ServiceSettings ss;
+  ss.max_body_bytes = static_cast<std::size_t>(o.max_body_mb * 1024 * 1024);
+  ss.max_points = o.max_points;
+  ss.timeout_s = o.timeout_s;
+  ss.max_concurrent = o.max_concurrent;
+  if (!o.token_file.empty()) ss.token = read_token(o.token_file);
+
+  EngineSettings es;
+  es.matcher = o.matcher;
+  es.device = global.device;
+  es.verify_threshold = o.threshold;
+  es.max_points = o.max_points;
+  es.max_batch = o.max_batch;
+  es.batch_window_ms = o.batch_window_ms;
+  es.rerank = o.rerank;
+  es.max_preparations = o.max_preparations;
+  std::unique_ptr<Engine> engine;
+  const Status opened = Engine::open(o.gallery, es, engine);
+  if (!opened.ok()) throw_status(opened);
+
+  service::Service service(*engine, ss);
+  const int bound = service.start(host, port);
+  const EngineStats stats = engine->stats();
+  spdlog::info("serving {} ({} subjects, {} templates) with matcher {} on {}; auth {}", o.gallery,
+               stats.subjects, stats.templates, stats.matcher, stats.device,
+               ss.token.empty() ? "off" : "on");
+  const std::string url_host = host.find(':') == std::string::npos ? host : "[" + host + "]";
+  std::printf(
+      "mpuface serve: listening on http://%s:%d (gallery %s: %zu subjects, %zu templates, "
+      "matcher %s)\n",
+      url_host.c_str(), bound, o.gallery.c_str(), stats.subjects, stats.templates,
+      stats.matcher.c_str());
+  std::fflush(stdout);
+
+  int signal_number = 0;
+  sigwait(&stop_signals, &signal_number);
+  spdlog::info("signal {}: stopping (requests in flight finish)", signal_number);
+  service.stop();
+  return 0;
+}
+
+}  // namespace
+
+void add_serve_command(CLI::App& app, const GlobalOptions& global, Handler& handler) {
+  auto* cmd = app.add_subcommand(
+      "serve",
+      "Serve the gallery over HTTP/JSON until SIGINT or SIGTERM.\n"
+      "PUT /v1/subjects/{id}/templates (body: a scan) enrolls, DELETE /v1/subjects/{id} removes, "
+      "POST /v1/identify?k=10 and POST /v1/verify/{id} (body: a scan) match, GET /v1/health, "
+      "GET /v1/metrics (Prometheus). Scan bodies: PLY, OBJ, OFF or VRML, by Content-Type "
+      "(application/ply, model/obj, model/off, model/vrml), else ?format=, else sniffed. Errors "
+      "are JSON {\"error\": {\"status\", \"code\", \"message\"}}. Once listening it prints one "
+      "line 'mpuface serve: listening on http://HOST:PORT (...)'.");
+  auto o = std::make_shared<ServeOptions>();
+  cmd->add_option("--gallery", o->gallery, "Gallery database (created when missing)")->required();
+  cmd->add_option("--listen", o->listen, "HOST:PORT to bind (PORT 0: a free port)")
+      ->capture_default_str();
+  cmd->add_option("--token-file", o->token_file,
+                  "Require 'Authorization: Bearer <token>', the token being this file's first "
+                  "line");
+  cmd->add_option("--max-body-mb", o->max_body_mb, "Largest request body (MiB; larger: 413)")
+      ->check(CLI::Range(0.001, 4096.0))
+      ->capture_default_str();
+  cmd->add_option("--max-points", o->max_points, "Most points in a scan (more: 413)")
+      ->check(CLI::Range(1, 1'000'000'000))
+      ->capture_default_str();
+  cmd->add_option("--timeout-s", o->timeout_s, "Socket read / write timeout (seconds)")
+      ->check(CLI::Range(0.1, 3600.0))
+      ->capture_default_str();
+  cmd->add_option("--max-concurrent", o->max_concurrent,
+                  "Scan requests (enroll, identify, verify) handled at once; more get 503 with "
+                  "Retry-After: 1")
+      ->check(CLI::Range(1, 4096))
+      ->capture_default_str();
+  cmd->add_option("--max-batch", o->max_batch,
+                  "Most identify probes matched in one batch (1: no batching)")
+      ->check(CLI::Range(1, 4096))
+      ->capture_default_str();
+  cmd->add_option("--max-preparations", o->max_preparations,
+                  "Scans prepared at once (landmarks, templates); the rest wait (0: the "
+                  "hardware threads; more adds memory and latency, not throughput)")
+      ->check(CLI::Range(0, 4096))
+      ->capture_default_str();
+  cmd->add_option("--batch-window-ms", o->batch_window_ms,
+                  "Wait this long after a batch's first probe for more (0: batch only what "
+                  "queued while the previous batch ran)")
+      ->check(CLI::Range(0.0, 10000.0))
+      ->capture_default_str();
+  cmd->add_option("--matcher", o->matcher,
+                  "adaptive (OpenCL), adaptive-cpu, kdtree, embree-closest or embree-ray")
+      ->capture_default_str();
+  cmd->add_option("--rerank", o->rerank,
+                  "Templates matched in full after the sparse screening of every template (0: "
+                  "all in full)")
+      ->capture_default_str();
+  cmd->add_option("--threshold", o->threshold, "verify: accept when the score reaches this")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  CLI::Option* log_level = app.get_option("--log-level");
+  cmd->callback([&global, &handler, o, log_level] {
+    o->log_level_given = log_level->count() > 0;
+    handler = [&global, o] { return run_serve(*o, global); };
+  });
+}
+
+}  // namespace mpuface::cli

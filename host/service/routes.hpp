@@ -1,0 +1,69 @@
+// What the service's routes share: the context (engine, settings, metrics, the in-flight count),
+// the route table that both the router and the metrics' endpoint labels read, and the guards
+// the handlers run in (auth, the concurrency limit, the body limit, nothing thrown out).
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <functional>
+#include <string>
+#include <vector>
+
+// Eigen (through mpuface/scan.hpp) before httplib.h: httplib includes <resolv.h>, whose `_res`
+// macro breaks Eigen headers included after it.
+#include "mpuface/engine.hpp"
+#include "service/metrics.hpp"
+#include "service/service.hpp"
+
+#include <httplib.h>
+
+namespace mpuface::service {
+
+struct ServiceContext {
+  ServiceContext(Engine& e, ServiceSettings s) : engine(e), settings(std::move(s)) {}
+  Engine& engine;
+  const ServiceSettings settings;
+  Metrics metrics;
+  std::atomic<std::size_t> scan_in_flight{0};
+  const std::chrono::steady_clock::time_point started = std::chrono::steady_clock::now();
+};
+
+// Path patterns (std::regex, matched on the whole decoded path; groups are subject ids).
+inline constexpr const char* kEnrollPath = R"(/v1/subjects/([^/]*)/templates)";
+inline constexpr const char* kRemovePath = R"(/v1/subjects/([^/]*))";
+inline constexpr const char* kIdentifyPath = "/v1/identify";
+inline constexpr const char* kVerifyPath = R"(/v1/verify/([^/]*))";
+inline constexpr const char* kHealthPath = "/v1/health";
+inline constexpr const char* kMetricsPath = "/v1/metrics";
+
+// The metrics label of a request: enroll, remove, identify, verify, health, metrics or other
+// (unknown paths and wrong methods).
+std::string endpoint_of(const std::string& method, const std::string& path);
+// The methods the route table has for `path` ("PUT, DELETE"); empty for an unknown path.
+std::string allowed_methods(const std::string& path);
+
+// Subject ids: 1-128 characters of [A-Za-z0-9._-].
+bool valid_subject(const std::string& id);
+// With ServiceSettings::token set: the request carries `Authorization: Bearer <token>`.
+bool authorized(const ServiceContext& ctx, const httplib::Request& req);
+void send_unauthorized(httplib::Response& res);
+
+using RouteBody = std::function<void(const httplib::Request&, httplib::Response&)>;
+// The handler of remove, health and metrics: auth, then `body`; anything thrown becomes 500
+// internal with its message.
+httplib::Server::Handler guarded(ServiceContext& ctx, RouteBody body);
+
+using ScanRouteBody =
+    std::function<void(const httplib::Request&, const std::string& body, httplib::Response&)>;
+// The handler of enroll, identify and verify. It runs before httplib reads the body, so it
+// checks auth and takes a slot under max_concurrent (else 503) first, then reads the body
+// itself under max_body_bytes, chunked uploads included (httplib bounds only Content-Length
+// ones). A refused request's body is still read, and dropped, so the keep-alive connection stays
+// in step. Then `body`, guarded like the others.
+httplib::Server::HandlerWithContentReader guarded_scan(ServiceContext& ctx, ScanRouteBody body);
+
+void add_scan_routes(httplib::Server& server, ServiceContext& ctx);
+// Also declares every metric family (before the first request).
+void add_admin_routes(httplib::Server& server, ServiceContext& ctx);
+
+}  // namespace mpuface::service

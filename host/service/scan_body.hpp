@@ -1,0 +1,28 @@
+// The scan in a request body: its format (Content-Type, else ?format=, else sniffed from the
+// bytes), the parse, and the limits on size and points.
+#pragma once
+
+#include <optional>
+#include <string>
+
+// Eigen (through mpuface/scan.hpp) before httplib.h: httplib includes <resolv.h>, whose `_res`
+// macro breaks Eigen headers included after it.
+#include "mpuface/scan.hpp"
+#include "service/service.hpp"
+
+#include <httplib.h>
+
+namespace mpuface::service {
+
+// The parser format for a Content-Type ("ply", "obj", "off", "wrl"), "" when the type says
+// nothing (application/octet-stream, text/plain, none), nullopt for any other type (415).
+// Parameters (`; charset=...`) and case are ignored.
+std::optional<std::string> format_of_content_type(const std::string& content_type);
+
+// Parses `body` (the request's, read by guarded_scan) into `out`. On failure sends the error
+// response (400 empty / malformed / bad ?format=, 413 too many points, 415 unsupported type) and
+// returns false.
+bool read_scan_body(const httplib::Request& req, const std::string& body,
+                    const ServiceSettings& settings, Scan& out, httplib::Response& res);
+
+}  // namespace mpuface::service

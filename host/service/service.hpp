@@ -1,0 +1,50 @@
+// The HTTP/JSON service over an Engine (issue 8; the contract: `mpuface serve --help` and the
+// README): enroll, remove, identify, verify, health and Prometheus metrics, on cpp-httplib.
+// Requests are served by a pool of worker threads that call the thread-safe Engine directly, so
+// concurrent identifies meet in the Engine's batches.
+#pragma once
+
+#include <cstddef>
+#include <memory>
+#include <string>
+
+#include "mpuface/engine.hpp"
+
+namespace mpuface::service {
+
+struct ServiceSettings {
+  std::size_t max_body_bytes = 64u << 20;  // a larger request body is refused (413)
+  std::size_t max_points = 2'000'000;      // a scan with more points is refused (413)
+  double timeout_s = 30;                   // socket read / write timeout
+  // Scan requests (enroll, identify, verify) being handled at once; one more gets 503 with
+  // Retry-After instead of waiting in a queue.
+  std::size_t max_concurrent = 32;
+  std::string token;  // non-empty: every request needs `Authorization: Bearer <token>`
+  // An idle keep-alive connection is closed after this (seconds). stop() waits for idle
+  // connections to close, so it bounds how long a graceful stop takes.
+  int keep_alive_s = 2;
+};
+
+class Service {
+ public:
+  // The engine must outlive the service.
+  Service(Engine& engine, ServiceSettings settings);
+  ~Service();  // stops
+  Service(const Service&) = delete;
+  Service& operator=(const Service&) = delete;
+
+  // Binds host:port (port 0: a free one) and serves in a background thread; returns the bound
+  // port. Error(kIo) when it cannot bind, Error(kUsage) when already started.
+  int start(const std::string& host, int port);
+  // Stops accepting, lets the requests in flight finish, joins the workers. Idempotent.
+  void stop();
+  // Scan requests inside their handler now (what --max-concurrent limits).
+  std::size_t scan_requests_in_flight() const;
+
+  struct Impl;
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace mpuface::service

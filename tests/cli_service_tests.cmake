@@ -1,0 +1,29 @@
+# Reliability tests of `mpuface serve` (issue 8), loopback only. Each script (tests/service/,
+# /usr/bin/python3 with the standard library) makes its own small `mpuface synth` dataset in a
+# temporary folder, starts its own server on port 0 and always kills it at the end.
+#  - service.crash_safety: SIGKILL in the middle of an enrollment stream (3 kills), restart, every
+#    acknowledged enrollment is there and `gallery check` passes.
+#  - service.concurrency: concurrent enroll / remove / identify, checked against a serial replay.
+#  - service.load_smoke: the mpuface_load client at 1 and 4 connections, no errors, bounded RSS.
+set(MPUFACE_SERVICE_TESTS ${CMAKE_CURRENT_SOURCE_DIR}/service)
+set(MPUFACE_SERVICE_CONCURRENCY_S 30 CACHE STRING
+    "Seconds of concurrent enroll/remove/identify in service.concurrency")
+
+add_test(NAME service.crash_safety
+         COMMAND /usr/bin/python3 ${MPUFACE_SERVICE_TESTS}/crash_safety.py
+                 --mpuface $<TARGET_FILE:mpuface_cli>)
+add_test(NAME service.concurrency
+         COMMAND /usr/bin/python3 ${MPUFACE_SERVICE_TESTS}/concurrency.py
+                 --mpuface $<TARGET_FILE:mpuface_cli>
+                 --duration-s ${MPUFACE_SERVICE_CONCURRENCY_S})
+set_tests_properties(service.crash_safety PROPERTIES TIMEOUT 180)
+set_tests_properties(service.concurrency PROPERTIES TIMEOUT 240)
+
+# mpuface_load is built in bench/ (next to the benchmarks).
+if(MPUFACE_BUILD_BENCH)
+  add_test(NAME service.load_smoke
+           COMMAND /usr/bin/python3 ${MPUFACE_SERVICE_TESTS}/load_smoke.py
+                   --mpuface $<TARGET_FILE:mpuface_cli> --load $<TARGET_FILE:mpuface_load>
+                   --duration-s 3)
+  set_tests_properties(service.load_smoke PROPERTIES TIMEOUT 180)
+endif()
