@@ -1,7 +1,6 @@
 // Built-in scans and a small gallery shared by the Engine tests.
 #pragma once
 
-#include <unistd.h>
 #include <filesystem>
 #include <string>
 
@@ -11,6 +10,7 @@
 #include "synth/capture.hpp"
 #include "synth/dataset.hpp"
 #include "synth/face_model.hpp"
+#include "test_util.hpp"
 
 namespace mpuface::testing {
 
@@ -29,10 +29,7 @@ inline std::string subject_name(int subject) {
 // that change a gallery work on a copy (copy_base_gallery).
 inline const std::filesystem::path& base_gallery() {
   static const std::filesystem::path path = [] {
-    const std::filesystem::path dir =
-        std::filesystem::temp_directory_path() / ("mpuface_engine_" + std::to_string(getpid()));
-    std::filesystem::remove_all(dir);
-    std::filesystem::create_directories(dir);
+    const std::filesystem::path dir = process_temp_dir("mpuface_engine_");
     const std::filesystem::path db = dir / "base.db";
     std::unique_ptr<Engine> e;
     EXPECT_TRUE(Engine::open(db.string(), {}, e).ok());
@@ -41,14 +38,6 @@ inline const std::filesystem::path& base_gallery() {
       const Status st = e->enroll(engine_scan(s, "frontal1"), subject_name(s), r);
       EXPECT_TRUE(st.ok()) << st.message;
     }
-    struct Cleanup {
-      std::filesystem::path dir;
-      ~Cleanup() {
-        std::error_code ec;
-        std::filesystem::remove_all(dir, ec);
-      }
-    };
-    static const Cleanup cleanup{dir};
     return db;
   }();
   return path;

@@ -8,36 +8,26 @@
 #include <fstream>
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 #include <nlohmann/json.hpp>
 
 #include "eval/eval.hpp"
 #include "eval/report.hpp"
 #include "mpuface/error.hpp"
 #include "synth/dataset.hpp"
+#include "test_util.hpp"
 
 namespace mpuface::eval {
 namespace {
 
 const std::filesystem::path& dataset() {
   static const std::filesystem::path dir = [] {
-    const std::filesystem::path d =
-        std::filesystem::path(::testing::TempDir()) / ("mpuface_eval_" + std::to_string(getpid()));
-    std::filesystem::remove_all(d);
+    const std::filesystem::path d = testing::process_temp_dir("mpuface_eval_");
     synth::SynthSettings s;
     s.subjects = 5;
     s.seed = 11;
     s.categories = {"frontal1", "frontal2", "sonrisa", "izquierda"};
     s.out = d / "data";
     synth::generate_dataset(s);
-    struct Cleanup {
-      std::filesystem::path path;
-      ~Cleanup() {
-        std::error_code ec;
-        std::filesystem::remove_all(path, ec);
-      }
-    };
-    static const Cleanup cleanup{d};
     return d;
   }();
   return dir;

@@ -6,13 +6,13 @@
 #include <set>
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 #include <nlohmann/json.hpp>
 
 #include "match/matchers.hpp"
 #include "match/side_by_side.hpp"
 #include "mpuface/error.hpp"
 #include "synth/dataset.hpp"
+#include "test_util.hpp"
 
 namespace mpuface {
 namespace {
@@ -21,23 +21,13 @@ using nlohmann::json;
 
 const std::filesystem::path& dataset() {
   static const std::filesystem::path dir = [] {
-    const std::filesystem::path d = std::filesystem::path(::testing::TempDir()) /
-                                    ("mpuface_side_by_side_" + std::to_string(getpid()));
-    std::filesystem::remove_all(d);
+    const std::filesystem::path d = testing::process_temp_dir("mpuface_side_by_side_");
     synth::SynthSettings s;
     s.subjects = 2;
     s.seed = 3;
     s.categories = {"frontal1", "frontal2", "sonrisa"};
     s.out = d;
     synth::generate_dataset(s);
-    struct Cleanup {  // removes the dataset (and the cached gallery) at exit
-      std::filesystem::path path;
-      ~Cleanup() {
-        std::error_code ec;
-        std::filesystem::remove_all(path, ec);
-      }
-    };
-    static const Cleanup cleanup{d};
     return d;
   }();
   return dir;

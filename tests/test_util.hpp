@@ -5,8 +5,10 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include "mpuface/error.hpp"
 
@@ -23,6 +25,25 @@ inline std::filesystem::path temp_dir(const std::string& tag) {
                               (std::string(info->test_suite_name()) + "." + info->name() + tag);
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
+  return dir;
+}
+
+// An empty folder `prefix` + the process id under the test temp folder, for fixtures built once
+// per test binary; every such folder is removed when the binary exits.
+inline std::filesystem::path process_temp_dir(const std::string& prefix) {
+  struct Cleanup {
+    std::vector<std::filesystem::path> paths;
+    ~Cleanup() {
+      std::error_code ec;
+      for (const std::filesystem::path& p : paths) std::filesystem::remove_all(p, ec);
+    }
+  };
+  static Cleanup cleanup;
+  const std::filesystem::path dir =
+      std::filesystem::path(::testing::TempDir()) / (prefix + std::to_string(getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  cleanup.paths.push_back(dir);
   return dir;
 }
 

@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cl/devices.hpp"
+#include "core/clock.hpp"
 #include "eval/protocol.hpp"
 #include "match/identify.hpp"
 #include "mpuface/error.hpp"
@@ -26,12 +27,6 @@ using Clock = std::chrono::steady_clock;
 
 double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
-}
-
-double process_cpu_ms() {
-  timespec ts{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
 }
 
 std::string utc_now() {

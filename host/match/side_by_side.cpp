@@ -15,6 +15,7 @@
 #include <set>
 
 #include "cl/devices.hpp"
+#include "core/clock.hpp"
 #include "geometry/preprocess.hpp"
 #include "match/matchers.hpp"
 #include "mpuface/error.hpp"
@@ -28,17 +29,9 @@ double ms_since(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
 
-// CPU time of the whole process (every thread, PoCL's device threads included): on a shared
-// machine it stays honest when other work takes a core away and the wall clock stretches.
 // A NaN or infinite score (a broken matcher) ranks last instead of breaking the comparison.
 double rank_key(double score) {
   return std::isfinite(score) ? score : -std::numeric_limits<double>::infinity();
-}
-
-double process_cpu_ms() {
-  timespec ts{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
 }
 
 std::string cpu_name() {
