@@ -8,6 +8,7 @@
 
 #include "api/engine_impl.hpp"
 #include "api/status.hpp"
+#include "core/clock.hpp"
 #include "mpuface/error.hpp"
 
 namespace mpuface {
@@ -15,10 +16,6 @@ namespace mpuface {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-double ms_since(Clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
 
 const std::vector<std::string>& engine_matchers() {
   static const std::vector<std::string> names = {"adaptive", "adaptive-cpu", "kdtree",
@@ -39,20 +36,20 @@ auto as_corrupt_gallery(F&& f) {
   }
 }
 
-void check_probe(const Scan& probe, const std::string& name, std::size_t max_points) {
-  if (probe.points.size() > max_points) {
-    throw_parse(name, std::to_string(probe.points.size()) + " points, more than the " +
-                          std::to_string(max_points) + " allowed");
-  }
-  validate_scan(probe, name);
-}
-
 RankedCandidate ranked(const Candidate& c) {
   return RankedCandidate{c.rank,         c.subject,        c.template_id,
                          c.result.score, c.result.mse_mm2, c.result.inlier_fraction};
 }
 
 }  // namespace
+
+void check_scan(const Scan& scan, const std::string& name, std::size_t max_points) {
+  if (scan.points.size() > max_points) {
+    throw_parse(name, std::to_string(scan.points.size()) + " points, more than the " +
+                          std::to_string(max_points) + " allowed");
+  }
+  validate_scan(scan, name);
+}
 
 Engine::Impl::Impl(GalleryStore s, const EngineSettings& es) : settings(es), store(std::move(s)) {
   if (std::find(engine_matchers().begin(), engine_matchers().end(), es.matcher) ==
@@ -125,7 +122,7 @@ Status Engine::identify(const Scan& probe, std::size_t k, IdentifyResult& out,
   Impl& m = *impl_;
   return m.count(api::guarded([&] {
     out = {};
-    check_probe(probe, source_name, m.settings.max_points);
+    check_scan(probe, source_name, m.settings.max_points);
     const PreparedProbe p = m.prepared([&] { return prepare_probe(probe, source_name, m.probe); });
     out.prepare_ms = p.ms;
     api::BatchOutcome o = m.batcher->submit(p.scan);
@@ -156,7 +153,7 @@ Status Engine::verify(const Scan& probe, const std::string& subject, VerifyResul
              v.index.subjects.end();
     };
     if (!known(*m.snapshot())) throw not_found();  // before the probe's preparation
-    check_probe(probe, source_name, m.settings.max_points);
+    check_scan(probe, source_name, m.settings.max_points);
     const PreparedProbe p = m.prepared([&] { return prepare_probe(probe, source_name, m.probe); });
     std::shared_lock<std::shared_mutex> lock(m.match_mutex);
     if (!known(*m.current)) throw not_found();  // removed meanwhile

@@ -3,15 +3,12 @@
 
 #include "api/engine_impl.hpp"
 #include "api/status.hpp"
+#include "core/clock.hpp"
 #include "mpuface/error.hpp"
 
 namespace mpuface {
 
 namespace {
-
-double ms_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-}
 
 // Scan bytes in a canonical order, hashed as the template's source hash (what the CLI takes from
 // the file's bytes): the same points give the same hash.
@@ -73,11 +70,7 @@ Status Engine::enroll(const Scan& scan, const std::string& subject, Enrollment& 
   Impl& m = *impl_;
   return m.count(api::guarded([&] {
     check_subject(subject);
-    if (scan.points.size() > m.settings.max_points) {
-      throw_parse(source_name, std::to_string(scan.points.size()) + " points, more than the " +
-                                   std::to_string(m.settings.max_points) + " allowed");
-    }
-    validate_scan(scan, source_name);
+    check_scan(scan, source_name, m.settings.max_points);
     // The expensive part, in the calling thread, in parallel with identifies and other enrolls.
     EnrollResult r =
         m.prepared([&] { return build_template(scan, source_name, scan_hash(scan), m.enroll); });

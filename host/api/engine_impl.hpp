@@ -90,6 +90,10 @@ struct Engine::Impl {
   }
 };
 
+// Error(kParse) naming `name` for a scan over `max_points` points or with inconsistent arrays
+// (validate_scan): what enroll, identify and verify check before any work.
+void check_scan(const Scan& scan, const std::string& name, std::size_t max_points);
+
 // The whole store loaded as a version (with the registered scans when `with_scans`).
 std::shared_ptr<const GalleryVersion> load_version(const GalleryStore& store, bool with_scans);
 

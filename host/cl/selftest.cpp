@@ -8,6 +8,7 @@
 
 #include "cl/cl_error.hpp"
 #include "cl/runtime.hpp"
+#include "core/clock.hpp"
 #include "mpuface/error.hpp"
 
 namespace mpuface::cl {
@@ -15,10 +16,6 @@ namespace mpuface::cl {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-double ms_since(Clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
 
 SelfTestResult run(const DeviceInfo& device, const SelfTestSettings& settings) {
   SelfTestResult result;

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "cli/commands.hpp"
+#include "core/clock.hpp"
 #include "enroll/enroll.hpp"
 #include "landmarks/curvature.hpp"
 #include "landmarks/landmarks.hpp"
@@ -25,10 +26,6 @@ namespace mpuface::cli {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-double ms_since(Clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
 
 constexpr Rgb kNotCovered{60, 60, 60};     // --curvature: no sample on the level's surface
 constexpr Rgb kTruthNose{255, 255, 255};   // --truth: white nose tip

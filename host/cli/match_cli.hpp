@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/commands.hpp"
+#include "core/clock.hpp"
 #include "match/identify.hpp"
 #include "match/probe.hpp"
 
@@ -21,9 +22,6 @@ namespace mpuface::cli {
 inline constexpr int kExitRejected = 10;
 
 using Clock = std::chrono::steady_clock;
-inline double ms_since(Clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
 
 struct MatchCliOptions {
   std::string matcher = "adaptive";  // make_matcher name

@@ -8,6 +8,7 @@
 #include <limits>
 #include <map>
 
+#include "core/clock.hpp"
 #include "mpuface/error.hpp"
 #include "mpuface/scan_io.hpp"
 
@@ -16,10 +17,6 @@ namespace mpuface {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-double ms_since(Clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
 
 // One scan: its record, or the read error that stops the whole evaluation (a missing or corrupt
 // file is a broken dataset, not a detection failure). Exceptions must not leave the OpenMP region.

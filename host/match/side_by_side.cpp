@@ -25,10 +25,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double ms_since(Clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
-
 // A NaN or infinite score (a broken matcher) ranks last instead of breaking the comparison.
 double rank_key(double score) {
   return std::isfinite(score) ? score : -std::numeric_limits<double>::infinity();

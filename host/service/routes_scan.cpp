@@ -4,6 +4,7 @@
 #include <chrono>
 #include <optional>
 
+#include "core/clock.hpp"
 #include "service/http_errors.hpp"
 #include "service/routes.hpp"
 #include "service/scan_body.hpp"
@@ -13,10 +14,6 @@ namespace mpuface::service {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-double ms_since(Clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
 
 // The subject id of the path's first group; sends 400 and returns nullopt when malformed.
 std::optional<std::string> subject_of(const httplib::Request& req, httplib::Response& res) {
