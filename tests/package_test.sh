@@ -38,10 +38,13 @@ compilers=()
 }
 "$cmake" --build "$work/examples"
 # The examples run against the installed library, not the build tree's.
+# ldd's output is captured first: `ldd | grep -q` under pipefail fails whenever grep quits
+# early and ldd dies of SIGPIPE.
 for exe in identify_c identify_cpp; do
-  ldd "$work/examples/$exe" | grep -q "$prefix/lib.*/libmpuface.so" || {
+  libs=$(ldd "$work/examples/$exe")
+  grep -q "$prefix/lib.*/libmpuface.so" <<<"$libs" || {
     echo "$exe does not load $prefix's libmpuface.so:"
-    ldd "$work/examples/$exe"
+    echo "$libs"
     exit 1
   }
 done
