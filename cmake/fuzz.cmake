@@ -1,5 +1,6 @@
-# libFuzzer targets, one per reader: tests/fuzz/fuzz_<format>.cpp. Configure a separate build
-# with clang: cmake -S . -B build-fuzz -DMPUFACE_FUZZ=ON -DCMAKE_CXX_COMPILER=clang++
+# libFuzzer targets, one per reader and one for the service's request bodies:
+# tests/fuzz/fuzz_<name>.cpp. Configure a separate build with clang:
+#   cmake -S . -B build-fuzz -DMPUFACE_FUZZ=ON -DCMAKE_CXX_COMPILER=clang++
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "MPUFACE_FUZZ needs clang (-DCMAKE_CXX_COMPILER=clang++)")
 endif()
@@ -21,4 +22,18 @@ if(TARGET fuzz_template)
   target_sources(fuzz_template PRIVATE ${CMAKE_SOURCE_DIR}/gallery/bake/template_format.cpp)
   target_include_directories(fuzz_template PRIVATE ${CMAKE_SOURCE_DIR}/gallery
                                                    ${CMAKE_SOURCE_DIR}/kernels)
+endif()
+# The service's request-body path (Content-Type, ?format=, sniffing, every reader, the JSON
+# errors): its three sources compiled straight in, with Debian's cpp-httplib (not instrumented:
+# its request parsing is not ours) and nlohmann-json.
+if(TARGET fuzz_http_body)
+  find_package(nlohmann_json REQUIRED)
+  find_package(Threads REQUIRED)
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+  target_sources(fuzz_http_body PRIVATE ${CMAKE_SOURCE_DIR}/host/api/status.cpp
+                                        ${CMAKE_SOURCE_DIR}/host/service/scan_body.cpp
+                                        ${CMAKE_SOURCE_DIR}/host/service/http_errors.cpp)
+  target_link_libraries(fuzz_http_body PRIVATE nlohmann_json::nlohmann_json
+                                               PkgConfig::HTTPLIB Threads::Threads)
 endif()
