@@ -77,7 +77,7 @@ Engine::Impl::Impl(GalleryStore s, const EngineSettings& es) : settings(es), sto
 }
 
 api::IdentifyBatcher::BatchRun Engine::Impl::match_probes(const std::vector<const Scan*>& probes) {
-  std::shared_lock<std::shared_mutex> lock(match_mutex);
+  std::shared_lock<api::WriterFirstMutex> lock(match_mutex);
   api::IdentifyBatcher::BatchRun run;
   run.templates = current->index.size();
   if (run.templates == 0) {
@@ -155,7 +155,7 @@ Status Engine::verify(const Scan& probe, const std::string& subject, VerifyResul
     if (!known(*m.snapshot())) throw not_found();  // before the probe's preparation
     check_scan(probe, source_name, m.settings.max_points);
     const PreparedProbe p = m.prepared([&] { return prepare_probe(probe, source_name, m.probe); });
-    std::shared_lock<std::shared_mutex> lock(m.match_mutex);
+    std::shared_lock<api::WriterFirstMutex> lock(m.match_mutex);
     if (!known(*m.current)) throw not_found();  // removed meanwhile
     const Verification v = mpuface::verify(*m.matcher, m.current->index, p.scan, subject,
                                            m.settings.verify_threshold, m.identify.icp);

@@ -54,13 +54,13 @@ std::shared_ptr<const GalleryVersion> load_version(const GalleryStore& store, bo
 }
 
 void Engine::Impl::publish(std::shared_ptr<const GalleryVersion> next) {
-  std::unique_lock<std::shared_mutex> lock(match_mutex);
+  std::unique_lock<api::WriterFirstMutex> lock(match_mutex);
   matcher->prepare(next->items());
   current = std::move(next);
 }
 
 std::shared_ptr<const GalleryVersion> Engine::Impl::snapshot() {
-  std::shared_lock<std::shared_mutex> lock(match_mutex);
+  std::shared_lock<api::WriterFirstMutex> lock(match_mutex);
   return current;
 }
 

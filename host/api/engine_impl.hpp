@@ -9,11 +9,12 @@
 #include <condition_variable>
 #include <memory>
 #include <mutex>
-#include <shared_mutex>
+#include <shared_mutex>  // std::shared_lock
 #include <string>
 #include <vector>
 
 #include "api/batcher.hpp"
+#include "api/writer_first_mutex.hpp"
 #include "enroll/enroll.hpp"
 #include "match/identify.hpp"
 #include "match/matcher.hpp"
@@ -62,7 +63,9 @@ struct Engine::Impl {
 
   GalleryStore store;             // used under write_mutex only
   std::mutex write_mutex;         // serialises enroll, remove and check
-  std::shared_mutex match_mutex;  // shared: a matching runs; unique: the version switches
+  // Shared: a matching runs; unique: the version switches. A waiting switch goes before new
+  // matchings (WriterFirstMutex), so enrolls and removes finish under load.
+  api::WriterFirstMutex match_mutex;
   std::shared_ptr<const GalleryVersion> current;  // read and written under match_mutex
   std::unique_ptr<Matcher> matcher;               // prepared on `current`
   std::unique_ptr<api::IdentifyBatcher> batcher;
