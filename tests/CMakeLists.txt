@@ -14,9 +14,15 @@ set(MPUFACE_GROUPED_SUITES EvalRun ApiEngine ApiCGallery MatchSideBySide MatchAd
                            MatchAdaptiveCpu LandmarksFrameRefine GalleryMpu)
 
 function(mpuface_test_binary target library)
-  cmake_parse_arguments(PARSE_ARGV 2 arg "" "" "GROUPED")
+  cmake_parse_arguments(PARSE_ARGV 2 arg "UNITY" "" "GROUPED")
   set(sources ${arg_UNPARSED_ARGUMENTS})
   add_executable(${target} ${sources})
+  # UNITY: batches of 8 files, so that GoogleTest and Eigen are compiled once a batch, not once a
+  # file (mpuface_tests: 222 s of CPU instead of ~350 s). Helpers in a file's anonymous namespace
+  # then need names of their own within the batch: the compiler says which when they clash.
+  if(arg_UNITY)
+    set_target_properties(${target} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
+  endif()
   target_include_directories(${target} PRIVATE ${CMAKE_SOURCE_DIR}/host ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(${target} PRIVATE ${library} GTest::gtest GTest::gtest_main)
   target_compile_options(${target} PRIVATE ${MPUFACE_WARNINGS})
@@ -41,7 +47,7 @@ endfunction()
 
 mpuface_test_binary(mpuface_io_tests mpuface_io ${MPUFACE_IO_TEST_SOURCES})
 if(MPUFACE_TEST_SOURCES)
-  mpuface_test_binary(mpuface_tests mpuface_service ${MPUFACE_TEST_SOURCES}
+  mpuface_test_binary(mpuface_tests mpuface_service ${MPUFACE_TEST_SOURCES} UNITY
                       GROUPED ${MPUFACE_GROUPED_SUITES})
 endif()
 

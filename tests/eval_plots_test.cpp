@@ -20,6 +20,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
+using testing::read_text;
 
 // Sets (or clears, for nullptr) MPUFACE_PYTHON for one test and restores it after.
 struct PythonEnv {
@@ -39,13 +40,6 @@ struct PythonEnv {
   std::string saved;
   bool had = false;
 };
-
-std::string read_text(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 bool has_matplotlib() {
   return std::system("/usr/bin/python3 -c 'import matplotlib' >/dev/null 2>&1") == 0;

@@ -20,6 +20,7 @@ namespace {
 
 using nlohmann::json;
 using testing::expect_error;
+using testing::read_text;
 using testing::temp_dir;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
@@ -87,13 +88,6 @@ EvalReport sample() {
 
 bool contains(const std::string& s, const std::string& part) {
   return s.find(part) != std::string::npos;
-}
-
-std::string read_text(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
 }
 
 TEST(EvalReport, JsonHasTheIssueKeys) {

@@ -23,7 +23,7 @@ namespace {
 using testing::color_id;
 using testing::degrees;
 using testing::id_color;
-using testing::kPi;
+using testing::kPiF;
 using testing::plane_grid;
 using testing::sphere;
 
@@ -66,7 +66,7 @@ TEST(Normals, SteepProfileStaysConsistent) {
   Scan s;
   for (int a = -130; a <= 130; ++a) {
     for (int y = 0; y < 20; ++y) {
-      const float t = static_cast<float>(a) * kPi / 180.0f;
+      const float t = static_cast<float>(a) * kPiF / 180.0f;
       s.points.emplace_back(30.0f * std::sin(t), static_cast<float>(y), 30.0f * std::cos(t));
     }
   }

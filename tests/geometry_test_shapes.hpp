@@ -12,10 +12,10 @@
 
 namespace mpuface::testing {
 
-constexpr float kPi = 3.14159265358979f;
+constexpr float kPiF = 3.14159265358979f;
 
 inline float degrees(const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
-  return std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0f, 1.0f)) * 180.0f / kPi;
+  return std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0f, 1.0f)) * 180.0f / kPiF;
 }
 
 // Each point's index, in its colour: survives any filter that keeps colours aligned.
@@ -50,7 +50,7 @@ inline Scan plane_grid(int n, float h, float sigma, unsigned seed) {
 
 // A Fibonacci sphere of radius r at centre c, about `spacing` between neighbours.
 inline Scan sphere(float r, float spacing, const Eigen::Vector3f& c = Eigen::Vector3f::Zero()) {
-  const int n = static_cast<int>(4 * kPi * r * r / (spacing * spacing));
+  const int n = static_cast<int>(4 * kPiF * r * r / (spacing * spacing));
   Scan s;
   for (int i = 0; i < n; ++i) {
     const float z = 1.0f - (2.0f * i + 1.0f) / static_cast<float>(n);

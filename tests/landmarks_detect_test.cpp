@@ -68,8 +68,6 @@ const synth::FaceModel& builtin_model() {
   return m;
 }
 
-const std::filesystem::path kSfm = std::filesystem::path(MPUFACE_SHARED_DATA) / "sfm3448";
-
 LandmarkResult locate(const Scan& scan) {
   return locate_landmarks(clean_scan(scan, "synthetic", {}), face_mpu_settings());
 }
@@ -225,10 +223,10 @@ TEST(LandmarksDetect, RotatedCapturesGiveTheFrontalFrame) {
 }
 
 TEST(LandmarksDetect, Sfm3448FrontalAndPitched) {
-  if (!std::filesystem::exists(kSfm / "model.json")) {
-    GTEST_SKIP() << "sfm3448 not found at " << kSfm << "; skipping";
+  if (!std::filesystem::exists(mpuface::testing::sfm3448_dir() / "model.json")) {
+    GTEST_SKIP() << "sfm3448 not found at " << mpuface::testing::sfm3448_dir() << "; skipping";
   }
-  const synth::FaceModel model = synth::subdivide(synth::load_fmm(kSfm));
+  const synth::FaceModel model = synth::subdivide(synth::load_fmm(mpuface::testing::sfm3448_dir()));
   const Detected frontal = detect_posed(model, {});
   ASSERT_EQ(frontal.result.method, LandmarkMethod::kHk) << frontal.result.reason;
   print_errors("sfm3448 frontal", frontal);

@@ -26,18 +26,18 @@ bool contains(const std::string& text, const std::string& part) {
 }
 
 // A capture with its landmarks as enrollment finds them (full fit, detect_landmarks).
-struct Detected {
+struct CheckedFrame {
   Scan clean;
   LandmarkResult lm;
   Isometry3d truth;
 };
 
-const Detected& detected(int subject, const std::string& category) {
-  static std::map<std::string, Detected> cache;  // the tests run one after another
+const CheckedFrame& detected(int subject, const std::string& category) {
+  static std::map<std::string, CheckedFrame> cache;  // the tests run one after another
   const std::string key = std::to_string(subject) + category;
   if (auto it = cache.find(key); it != cache.end()) return it->second;
   const synth::Capture c = capture(subject, category);
-  Detected d;
+  CheckedFrame d;
   d.clean = clean_scan(c.scan, category, {});
   const MpuImplicit mpu = MpuImplicit::fit(d.clean.points, d.clean.normals, face_mpu_settings());
   d.lm = detect_landmarks(mpu, d.clean);
@@ -52,7 +52,7 @@ const Detected& detected(int subject, const std::string& category) {
 TEST(LandmarksFrameRefine, MisdetectedHkFrameGivesWayToTheFallback) {
   for (int subject : {4, 5}) {
     SCOPED_TRACE(subject);
-    const Detected& d = detected(subject, "frontal1");
+    const CheckedFrame& d = detected(subject, "frontal1");
     ASSERT_EQ(d.lm.method, LandmarkMethod::kHk) << d.lm.reason;
     const double before = angle_between(d.lm.to_canonical, d.truth);
     ASSERT_GT(before, 30.0);  // the problem is there
@@ -81,7 +81,7 @@ TEST(LandmarksFrameRefine, KeptHkFramesAreUnchangedBitwise) {
     EXPECT_TRUE(a.right_eye_inner.position == b.right_eye_inner.position);
     EXPECT_TRUE(a.left_eye_inner.position == b.left_eye_inner.position);
   };
-  const Detected& good = detected(4, "frontal2");
+  const CheckedFrame& good = detected(4, "frontal2");
   ASSERT_EQ(good.lm.method, LandmarkMethod::kHk) << good.lm.reason;
   ASSERT_LT(angle_between(good.lm.to_canonical, good.truth), 8.0);
   LandmarkResult lm = good.lm;
@@ -89,7 +89,7 @@ TEST(LandmarksFrameRefine, KeptHkFramesAreUnchangedBitwise) {
   same(lm, good.lm);
   EXPECT_EQ(lm.reason, good.lm.reason);
 
-  const Detected& wrong = detected(4, "frontal1");
+  const CheckedFrame& wrong = detected(4, "frontal1");
   EnrollSettings off;
   off.check_hk_frame = false;
   lm = wrong.lm;

@@ -28,7 +28,7 @@ const synth::FaceModel& model() {
   return m;
 }
 
-Scan capture(int subject, const std::string& category) {
+Scan gavab_capture(int subject, const std::string& category) {
   return synth::capture_scan(model(), synth::make_preset("gavabdb"), kSeed, subject, category).scan;
 }
 
@@ -37,7 +37,7 @@ const std::vector<EnrollResult>& enrolled() {
   static const std::vector<EnrollResult> all = [] {
     std::vector<EnrollResult> v;
     for (int s = 1; s <= kSubjects; ++s) {
-      v.push_back(build_template(capture(s, "frontal1"), "frontal1.ply", 0));
+      v.push_back(build_template(gavab_capture(s, "frontal1"), "frontal1.ply", 0));
     }
     return v;
   }();
@@ -125,7 +125,7 @@ TEST(MatchAdaptiveCpu, ProbeOffTheTemplateFindsNothing) {
 
 TEST(MatchAdaptiveCpu, OwnTemplateScoresHighest) {
   for (int subject = 1; subject <= 2; ++subject) {
-    const Scan probe = canonical_probe(capture(subject, "frontal2"));
+    const Scan probe = canonical_probe(gavab_capture(subject, "frontal2"));
     std::vector<double> scores;
     for (std::size_t item = 0; item < enrolled().size(); ++item) {
       const MatchResult r = matcher().match(probe, item, Eigen::Isometry3d::Identity(), {});

@@ -156,7 +156,7 @@ TEST(SynthDataset, BadSettingsAreRefused) {
 }
 
 TEST(SynthDataset, Sfm3448WhenPresent) {
-  const std::filesystem::path model = std::filesystem::path(MPUFACE_SHARED_DATA) / "sfm3448";
+  const std::filesystem::path model = mpuface::testing::sfm3448_dir();
   if (!std::filesystem::exists(model / "model.json")) {
     GTEST_SKIP() << "sfm3448 not found at " << model << "; skipping";
   }

@@ -19,8 +19,6 @@ using mpuface::testing::write_file;
 using nlohmann::json;
 namespace fs = std::filesystem;
 
-const fs::path kSfm = fs::path(MPUFACE_SHARED_DATA) / "sfm3448";
-
 template <typename T>
 std::string bytes_of(const std::vector<T>& values) {
   std::string bytes(values.size() * sizeof(T), '\0');
@@ -63,9 +61,10 @@ std::uint32_t highest_vertex(const FaceModel& m) {
 }
 
 TEST(FmmReader, LoadsSfm3448) {
-  if (!fs::exists(kSfm)) GTEST_SKIP() << "sfm3448 not found at " << kSfm << "; skipping";
+  if (!fs::exists(mpuface::testing::sfm3448_dir()))
+    GTEST_SKIP() << "sfm3448 not found at " << mpuface::testing::sfm3448_dir() << "; skipping";
   const auto t0 = std::chrono::steady_clock::now();
-  const FaceModel m = load_fmm(kSfm);
+  const FaceModel m = load_fmm(mpuface::testing::sfm3448_dir());
   const double ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   std::printf("load_fmm(sfm3448): %.1f ms\n", ms);
@@ -84,11 +83,12 @@ TEST(FmmReader, LoadsSfm3448) {
 }
 
 TEST(FmmReader, Sfm3448TruncatedIdentityNamesSizes) {
-  if (!fs::exists(kSfm)) GTEST_SKIP() << "sfm3448 not found at " << kSfm << "; skipping";
+  if (!fs::exists(mpuface::testing::sfm3448_dir()))
+    GTEST_SKIP() << "sfm3448 not found at " << mpuface::testing::sfm3448_dir() << "; skipping";
   const fs::path dir = temp_dir("");
   for (const char* f : {"model.json", "mean.f32", "triangles.u32", "expression.f32"})
-    fs::copy_file(kSfm / f, dir / f);
-  std::ifstream in(kSfm / "identity.f32", std::ios::binary);
+    fs::copy_file(mpuface::testing::sfm3448_dir() / f, dir / f);
+  std::ifstream in(mpuface::testing::sfm3448_dir() / "identity.f32", std::ios::binary);
   std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   write_file(dir / "identity.f32", bytes.substr(0, bytes.size() - 8));
   expect_error([&] { load_fmm(dir); }, ErrorKind::kParse,

@@ -17,8 +17,6 @@ namespace {
 using mpuface::testing::expect_error;
 namespace fs = std::filesystem;
 
-const fs::path kSfm = fs::path(MPUFACE_SHARED_DATA) / "sfm3448";
-
 struct DoubleTraits : OpenMesh::DefaultTraits {
   typedef OpenMesh::Vec3d Point;
 };
@@ -142,7 +140,8 @@ TEST(Subdivide, MatchesOpenMeshLoop) {
   expect_matches_openmesh(m);
   expect_matches_openmesh(subdivide(m, 1, 0.0f));  // the second level, from our own numbering
   expect_matches_openmesh(plane(6, 5, 0.2f, 0.1f, 0.0f));
-  if (fs::exists(kSfm)) expect_matches_openmesh(load_fmm(kSfm));
+  if (fs::exists(mpuface::testing::sfm3448_dir()))
+    expect_matches_openmesh(load_fmm(mpuface::testing::sfm3448_dir()));
 }
 
 TEST(Subdivide, CountsAndIndices) {
@@ -196,13 +195,15 @@ TEST(Subdivide, LinearInTheCoefficientsBuiltin) {
 }
 
 TEST(Subdivide, LinearInTheCoefficientsSfm3448) {
-  if (!fs::exists(kSfm)) GTEST_SKIP() << "sfm3448 not found at " << kSfm << "; skipping";
-  expect_linear(load_fmm(kSfm));
+  if (!fs::exists(mpuface::testing::sfm3448_dir()))
+    GTEST_SKIP() << "sfm3448 not found at " << mpuface::testing::sfm3448_dir() << "; skipping";
+  expect_linear(load_fmm(mpuface::testing::sfm3448_dir()));
 }
 
 TEST(Subdivide, Sfm3448TwoLevels) {
-  if (!fs::exists(kSfm)) GTEST_SKIP() << "sfm3448 not found at " << kSfm << "; skipping";
-  const FaceModel m = load_fmm(kSfm);
+  if (!fs::exists(mpuface::testing::sfm3448_dir()))
+    GTEST_SKIP() << "sfm3448 not found at " << mpuface::testing::sfm3448_dir() << "; skipping";
+  const FaceModel m = load_fmm(mpuface::testing::sfm3448_dir());
   auto t0 = std::chrono::steady_clock::now();
   const FaceModel s = subdivide(m, 2, 1.5f);
   const double sub_ms = ms_since(t0);

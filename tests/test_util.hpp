@@ -4,6 +4,7 @@
 #include <charconv>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -45,6 +46,19 @@ inline std::filesystem::path process_temp_dir(const std::string& prefix) {
   std::filesystem::create_directories(dir);
   cleanup.paths.push_back(dir);
   return dir;
+}
+
+// The whole file as bytes ("" when it cannot be read).
+inline std::string read_text(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// The shared morphable model ../shared/data/sfm3448; tests that need it skip when it is absent.
+inline std::filesystem::path sfm3448_dir() {
+  return std::filesystem::path(MPUFACE_SHARED_DATA) / "sfm3448";
 }
 
 inline void write_file(const std::filesystem::path& path, const std::string& bytes) {
