@@ -223,10 +223,11 @@ TEST(LandmarksDetect, RotatedCapturesGiveTheFrontalFrame) {
 }
 
 TEST(LandmarksDetect, Sfm3448FrontalAndPitched) {
-  if (!std::filesystem::exists(mpuface::testing::sfm3448_dir() / "model.json")) {
-    GTEST_SKIP() << "sfm3448 not found at " << mpuface::testing::sfm3448_dir() << "; skipping";
+  const std::filesystem::path sfm = testing::sfm3448_dir();
+  if (!std::filesystem::exists(sfm / "model.json")) {
+    GTEST_SKIP() << "sfm3448 not found at " << sfm << "; skipping";
   }
-  const synth::FaceModel model = synth::subdivide(synth::load_fmm(mpuface::testing::sfm3448_dir()));
+  const synth::FaceModel model = synth::subdivide(synth::load_fmm(sfm));
   const Detected frontal = detect_posed(model, {});
   ASSERT_EQ(frontal.result.method, LandmarkMethod::kHk) << frontal.result.reason;
   print_errors("sfm3448 frontal", frontal);

@@ -61,10 +61,10 @@ std::uint32_t highest_vertex(const FaceModel& m) {
 }
 
 TEST(FmmReader, LoadsSfm3448) {
-  if (!fs::exists(mpuface::testing::sfm3448_dir()))
-    GTEST_SKIP() << "sfm3448 not found at " << mpuface::testing::sfm3448_dir() << "; skipping";
+  const fs::path sfm = mpuface::testing::sfm3448_dir();
+  if (!fs::exists(sfm)) GTEST_SKIP() << "sfm3448 not found at " << sfm << "; skipping";
   const auto t0 = std::chrono::steady_clock::now();
-  const FaceModel m = load_fmm(mpuface::testing::sfm3448_dir());
+  const FaceModel m = load_fmm(sfm);
   const double ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   std::printf("load_fmm(sfm3448): %.1f ms\n", ms);
@@ -83,12 +83,12 @@ TEST(FmmReader, LoadsSfm3448) {
 }
 
 TEST(FmmReader, Sfm3448TruncatedIdentityNamesSizes) {
-  if (!fs::exists(mpuface::testing::sfm3448_dir()))
-    GTEST_SKIP() << "sfm3448 not found at " << mpuface::testing::sfm3448_dir() << "; skipping";
+  const fs::path sfm = mpuface::testing::sfm3448_dir();
+  if (!fs::exists(sfm)) GTEST_SKIP() << "sfm3448 not found at " << sfm << "; skipping";
   const fs::path dir = temp_dir("");
   for (const char* f : {"model.json", "mean.f32", "triangles.u32", "expression.f32"})
-    fs::copy_file(mpuface::testing::sfm3448_dir() / f, dir / f);
-  std::ifstream in(mpuface::testing::sfm3448_dir() / "identity.f32", std::ios::binary);
+    fs::copy_file(sfm / f, dir / f);
+  std::ifstream in(sfm / "identity.f32", std::ios::binary);
   std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   write_file(dir / "identity.f32", bytes.substr(0, bytes.size() - 8));
   expect_error([&] { load_fmm(dir); }, ErrorKind::kParse,

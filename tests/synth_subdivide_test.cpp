@@ -140,8 +140,8 @@ TEST(Subdivide, MatchesOpenMeshLoop) {
   expect_matches_openmesh(m);
   expect_matches_openmesh(subdivide(m, 1, 0.0f));  // the second level, from our own numbering
   expect_matches_openmesh(plane(6, 5, 0.2f, 0.1f, 0.0f));
-  if (fs::exists(mpuface::testing::sfm3448_dir()))
-    expect_matches_openmesh(load_fmm(mpuface::testing::sfm3448_dir()));
+  const fs::path sfm = mpuface::testing::sfm3448_dir();
+  if (fs::exists(sfm)) expect_matches_openmesh(load_fmm(sfm));
 }
 
 TEST(Subdivide, CountsAndIndices) {
@@ -195,9 +195,9 @@ TEST(Subdivide, LinearInTheCoefficientsBuiltin) {
 }
 
 TEST(Subdivide, LinearInTheCoefficientsSfm3448) {
-  if (!fs::exists(mpuface::testing::sfm3448_dir()))
-    GTEST_SKIP() << "sfm3448 not found at " << mpuface::testing::sfm3448_dir() << "; skipping";
-  expect_linear(load_fmm(mpuface::testing::sfm3448_dir()));
+  const fs::path sfm = mpuface::testing::sfm3448_dir();
+  if (!fs::exists(sfm)) GTEST_SKIP() << "sfm3448 not found at " << sfm << "; skipping";
+  expect_linear(load_fmm(sfm));
 }
 
 TEST(Subdivide, Sfm3448TwoLevels) {

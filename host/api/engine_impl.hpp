@@ -61,8 +61,8 @@ struct Engine::Impl {
   IdentifySettings identify;
   bool needs_scans = false;
 
-  GalleryStore store;             // used under write_mutex only
-  std::mutex write_mutex;         // serialises enroll, remove and check
+  GalleryStore store;      // used under write_mutex only
+  std::mutex write_mutex;  // serialises enroll, remove and check
   // Shared: a matching runs; unique: the version switches. A waiting switch goes before new
   // matchings (WriterFirstMutex), so enrolls and removes finish under load.
   api::WriterFirstMutex match_mutex;
