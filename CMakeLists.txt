@@ -31,67 +31,31 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
-# Kernels: kernels/*.cl and kernels/*.h become one generated source, so that the binary needs no
-# kernel files at run time (see cmake/embed_kernels.cmake).
-file(GLOB MPUFACE_KERNEL_FILES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/kernels/*.cl
-     ${CMAKE_SOURCE_DIR}/kernels/*.h)
-set(MPUFACE_KERNELS_CPP ${CMAKE_BINARY_DIR}/generated/kernels_embedded.cpp)
-add_custom_command(
-  OUTPUT ${MPUFACE_KERNELS_CPP}
-  COMMAND ${CMAKE_COMMAND} -DOUT=${MPUFACE_KERNELS_CPP} "-DFILES=${MPUFACE_KERNEL_FILES}"
-          -P ${CMAKE_SOURCE_DIR}/cmake/embed_kernels.cmake
-  DEPENDS ${MPUFACE_KERNEL_FILES} ${CMAKE_SOURCE_DIR}/cmake/embed_kernels.cmake
-  COMMENT "Embedding OpenCL kernels"
-  VERBATIM)
-# The evaluation's plotting script, embedded the same way (mpuface::eval_embedded), so that
-# `mpuface eval` can write it next to its data without a source tree.
-set(MPUFACE_EVAL_SCRIPTS ${CMAKE_SOURCE_DIR}/host/eval/plot_eval.py)
-set(MPUFACE_EVAL_SCRIPTS_CPP ${CMAKE_BINARY_DIR}/generated/eval_embedded.cpp)
-add_custom_command(
-  OUTPUT ${MPUFACE_EVAL_SCRIPTS_CPP}
-  COMMAND ${CMAKE_COMMAND} -DOUT=${MPUFACE_EVAL_SCRIPTS_CPP} "-DFILES=${MPUFACE_EVAL_SCRIPTS}"
-          -DNAMESPACE=eval_embedded -DFROM=host/eval/
-          -P ${CMAKE_SOURCE_DIR}/cmake/embed_kernels.cmake
-  DEPENDS ${MPUFACE_EVAL_SCRIPTS} ${CMAKE_SOURCE_DIR}/cmake/embed_kernels.cmake
-  COMMENT "Embedding the evaluation's plotting script"
-  VERBATIM)
+if(NOT MPUFACE_FUZZ)
+  find_package(OpenCL REQUIRED)
+  find_package(OpenMP REQUIRED)
+  find_package(CLI11 REQUIRED)
+  find_package(nlohmann_json 3 REQUIRED)
+  find_package(spdlog REQUIRED)
+  find_package(Threads REQUIRED)
+  find_package(embree 3 REQUIRED)
+  find_package(OpenMesh REQUIRED)
+  find_package(PNG REQUIRED)
+  find_package(SQLite3 REQUIRED)
+  # The HTTP service (`mpuface serve`) over the Engine: cpp-httplib from Debian.
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+endif()
 
-# The I/O core: no dependency but Eigen, so that the fuzzers can build it alone.
-file(GLOB MPUFACE_IO_SOURCES CONFIGURE_DEPENDS host/core/*.cpp host/io/*.cpp)
-add_library(mpuface_io STATIC ${MPUFACE_IO_SOURCES})
-target_include_directories(mpuface_io PUBLIC host/include PRIVATE host)
-target_link_libraries(mpuface_io PUBLIC Eigen3::Eigen)
-target_compile_options(mpuface_io PRIVATE ${MPUFACE_WARNINGS})
-
+# The modules, one static library a folder, in their dependency order (cmake/modules.cmake,
+# docs/architecture.md). The kernels, the reference face and the evaluation's plotting script are
+# embedded into generated sources at build time, so that the binary needs no data files.
+include(cmake/modules.cmake)
 if(MPUFACE_FUZZ)
   include(cmake/fuzz.cmake)
   return()
 endif()
 
-find_package(OpenCL REQUIRED)
-find_package(OpenMP REQUIRED)
-find_package(CLI11 REQUIRED)
-find_package(nlohmann_json 3 REQUIRED)
-find_package(spdlog REQUIRED)
-find_package(Threads REQUIRED)
-find_package(embree 3 REQUIRED)
-find_package(OpenMesh REQUIRED)
-find_package(PNG REQUIRED)
-find_package(SQLite3 REQUIRED)
-
-file(GLOB MPUFACE_LIB_SOURCES CONFIGURE_DEPENDS host/cl/*.cpp host/geometry/*.cpp host/synth/*.cpp
-     host/landmarks/*.cpp host/match/*.cpp host/eval/*.cpp host/api/*.cpp
-     gallery/*/*.cpp)
-add_library(mpuface STATIC ${MPUFACE_LIB_SOURCES} ${MPUFACE_KERNELS_CPP}
-                            ${MPUFACE_EVAL_SCRIPTS_CPP})
-target_include_directories(mpuface PUBLIC host/include ${CMAKE_SOURCE_DIR}/kernels
-                                   ${CMAKE_SOURCE_DIR}/gallery PRIVATE host)
-target_compile_definitions(mpuface PUBLIC CL_HPP_TARGET_OPENCL_VERSION=120
-                                          CL_HPP_MINIMUM_OPENCL_VERSION=120)
-target_link_libraries(mpuface PUBLIC mpuface_io OpenCL::OpenCL OpenMP::OpenMP_CXX spdlog::spdlog
-                                     nlohmann_json::nlohmann_json Threads::Threads
-                              PRIVATE embree OpenMeshCore OpenMeshTools PNG::PNG SQLite::SQLite3)
-target_compile_options(mpuface PRIVATE ${MPUFACE_WARNINGS})
 # The version reports carry: the project version and the commit the build was configured at.
 execute_process(COMMAND git describe --always --dirty WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
                 OUTPUT_VARIABLE MPUFACE_GIT_DESCRIBE OUTPUT_STRIP_TRAILING_WHITESPACE
@@ -102,14 +66,11 @@ endif()
 set_property(SOURCE host/eval/eval.cpp host/api/version.cpp APPEND PROPERTY COMPILE_DEFINITIONS
              MPUFACE_VERSION="${PROJECT_VERSION}" MPUFACE_GIT_DESCRIBE="${MPUFACE_GIT_DESCRIBE}")
 
-# The HTTP service (`mpuface serve`, issue 8) over the Engine: cpp-httplib from Debian.
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
-file(GLOB MPUFACE_SERVICE_SOURCES CONFIGURE_DEPENDS host/service/*.cpp)
-add_library(mpuface_service STATIC ${MPUFACE_SERVICE_SOURCES})
-target_include_directories(mpuface_service PRIVATE host)
-target_link_libraries(mpuface_service PUBLIC mpuface PkgConfig::HTTPLIB)
-target_compile_options(mpuface_service PRIVATE ${MPUFACE_WARNINGS})
+# Every module, for the command line, the tests and the benchmarks.
+add_library(mpuface_all INTERFACE)
+foreach(module IN LISTS MPUFACE_MODULES)
+  target_link_libraries(mpuface_all INTERFACE mpuface_${module})
+endforeach()
 
 # The installable package: libmpuface.so with mpuface.h and engine.hpp, find_package(mpuface).
 include(cmake/package.cmake)
@@ -120,9 +81,16 @@ add_executable(mpuface_cli ${MPUFACE_CLI_SOURCES})
 # translation unit; 3 batches instead of 18 files take 120 s of compile CPU instead of 186 s.
 set_target_properties(mpuface_cli PROPERTIES OUTPUT_NAME mpuface UNITY_BUILD ON
                                              UNITY_BUILD_BATCH_SIZE 6)
-target_include_directories(mpuface_cli PRIVATE host)
-target_link_libraries(mpuface_cli PRIVATE mpuface mpuface_service CLI11::CLI11)
+file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/include_roots/cli)
+file(CREATE_LINK ${CMAKE_SOURCE_DIR}/host/cli ${CMAKE_BINARY_DIR}/include_roots/cli/cli SYMBOLIC)
+target_include_directories(mpuface_cli PRIVATE ${CMAKE_BINARY_DIR}/include_roots/cli)
+target_link_libraries(mpuface_cli PRIVATE mpuface_all CLI11::CLI11)
 target_compile_options(mpuface_cli PRIVATE ${MPUFACE_WARNINGS})
+
+# The tool that writes the reference face asset (host/face/reference_face.hpp).
+add_executable(mpuface_reference_face host/tools/make_reference_face.cpp)
+target_link_libraries(mpuface_reference_face PRIVATE mpuface_synth)
+target_compile_options(mpuface_reference_face PRIVATE ${MPUFACE_WARNINGS})
 
 if(MPUFACE_BUILD_TESTS)
   enable_testing()

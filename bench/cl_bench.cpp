@@ -1,5 +1,5 @@
 // OpenCL launch costs on the selected device: an enqueue alone, and an enqueue + finish round
-// trip. These set the budget for how often the matcher (issue 6) may go back to the host.
+// trip. These set the budget for how often the matcher may go back to the host.
 #include <benchmark/benchmark.h>
 
 #include "cl/cl_error.hpp"

@@ -1,4 +1,4 @@
-// The Embree baselines (issue 6) against the kd-tree and the adaptive (SDF) correspondences:
+// The Embree baselines against the kd-tree and the adaptive (SDF) correspondences:
 // the BVH build per gallery item, ns per correspondence of each query on one thread, and ms per
 // match of embree-closest, embree-ray, kdtree and adaptive-cpu on the same pairs with 2 threads.
 // Faces: the built-in model; templates from the frontal1 captures of subjects 1 and 2, probes
@@ -19,13 +19,13 @@
 #include <vector>
 
 #include "bake/bake.hpp"
+#include "embree/embree_mesh.hpp"
+#include "embree/embree_scene.hpp"
 #include "enroll/enroll.hpp"
-#include "match/embree_mesh.hpp"
-#include "match/kdtree_matcher.hpp"
+#include "face/probe.hpp"
 #include "match/matchers.hpp"
-#include "match/probe.hpp"
+#include "registration/kdtree_correspondence.hpp"
 #include "synth/capture.hpp"
-#include "synth/embree_scene.hpp"
 
 namespace {
 

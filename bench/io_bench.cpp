@@ -10,7 +10,7 @@ namespace {
 using mpuface::Scan;
 using mpuface::ScanFormat;
 
-// A 0.8 mm range grid, as the virtual scanner of issue 3 makes it: side x side points.
+// A 0.8 mm range grid, as the virtual scanner (host/synth) makes it: side x side points.
 Scan face_grid(int side) {
   Scan s;
   for (int j = 0; j < side; ++j) {

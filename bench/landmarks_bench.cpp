@@ -7,7 +7,7 @@
 #include <string>
 
 #include "enroll/enroll.hpp"
-#include "landmarks/landmarks.hpp"
+#include "face/landmarks.hpp"
 #include "synth/capture.hpp"
 
 namespace {

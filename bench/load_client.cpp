@@ -1,4 +1,4 @@
-// mpuface_load: a load client for `mpuface serve` (issue 8), a separate process so that the
+// mpuface_load: a load client for `mpuface serve`, a separate process so that the
 // figures include the HTTP stack and the client's costs are not charged to the server. For each
 // connection count, that many threads, each with its own keep-alive connection, send the same
 // request back to back for a duration (or N requests in all); every latency is recorded and

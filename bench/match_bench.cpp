@@ -1,4 +1,4 @@
-// Matching costs (issue 6): the C++ SDF sampler, one ICP iteration, ms per match for every
+// Matching costs: the C++ SDF sampler, one ICP iteration, ms per match for every
 // matcher on the same pairs, 1:N throughput at N = 100 / 1,000 / 10,000, and peak memory.
 // Faces: the built-in model and, when ../shared/data/sfm3448 is present, sfm3448 (its synthetic
 // identities are what the 1:N figures use, as the issue asks; the built-in face otherwise).
@@ -15,8 +15,8 @@
 
 #include "bake/bake.hpp"
 #include "enroll/enroll.hpp"
+#include "face/probe.hpp"
 #include "match/matchers.hpp"
-#include "match/probe.hpp"
 #include "synth/capture.hpp"
 
 namespace {

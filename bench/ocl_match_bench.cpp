@@ -1,4 +1,4 @@
-// The OpenCL side of matching (issue 6) on the default device (MPUFACE_OPENCL_DEVICE, else the
+// The OpenCL side of matching on the default device (MPUFACE_OPENCL_DEVICE, else the
 // first GPU, else PoCL), on templates of the built-in synthetic face (subjects 1-4, frontal1)
 // and a real probe: subject 1's frontal2 capture through prepare_probe (canonical frame, upper
 // face, 2 mm resampling). Program builds and warm-up launches stay outside the timed loops.
@@ -29,9 +29,9 @@
 #include <utility>
 
 #include "enroll/enroll.hpp"
+#include "face/probe.hpp"
 #include "match/adaptive_ocl.hpp"
 #include "match/matchers.hpp"
-#include "match/probe.hpp"
 #include "synth/capture.hpp"
 #include "template_apron.h"
 

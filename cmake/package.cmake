@@ -1,21 +1,21 @@
-# The installable package (issue 8): libmpuface.so, whose only exports are the C ABI (mpuface.h)
+# The installable package: libmpuface.so, whose only exports are the C ABI (mpuface.h)
 # and the C++ Engine API (engine.hpp with scan.hpp), the public headers, the `mpuface` command and
 # a CMake package: find_package(mpuface) gives the imported target mpuface::mpuface.
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
-# The shared library is the API's objects, taken from the static `mpuface` (compiled once, with
-# PIC), plus the rest of mpuface from the static libraries, linked privately. Only the API's
+# The shared library is the API module's objects, taken from the static `mpuface_api` (compiled
+# once, with PIC), plus the modules below it from their static libraries, linked privately. Only the API's
 # objects are its own: the version script exports the API and hides everything else, the static
 # parts included, so that its users see no internal symbol (and cannot clash with one).
-get_target_property(MPUFACE_PIC mpuface POSITION_INDEPENDENT_CODE)
+get_target_property(MPUFACE_PIC mpuface_api POSITION_INDEPENDENT_CODE)
 if(NOT MPUFACE_PIC)
   message(FATAL_ERROR "libmpuface.so needs the static mpuface built with "
                       "CMAKE_POSITION_INDEPENDENT_CODE ON")
 endif()
 set(MPUFACE_EXPORTS_MAP ${CMAKE_SOURCE_DIR}/cmake/mpuface_exports.map)
 add_library(mpuface_shared SHARED)
-target_sources(mpuface_shared PRIVATE $<FILTER:$<TARGET_OBJECTS:mpuface>,INCLUDE,/host/api/>)
+target_sources(mpuface_shared PRIVATE $<TARGET_OBJECTS:mpuface_api>)
 set_target_properties(mpuface_shared PROPERTIES OUTPUT_NAME mpuface EXPORT_NAME mpuface
                       VERSION ${PROJECT_VERSION} SOVERSION 0 LINKER_LANGUAGE CXX
                       LINK_DEPENDS ${MPUFACE_EXPORTS_MAP})
@@ -24,7 +24,7 @@ target_include_directories(mpuface_shared
          $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 # engine.hpp needs C++17 (std::string_view); scan.hpp includes Eigen/Core.
 target_compile_features(mpuface_shared INTERFACE cxx_std_17)
-target_link_libraries(mpuface_shared PUBLIC Eigen3::Eigen PRIVATE mpuface)
+target_link_libraries(mpuface_shared PUBLIC Eigen3::Eigen PRIVATE mpuface_api)
 target_link_options(mpuface_shared PRIVATE "LINKER:--version-script=${MPUFACE_EXPORTS_MAP}"
                     "LINKER:--no-undefined")
 

@@ -1,6 +1,7 @@
 // The whole adaptive ICP loop of many (probe, template) pairs in one launch: one work-group a
 // pair, MPU_ICP_WG work-items striding over the probe's points. It computes the loop of
-// host/match/icp.cpp (run_icp) with the correspondence of host/match/adaptive_cpu.cpp, in float:
+// host/registration/icp.cpp (run_icp) with the correspondence of host/match/adaptive_cpu.cpp, in
+// float:
 //   - per iteration k: p = R x + t, f and grad f from the template (apron_sample.h),
 //     n = grad f / |grad f| or the rotated probe normal, y = p - f n (Hu & Liu 2013 Sect. 2.3
 //     eq. 6), rejection of invalid samples and of |f| > T_k (Ben Amor et al. 2006 Sect. 3);

@@ -1,6 +1,6 @@
 /* The per-iteration work of one work-item in icp_batch.cl: the 6x6 point-to-plane solve and the
  * pose update, in float, mirroring solve_step, step_motion and the re-orthonormalisation of
- * host/match/icp.cpp (which does them in double with Eigen). */
+ * host/registration/icp.cpp (which does them in double with Eigen). */
 #ifndef MPU_ICP_SOLVE_H
 #define MPU_ICP_SOLVE_H
 

@@ -3,7 +3,7 @@
 
 A height field z(x, y) in millimetres (dome, brow, eye sockets, nose, lips, chin) sampled on a
 2.0 mm grid inside an ellipse, as quads of an IndexedFaceSet inside a Transform. It stands in for
-a real scan until the synthetic scanner (issue 3) exists; rerunning this script gives the same
+a real scan until the synthetic scanner exists; rerunning this script gives the same
 bytes. Usage: scripts/make_sample_scan.py > samples/face_sample.wrl
 """
 import math

@@ -23,7 +23,7 @@ function(mpuface_test_binary target library)
   if(arg_UNITY)
     set_target_properties(${target} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
   endif()
-  target_include_directories(${target} PRIVATE ${CMAKE_SOURCE_DIR}/host ${CMAKE_CURRENT_SOURCE_DIR})
+  target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(${target} PRIVATE ${library} GTest::gtest GTest::gtest_main)
   target_compile_options(${target} PRIVATE ${MPUFACE_WARNINGS})
   target_compile_definitions(
@@ -47,7 +47,7 @@ endfunction()
 
 mpuface_test_binary(mpuface_io_tests mpuface_io ${MPUFACE_IO_TEST_SOURCES})
 if(MPUFACE_TEST_SOURCES)
-  mpuface_test_binary(mpuface_tests mpuface_service ${MPUFACE_TEST_SOURCES} UNITY
+  mpuface_test_binary(mpuface_tests mpuface_all ${MPUFACE_TEST_SOURCES} UNITY
                       GROUPED ${MPUFACE_GROUPED_SUITES})
 endif()
 
@@ -57,3 +57,31 @@ include(${CMAKE_CURRENT_SOURCE_DIR}/cli_bench_tests.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/cli_eval_tests.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/cli_service_tests.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/cli_package_tests.cmake)
+
+# The include graph against the module table (cmake/modules.cmake), and the checker itself on a
+# tree with planted violations.
+add_test(NAME layering.include_graph
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/layering/check_layering.py
+                 ${CMAKE_BINARY_DIR}/modules.txt ${CMAKE_SOURCE_DIR})
+add_test(NAME layering.self_test
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/layering/check_layering.py
+                 --self-test)
+
+# Every fuzz corpus file replayed through its target's entry point (tests/fuzz/replay_main.cpp):
+# one CTest test a target, in the normal build, without libFuzzer.
+file(GLOB MPUFACE_FUZZ_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_*.cpp)
+add_executable(mpuface_fuzz_replay ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/replay_main.cpp
+                                   ${MPUFACE_FUZZ_SOURCES})
+target_link_libraries(mpuface_fuzz_replay PRIVATE mpuface_all)
+target_compile_options(mpuface_fuzz_replay PRIVATE ${MPUFACE_WARNINGS})
+foreach(src IN LISTS MPUFACE_FUZZ_SOURCES)
+  get_filename_component(name ${src} NAME_WE)
+  string(REGEX REPLACE "^fuzz_" "" target ${name})
+  set_source_files_properties(${src} PROPERTIES COMPILE_DEFINITIONS
+                              LLVMFuzzerTestOneInput=mpuface_fuzz_${target})
+  file(GLOB corpus CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/${target}/*)
+  if(NOT corpus)
+    message(FATAL_ERROR "tests/fuzz/corpus/${target}/ is empty: the fuzz target ${name} needs seeds")
+  endif()
+  add_test(NAME fuzz_replay.${target} COMMAND mpuface_fuzz_replay ${target} ${corpus})
+endforeach()

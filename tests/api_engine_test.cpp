@@ -1,4 +1,4 @@
-// The library API (issue 8): the Engine's calls, its status codes, persistence, and concurrent
+// The library API: the Engine's calls, its status codes, persistence, and concurrent
 // identifies during enroll / remove, against the matcher used directly as the reference.
 #include <atomic>
 #include <cmath>
@@ -8,10 +8,10 @@
 #include <gtest/gtest.h>
 
 #include "api_engine_test_util.hpp"
-#include "match/identify.hpp"
-#include "match/probe.hpp"
+#include "face/probe.hpp"
+#include "identify/identify.hpp"
 #include "mpuface/engine.hpp"
-#include "store/gallery_store.hpp"
+#include "store/gallery_load.hpp"
 
 namespace mpuface {
 namespace {

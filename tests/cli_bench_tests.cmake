@@ -1,4 +1,4 @@
-# `mpuface bench` (issue 6, the side-by-side harness): a 2-subject dataset, the JSON report with
+# `mpuface bench` (the side-by-side harness): a 2-subject dataset, the JSON report with
 # the issue's keys (kdtree's ratio to itself is 1), the text table from the cached gallery (no
 # second enrollment), and the usage errors. Uses mpuface_cli_test from cli_tests.cmake.
 set(MPUFACE_BENCH_DS ${MPUFACE_CLI_TMP}/bench)
@@ -24,5 +24,5 @@ mpuface_cli_test(bench_unknown_matcher 2 "unknown matcher 'nope'"
                  ARGS bench --dataset ${MPUFACE_BENCH_DS} --matchers kdtree,nope)
 mpuface_cli_test(bench_no_dataset 3 "nowhere.*manifest.csv"
                  ARGS bench --dataset ${MPUFACE_CLI_TMP}/nowhere --matchers kdtree)
-mpuface_cli_test(bench_bad_normal 105 "sideways not in"
+mpuface_cli_test(bench_bad_normal 2 "sideways not in"
                  ARGS bench --dataset ${MPUFACE_BENCH_DS} --matchers kdtree --normal sideways)

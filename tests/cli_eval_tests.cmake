@@ -1,4 +1,4 @@
-# `mpuface eval` (issue 7): a 3-subject dataset with a profile that has no landmarks (a failure
+# `mpuface eval`: a 3-subject dataset with a profile that has no landmarks (a failure
 # to acquire, counted as a miss), the JSON with the issue's keys, the table and the report files
 # from the cached gallery, and the usage errors (a synth preset override that does not exist too).
 # Uses mpuface_cli_test from cli_tests.cmake.

@@ -1,4 +1,4 @@
-# Package test (issue 8): `cmake --install` of this build, examples/ built against the installed
+# Package test: `cmake --install` of this build, examples/ built against the installed
 # package with find_package(mpuface), both examples run on a tiny built-in dataset. It needs the
 # whole build (the `all` target) done, which CI does before ctest.
 add_test(NAME package.find_package_example

@@ -1,4 +1,4 @@
-# Reliability tests of `mpuface serve` (issue 8), loopback only. Each script (tests/service/,
+# Reliability tests of `mpuface serve`, loopback only. Each script (tests/service/,
 # /usr/bin/python3 with the standard library) makes its own small `mpuface synth` dataset in a
 # temporary folder, starts its own server on port 0 and always kills it at the end.
 #  - service.crash_safety: SIGKILL in the middle of an enrollment stream (3 kills), restart, every

@@ -40,16 +40,17 @@ mpuface_cli_test(convert_to_ply 0 "-> .*sample.ply: [0-9]+ points"
                  ARGS convert ${MPUFACE_SAMPLE} ${MPUFACE_CLI_TMP}/sample.ply)
 mpuface_cli_test(convert_bad_target 2 "can only write .ply or .wrl"
                  ARGS convert ${MPUFACE_SAMPLE} ${MPUFACE_CLI_TMP}/sample.obj)
-mpuface_cli_test(no_subcommand 106 "A subcommand is required" ARGS "")
+mpuface_cli_test(no_subcommand 2 "A subcommand is required" ARGS "")
+mpuface_cli_test(unknown_option 2 "The following argument was not expected: --bogus" ARGS info ${MPUFACE_SAMPLE} --bogus)
 
-# Synthetic scans (issue 3): a small dataset, then renders of it; the demo end to end.
+# Synthetic scans: a small dataset, then renders of it; the demo end to end.
 set(MPUFACE_SYN ${MPUFACE_CLI_TMP}/synth)
 mpuface_cli_test(synth_small 0 "wrote 2 scans of 1 subjects"
                  ARGS synth --subjects 1 --seed 3 --categories frontal1,sonrisa --out ${MPUFACE_SYN})
 mpuface_cli_test(info_synth 0 "\"normals\": true" ARGS info ${MPUFACE_SYN}/cara1_frontal1.ply --json)
 set_tests_properties(cli.synth_small PROPERTIES FIXTURES_SETUP synth_small)
 set_tests_properties(cli.info_synth PROPERTIES FIXTURES_REQUIRED synth_small)
-mpuface_cli_test(synth_bad_preset 105 "laser not in" ARGS synth --preset laser --out ${MPUFACE_SYN}x)
+mpuface_cli_test(synth_bad_preset 2 "laser not in" ARGS synth --preset laser --out ${MPUFACE_SYN}x)
 mpuface_cli_test(synth_bad_category 2 "unknown category 'sideways'"
                  ARGS synth --categories sideways --out ${MPUFACE_SYN}y)
 mpuface_cli_test(synth_bad_model 3 "nomodel.*model.json"
@@ -67,12 +68,12 @@ mpuface_cli_test(gallery_list_not_a_gallery 2 "face_sample.wrl is not an mpuface
                  ARGS gallery list --gallery ${MPUFACE_SAMPLE})
 mpuface_cli_test(gallery_check_not_a_gallery 2 "is not an mpuface gallery"
                  ARGS gallery check --gallery ${MPUFACE_CHECK} --json)
-mpuface_cli_test(gallery_remove_needs_subject 106 "--subject is required"
+mpuface_cli_test(gallery_remove_needs_subject 2 "--subject is required"
                  ARGS gallery remove --gallery ${MPUFACE_GALLERY_TMP}/nowhere.db)
-mpuface_cli_test(gallery_needs_action 106 "A subcommand is required" ARGS gallery)
+mpuface_cli_test(gallery_needs_action 2 "A subcommand is required" ARGS gallery)
 # --- end of gallery store block ---
 
-# Enrollment (issue 4): a 2-subject synthetic gallery, enrolled from its manifest, listed and
+# Enrollment: a 2-subject synthetic gallery, enrolled from its manifest, listed and
 # checked; a scan that is not a face is rejected with the reason and exit 4.
 set(MPUFACE_ENR ${MPUFACE_CLI_TMP}/enroll)
 add_test(NAME cli.enroll_clean COMMAND ${CMAKE_COMMAND} -E rm -rf ${MPUFACE_ENR})
@@ -101,7 +102,7 @@ mpuface_cli_test(enroll_export 0 "template 1 of 'cara1' as [0-9]+ vertices"
                       --out ${MPUFACE_ENR}/cara1_template.ply)
 set_tests_properties(cli.enroll_export PROPERTIES FIXTURES_REQUIRED enroll_gallery)
 
-# Landmarks (issue 5): one synthesized scan, then the evaluation on its dataset. The detector's
+# Landmarks: one synthesized scan, then the evaluation on its dataset. The detector's
 # accuracy is not checked here (see docs); a scan gives landmarks or the reason why none.
 set(MPUFACE_LMK ${MPUFACE_CLI_TMP}/landmarks)
 mpuface_cli_test(landmarks_synth 0 "wrote 2 scans of 2 subjects"
@@ -130,7 +131,7 @@ mpuface_cli_test(landmarks_needs_input 2 "needs a SCAN or --eval DATASET" ARGS l
 mpuface_cli_test(landmarks_scan_missing 3 "nowhere.ply: cannot read"
                  ARGS landmarks ${MPUFACE_CLI_TMP}/nowhere.ply)
 
-# render --curvature / --landmarks / --truth (issue 5) on the synth_small scans: HK colours of
+# render --curvature / --landmarks / --truth on the synth_small scans: HK colours of
 # the coarse MPU level with a legend, the detected landmarks (coordinates, or the reason there
 # are none; the image is written either way) and the true ones from the manifest.
 set(MPUFACE_RENDER_TMP ${MPUFACE_CLI_TMP}/render)
@@ -171,10 +172,10 @@ mpuface_cli_test(render_truth_no_manifest 2 "--truth needs .*manifest.csv"
 mpuface_cli_test(render_curvature_not_a_face 4 "quad.obj: too few points for a face scan"
                  ARGS render ${CMAKE_SOURCE_DIR}/tests/fuzz/corpus/obj/quad.obj --curvature
                       --out ${MPUFACE_CLI_TMP}/x.png)
-mpuface_cli_test(render_bad_level 105 "--level: Value 0 not in range"
+mpuface_cli_test(render_bad_level 2 "--level: Value 0 not in range"
                  ARGS render ${MPUFACE_SAMPLE} --curvature --level 0 --out ${MPUFACE_CLI_TMP}/x.png)
 
-# --- Identification (issue 6): mpuface identify | verify | match (self-contained block) ---
+# --- Identification: mpuface identify | verify | match (self-contained block) ---
 # A 3-subject synthetic gallery (frontal1 enrolled); frontal2 and sonrisa are the probes, and
 # derecha (a profile) is a face-sized scan on which no landmarks are found. The default matcher
 # ("adaptive", OpenCL) unless a test names another.
@@ -279,8 +280,8 @@ mpuface_cli_test(identify_missing_gallery 3 "nowhere.db: no such gallery"
                  ARGS identify --gallery ${MPUFACE_CLI_TMP}/nowhere.db ${MPUFACE_SAMPLE})
 mpuface_cli_test(identify_not_a_gallery 2 "face_sample.wrl is not an mpuface gallery"
                  ARGS identify --gallery ${MPUFACE_SAMPLE} ${MPUFACE_SAMPLE})
-mpuface_cli_test(identify_needs_gallery 106 "--gallery is required" ARGS identify ${MPUFACE_SAMPLE})
-mpuface_cli_test(verify_bad_threshold 105 "--threshold: Value 2 not in range"
+mpuface_cli_test(identify_needs_gallery 2 "--gallery is required" ARGS identify ${MPUFACE_SAMPLE})
+mpuface_cli_test(verify_bad_threshold 2 "--threshold: Value 2 not in range"
                  ARGS verify --gallery x.db --subject a ${MPUFACE_SAMPLE} --threshold 2)
 mpuface_cli_test(match_missing_gallery_scan 3 "nowhere.ply: cannot read"
                  ARGS match ${MPUFACE_SAMPLE} ${MPUFACE_CLI_TMP}/nowhere.ply)

@@ -1,5 +1,5 @@
-// The exact binomial (Clopper-Pearson) interval of issue 7 against closed forms (0 of n, n of
-// n, 1 of 2) and R's binom.test, plus a normal-approximation sanity check at large n.
+// The exact binomial (Clopper-Pearson) interval of the evaluation against closed forms (0 of n, n
+// of n, 1 of 2) and R's binom.test, plus a normal-approximation sanity check at large n.
 #include <cmath>
 
 #include "eval/metrics.hpp"

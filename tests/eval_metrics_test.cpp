@@ -1,4 +1,4 @@
-// Error rates on hand-made score matrices (issue 7): mate ranks with ties, NaN rows and probes
+// Error rates on hand-made score matrices: mate ranks with ties, NaN rows and probes
 // without a mate, CMC, every DET point, EER and FNMR at FMR worked out by hand in the comments;
 // score histograms. Clopper-Pearson is in eval_clopper_pearson_test.cpp.
 #include <cmath>

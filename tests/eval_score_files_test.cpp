@@ -1,4 +1,4 @@
-// Score files (issue 7): bob 4-column text and OpenBR/BEE .mtx/.mask written byte for byte as
+// Score files: bob 4-column text and OpenBR/BEE .mtx/.mask written byte for byte as
 // bob.bio.base and openbr/core/bee.cpp expect, read back, and malformed files refused with the
 // file's name in the message.
 #include <cfloat>

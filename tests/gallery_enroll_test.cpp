@@ -38,7 +38,7 @@ TEST(Enroll, TemplateSamplesTheScannedSurface) {
   EXPECT_LT(std::sqrt(sum2 / static_cast<double>(valid)), 0.3);
 }
 
-// Issue 5: the template lives in the canonical frame of its landmarks and holds only the upper
+// The template lives in the canonical frame of its landmarks and holds only the upper
 // face; the stored transform maps the scan into it.
 TEST(Enroll, TemplateIsTheCanonicalUpperFace) {
   const EnrollResult r = build_template(face_scan(), "cara1_frontal1.ply", 1);

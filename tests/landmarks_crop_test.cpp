@@ -1,10 +1,10 @@
-// The upper-face crop and rigid scan moves (host/landmarks/crop.hpp).
+// The upper-face crop and rigid scan moves (host/face/crop.hpp).
 #include <cmath>
 #include <numbers>
 
 #include <gtest/gtest.h>
 
-#include "landmarks/crop.hpp"
+#include "face/crop.hpp"
 
 namespace mpuface {
 namespace {

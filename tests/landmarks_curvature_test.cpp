@@ -1,4 +1,4 @@
-// Curvature of implicit surfaces (host/landmarks/curvature): Goldman's H and K on analytic
+// Curvature of implicit surfaces (host/face/curvature): Goldman's H and K on analytic
 // implicits with known curvature, the sign convention of the spec (Sect. 3: f > 0 outside gives
 // H = +1/r on a sphere), the HK classes, and sample_surface on analytic shapes and on MPU fits.
 #include <gtest/gtest.h>
@@ -15,8 +15,8 @@
 #include <utility>
 #include <vector>
 
+#include "face/curvature.hpp"
 #include "gallery_mpu_shapes.hpp"
-#include "landmarks/curvature.hpp"
 #include "mpu/mpu_implicit.hpp"
 
 namespace {

@@ -1,4 +1,4 @@
-// The landmark detector end to end (host/landmarks/landmarks.hpp): nose tip and inner eye
+// The landmark detector end to end (host/face/landmarks.hpp): nose tip and inner eye
 // corners of synthetic faces against the model's truth, the canonical frame under head rotation
 // (the same face captured at known poses must give the same face-fixed frame), and clean
 // failures on inputs that are not faces.
@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "enroll/enroll.hpp"
-#include "landmarks/landmarks.hpp"
+#include "face/landmarks.hpp"
 #include "mpuface/error.hpp"
 #include "synth/capture.hpp"
 #include "synth/face_model.hpp"

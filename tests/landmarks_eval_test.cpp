@@ -1,11 +1,11 @@
-// Landmark evaluation against a synthetic dataset's truth (host/landmarks/landmark_eval.hpp).
+// Landmark evaluation against a synthetic dataset's truth (host/eval/landmark_eval.hpp).
 // No accuracy is asserted here: these tests check the bookkeeping, so they hold for any detector.
 #include <cmath>
 #include <set>
 
 #include <gtest/gtest.h>
 
-#include "landmarks/landmark_eval.hpp"
+#include "eval/landmark_eval.hpp"
 #include "synth/dataset.hpp"
 #include "test_util.hpp"
 

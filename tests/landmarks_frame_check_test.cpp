@@ -1,4 +1,4 @@
-// HK frames checked against the mean face (check_and_refine_frame, host/landmarks/
+// HK frames checked against the mean face (check_and_refine_frame, host/face/
 // frame_refine.hpp): a misdetected HK frame of the built-in model gives way to the refined
 // symmetry fallback, a correct one is kept bit for bit, and the misdetected template matches its
 // subject end to end again.
@@ -9,10 +9,10 @@
 #include <string>
 
 #include "enroll/enroll.hpp"
-#include "landmarks/frame_refine.hpp"
+#include "face/frame_refine.hpp"
+#include "face/probe.hpp"
 #include "landmarks_frame_test_util.hpp"
 #include "match/matcher.hpp"
-#include "match/probe.hpp"
 
 namespace mpuface {
 namespace {

@@ -1,4 +1,4 @@
-// Fallback frames refined against the mean face (host/landmarks/frame_refine.hpp): the reference
+// Fallback frames refined against the mean face (host/face/frame_refine.hpp): the reference
 // is in the HK frame, pitched captures whose fallback frame is off come back to their HK frame,
 // a frame turned far off is recovered, HK results and non-faces are left alone, and a fallback
 // template still matches its subject's HK probes end to end.
@@ -10,11 +10,11 @@
 #include <string>
 
 #include "enroll/enroll.hpp"
-#include "landmarks/detect_parts.hpp"
-#include "landmarks/frame_refine.hpp"
+#include "face/detect_parts.hpp"
+#include "face/frame_refine.hpp"
+#include "face/probe.hpp"
 #include "landmarks_frame_test_util.hpp"
 #include "match/matcher.hpp"
-#include "match/probe.hpp"
 
 namespace mpuface {
 namespace {

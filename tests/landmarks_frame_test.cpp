@@ -1,4 +1,4 @@
-// The canonical face frame and the Kabsch fit (host/landmarks/frame.hpp).
+// The canonical face frame and the Kabsch fit (host/face/frame.hpp).
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -6,7 +6,7 @@
 
 #include <gtest/gtest.h>
 
-#include "landmarks/frame.hpp"
+#include "face/frame.hpp"
 #include "test_util.hpp"
 
 namespace mpuface {

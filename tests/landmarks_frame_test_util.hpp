@@ -1,13 +1,13 @@
 // Shared by the frame-refinement tests (landmarks_frame_refine_test.cpp,
-// landmarks_frame_check_test.cpp): built-in captures of seed 3 with the gavabdb preset as issue 6
-// left it, and frame comparisons.
+// landmarks_frame_check_test.cpp): built-in captures of seed 3 with the gavabdb preset as it was
+// before its calibration, and frame comparisons.
 #pragma once
 
 #include <string>
 
 #include <Eigen/Geometry>
 
-#include "landmarks/frame.hpp"
+#include "face/frame.hpp"
 #include "synth/capture.hpp"
 #include "synth/dataset.hpp"
 #include "synth/face_model.hpp"
@@ -19,8 +19,8 @@ inline const synth::FaceModel& builtin_model() {
   return m;
 }
 
-// The gavabdb preset as issue 6 left it (poses +-35 deg, spread 3 deg, full expressions), spelled
-// out so that recalibrating the preset (issue 7) does not move these measurements.
+// The gavabdb preset before its calibration (poses +-35 deg, spread 3 deg, full expressions),
+// spelled out so that recalibrating the preset does not move these measurements.
 inline synth::Preset test_preset() {
   synth::Preset p;  // the defaults: frontal jitter 5 deg, up/down 35 deg, spread 3 deg
   p.name = "frame-refine-test";

@@ -9,9 +9,9 @@
 
 #include "bake/bake.hpp"
 #include "enroll/enroll.hpp"
+#include "face/crop.hpp"
+#include "face/landmarks.hpp"
 #include "geometry/preprocess.hpp"
-#include "landmarks/crop.hpp"
-#include "landmarks/landmarks.hpp"
 #include "match/matchers.hpp"
 #include "match_test_util.hpp"
 #include "mpuface/error.hpp"

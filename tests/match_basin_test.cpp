@@ -9,9 +9,9 @@
 #include <gtest/gtest.h>
 
 #include "enroll/enroll.hpp"
+#include "eval/basin.hpp"
+#include "face/crop.hpp"
 #include "geometry/preprocess.hpp"
-#include "landmarks/crop.hpp"
-#include "match/basin.hpp"
 #include "match/matchers.hpp"
 #include "mpuface/error.hpp"
 #include "synth/capture.hpp"
@@ -197,7 +197,7 @@ INSTANTIATE_TEST_SUITE_P(MatchBasin, MatchBasinOf,
 
 // With a wider band (8 mm) and validity radius (6 mm) the SDF reaches far enough in front of and
 // behind the face: every offset up to 15 deg / 15 mm comes back. The price is template size
-// (printed), which is why this is not the enrollment default (a decision for issue 6's note).
+// (printed), which is why this is not the enrollment default (docs/benchmarks.md).
 TEST(MatchBasin, WiderBandReachesTheWholeGrid) {
   EnrollSettings wide;
   wide.bake.band_mm = 8.0f;

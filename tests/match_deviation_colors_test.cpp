@@ -6,8 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include "eval/deviation_colors.hpp"
 #include "gallery_bake_shapes.hpp"
-#include "match/deviation_colors.hpp"
 
 namespace mpuface {
 namespace {

@@ -14,8 +14,8 @@
 
 #include <gtest/gtest.h>
 
+#include "embree/embree_mesh.hpp"
 #include "enroll/enroll.hpp"
-#include "match/embree_mesh.hpp"
 #include "test_util.hpp"
 
 namespace mpuface {

@@ -7,9 +7,9 @@
 #include <gtest/gtest.h>
 #include <omp.h>
 
-#include "match/icp.hpp"
 #include "match/matchers.hpp"
 #include "match_test_util.hpp"
+#include "registration/icp.hpp"
 
 namespace mpuface {
 namespace {

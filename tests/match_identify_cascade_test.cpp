@@ -5,7 +5,7 @@
 // each batch asked for.
 #include <gtest/gtest.h>
 
-#include "match/identify.hpp"
+#include "identify/identify.hpp"
 
 namespace mpuface {
 namespace {

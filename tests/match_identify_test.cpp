@@ -1,4 +1,4 @@
-// Identification and verification (host/match/identify.hpp): ranking, ties, per-subject best,
+// Identification and verification (host/identify/identify.hpp): ranking, ties, per-subject best,
 // top-k, empty gallery, unknown subject and threshold against a scripted matcher, then end to end
 // with built-in-face templates enrolled into a temporary SQLite gallery and "adaptive-cpu".
 #include <cmath>
@@ -8,9 +8,10 @@
 #include <gtest/gtest.h>
 
 #include "enroll/enroll.hpp"
-#include "match/identify.hpp"
+#include "face/probe.hpp"
+#include "identify/identify.hpp"
 #include "match/matchers.hpp"
-#include "match/probe.hpp"
+#include "store/gallery_load.hpp"
 #include "synth/capture.hpp"
 #include "test_util.hpp"
 

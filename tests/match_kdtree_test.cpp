@@ -10,9 +10,9 @@
 #include <random>
 
 #include "enroll/enroll.hpp"
-#include "match/kdtree_matcher.hpp"
 #include "match/matchers.hpp"
 #include "match_test_util.hpp"
+#include "registration/kdtree_correspondence.hpp"
 #include "synth/capture.hpp"
 #include "test_util.hpp"
 

@@ -8,8 +8,8 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "eval/side_by_side.hpp"
 #include "match/matchers.hpp"
-#include "match/side_by_side.hpp"
 #include "mpuface/error.hpp"
 #include "synth/dataset.hpp"
 #include "test_util.hpp"

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The package test (issue 8): installs the build into a temporary prefix, builds examples/
+# The package test: installs the build into a temporary prefix, builds examples/
 # against it with find_package(mpuface) in a fresh Ninja build, and runs the C and the C++
 # example on a tiny built-in dataset made by the installed `mpuface synth`: enrolling the
 # frontal1 scans, each must rank the mate of a frontal2 probe first.

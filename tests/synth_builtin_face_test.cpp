@@ -5,24 +5,17 @@
 #include <Eigen/Geometry>
 
 #include "synth/face_model.hpp"
+#include "synth_test_meshes.hpp"
 #include "test_util.hpp"
 
 namespace mpuface::synth {
 namespace {
 
-Eigen::Vector3f vertex(const FaceModel& m, std::uint32_t i) {
-  return Eigen::Vector3f(m.mean[3 * i], m.mean[3 * i + 1], m.mean[3 * i + 2]);
-}
+using testing::highest_vertex;
+using testing::vertex;
 
 Eigen::Vector3f landmark(const FaceMesh& mesh, const char* name) {
   return mesh.landmarks.at(name);
-}
-
-std::uint32_t highest_vertex(const FaceModel& m) {
-  std::uint32_t best = 0;
-  for (std::uint32_t i = 0; i < m.vertex_count; ++i)
-    if (m.mean[3 * i + 2] > m.mean[3 * best + 2]) best = i;
-  return best;
 }
 
 TEST(BuiltinFace, LayoutLikeSfm3448) {

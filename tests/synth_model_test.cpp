@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "synth/face_model.hpp"
+#include "synth_test_meshes.hpp"
 #include "test_util.hpp"
 
 namespace mpuface::synth {
@@ -49,16 +50,8 @@ void write_fmm(const fs::path& dir, const FaceModel& m, const json& doc) {
   write_file(dir / "triangles.u32", bytes_of(indices));
 }
 
-Eigen::Vector3f vertex(const FaceModel& m, std::uint32_t i) {
-  return Eigen::Vector3f(m.mean[3 * i], m.mean[3 * i + 1], m.mean[3 * i + 2]);
-}
-
-std::uint32_t highest_vertex(const FaceModel& m) {
-  std::uint32_t best = 0;
-  for (std::uint32_t i = 0; i < m.vertex_count; ++i)
-    if (m.mean[3 * i + 2] > m.mean[3 * best + 2]) best = i;
-  return best;
-}
+using testing::highest_vertex;
+using testing::vertex;
 
 TEST(FmmReader, LoadsSfm3448) {
   const fs::path sfm = mpuface::testing::sfm3448_dir();

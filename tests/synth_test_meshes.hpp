@@ -8,6 +8,7 @@
 
 #include <Eigen/Geometry>
 
+#include "synth/face_model.hpp"
 #include "synth/scanner.hpp"
 
 namespace mpuface::testing {
@@ -78,6 +79,17 @@ inline double max_edge(const synth::SceneMesh& mesh) {
     }
   }
   return longest;
+}
+
+// The mean shape's vertex i, and the vertex of the mean shape that stands out most along +z.
+inline Eigen::Vector3f vertex(const synth::FaceModel& m, std::uint32_t i) {
+  return Eigen::Vector3f(m.mean[3 * i], m.mean[3 * i + 1], m.mean[3 * i + 2]);
+}
+inline std::uint32_t highest_vertex(const synth::FaceModel& m) {
+  std::uint32_t best = 0;
+  for (std::uint32_t i = 0; i < m.vertex_count; ++i)
+    if (m.mean[3 * i + 2] > m.mean[3 * best + 2]) best = i;
+  return best;
 }
 
 }  // namespace mpuface::testing

@@ -1,5 +1,5 @@
 #!/bin/bash
-# docs/benchmarks.md (issue 8): Engine costs on a large gallery through mpuface serve: start-up
+# docs/benchmarks.md: Engine costs on a large gallery through mpuface serve: start-up
 # (load + upload), identify (cascade), enroll and remove (re-preparing the matcher).
 B=${B:-build/bin}
 P=${PROBES:?set PROBES to a folder with cara1_frontal2.ply, cara2_frontal2.ply, cara3_sonrisa.ply, cara5_frontal1.ply}

@@ -1,5 +1,5 @@
 #!/bin/bash
-# docs/benchmarks.md (issue 8): mpuface serve on a 30-subject built-in gallery, identify at 1, 4
+# docs/benchmarks.md: mpuface serve on a 30-subject built-in gallery, identify at 1, 4
 # and 16 connections with batching on (--max-batch 64) and off (1), then health latency.
 # Writes load_<batch>.json and health_<batch>.json in the current folder.
 set -e

@@ -1,6 +1,6 @@
 // All templates of a gallery packed for one device buffer: the brick indices, codes and
 // validity masks of every template back to back, and a header table with each template's grid
-// and offsets. Matching (issue 6) uploads these arrays as they are.
+// and offsets. Matching uploads these arrays as they are.
 #pragma once
 
 #include <cstdint>

@@ -1,4 +1,4 @@
-// Baking an implicit into a sparse brick grid (../shared/design/mpu-implicits.md section 4).
+// Baking an implicit into a sparse brick grid (docs/design/mpu-implicits.md section 4).
 //
 // 1. Box: the samples' bounding box plus margin_mm, its origin snapped to the world brick lattice
 //    (multiples of 8 h), whole bricks along each axis.

@@ -41,7 +41,7 @@ struct TemplateLandmark {
 };
 
 struct TemplateMeta {
-  std::map<std::string, TemplateLandmark> landmarks;        // filled by issue 5 (landmarks)
+  std::map<std::string, TemplateLandmark> landmarks;        // filled by enrollment (landmarks)
   Eigen::Matrix4f canonical = Eigen::Matrix4f::Identity();  // scan frame -> canonical frame
   MpuSettings mpu;                                          // settings of the fit that was baked
   std::uint64_t source_hash = 0;                            // FNV-1a 64 of the source scan's bytes

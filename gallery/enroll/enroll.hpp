@@ -1,6 +1,6 @@
-// Enrollment: a gallery scan becomes a template. Checks that it is a face-sized scan, cleans it
-// (spikes, outliers, normals where missing), fits the MPU implicit, finds the landmarks on its
-// coarse levels, moves it into the canonical frame and bakes the upper-face crop there. The
+// Enrollment: a gallery scan becomes a template. prepare_face (the probes' preparation, with the
+// full MPU fit) checks, cleans, finds the landmarks on the fit's coarse levels and crops the upper
+// face in the canonical frame; the fit, moved into that frame, is baked over the crop. The
 // registered scan (the cleaned, cropped points in the template's frame) is kept for the
 // baseline matchers.
 #pragma once
@@ -10,26 +10,14 @@
 
 #include "bake/bake.hpp"
 #include "bake/template.hpp"
-#include "geometry/preprocess.hpp"
-#include "landmarks/crop.hpp"
-#include "landmarks/landmarks.hpp"
-#include "mpu/mpu_implicit.hpp"
+#include "face/face_settings.hpp"
+#include "face/landmarks.hpp"
+#include "face/prepare_face.hpp"
 #include "mpuface/scan.hpp"
 
 namespace mpuface {
 
-// Face defaults, chosen from the measurements in docs/benchmarks.md (issue 4): with depth 6
-// (finest cell ~3.6 mm for a ~230 mm root) and N_min 30 the fit averages the scanner noise
-// instead of following it, which keeps the baked field smooth enough for 1.5 mm voxels
-// (sampling error vs the MPU surface: RMS 0.015 mm, p99 0.05 mm). Depth 8 / N_min 15 follows
-// the noise (RMS 0.067 mm at 1.5 mm) and costs 9x the cells.
-inline MpuSettings face_mpu_settings() {
-  MpuSettings s;
-  s.epsilon_mm = 0.2;
-  s.max_level = 6;
-  s.n_min = 30;
-  return s;
-}
+// The template grid for faces: 1.5 mm voxels in a 4 mm narrow band (docs/benchmarks.md).
 inline BakeSettings face_bake_settings() {
   BakeSettings b;
   b.voxel_mm = 1.5f;
@@ -37,26 +25,9 @@ inline BakeSettings face_bake_settings() {
   return b;
 }
 
-struct EnrollSettings {
-  std::size_t min_points = 1000;  // fewer: rejected ("too few points")
-  float min_extent_mm = 50.0f;    // the largest bounding-box side of a face scan must lie
-  float max_extent_mm = 500.0f;   // between these (catches metres, or a whole body)
-  bool remove_spikes = true;
-  SpikeSettings spikes;
-  bool remove_outliers = true;
-  OutlierSettings outliers;
-  NormalSettings normals;  // used when the scan has no normals
-  MpuSettings mpu = face_mpu_settings();
+// The face preparation (shared with the probes) and the template grid.
+struct EnrollSettings : FaceSettings {
   BakeSettings bake = face_bake_settings();
-  LandmarkSettings landmarks;
-  bool allow_fallback = true;  // accept a symmetry-fallback frame (else reject the scan)
-  // Register a fallback frame to the mean face so that it follows the HK frame's convention
-  // (landmarks/frame_refine.hpp); HK frames are never refined ...
-  bool refine_fallback_frame = true;
-  // ... but checked against the mean face the same way: one it would turn far (> 20 deg) is a
-  // misdetection and gives way to the symmetry fallback (check_and_refine_frame).
-  bool check_hk_frame = true;
-  CropSettings crop;
 };
 
 struct EnrollTimings {
@@ -72,11 +43,6 @@ struct EnrollResult {
   LandmarkMethod landmarks = LandmarkMethod::kNone;  // hk or fallback
   std::string landmark_note;                         // why the fallback was used
 };
-
-// The checks and cleaning of enrollment, shared with probes: a face-sized scan, spikes and
-// outliers removed, normals estimated where missing. Throws Error(kParse) naming `source_name`
-// when the scan is not usable.
-Scan clean_scan(const Scan& scan, const std::string& source_name, const EnrollSettings& settings);
 
 // Throws Error(kParse) naming `source_name` with the reason when the scan is not usable, and
 // Error(kNoFace) when no landmarks are found on it. `source_hash` identifies the source file

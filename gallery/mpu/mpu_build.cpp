@@ -1,5 +1,5 @@
 // Octree construction of MPU implicits (Ohtake et al. 2003, adaptive octree subdivision; spec
-// ../shared/design/mpu-implicits.md 1.1, 1.2, 1.4, 2): level by level, the cells of a level in
+// docs/design/mpu-implicits.md 1.1, 1.2, 1.4, 2): level by level, the cells of a level in
 // parallel (OpenMP), each fitted independently, so the tree does not depend on the thread
 // count. Every fit is kept, also of split cells (spec 2), and the tree is flattened breadth
 // first with the 8 children of a cell consecutive.

@@ -1,5 +1,5 @@
 // Evaluation of MPU implicits: the partition-of-unity blend f = sum w_i Q_i / sum w_i of the
-// local fits (Ohtake et al. 2003; spec ../shared/design/mpu-implicits.md 1.3), its analytic
+// local fits (Ohtake et al. 2003; spec docs/design/mpu-implicits.md 1.3), its analytic
 // gradient and Hessian (spec 1.3) and the level cap of the multi-level reconstructions
 // (spec 2). Read-only on the flattened tree, hence thread-safe.
 #include <cmath>

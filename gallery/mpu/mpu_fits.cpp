@@ -1,5 +1,5 @@
 // Local fits of one MPU cell: bivariate quadratic, general quadric with auxiliary points, plane
-// fallback (Ohtake et al. 2003, local shape functions; ../shared/design/mpu-implicits.md 1.2).
+// fallback (Ohtake et al. 2003, local shape functions; docs/design/mpu-implicits.md 1.2).
 #include "mpu/mpu_fits.hpp"
 
 #include <cmath>

@@ -1,6 +1,6 @@
 // Internal to gallery/mpu: the local fits of one MPU cell and the quadric / B-spline helpers
 // shared by the builder and the evaluator (Ohtake et al., SIGGRAPH 2003). "Spec" sections are
-// those of ../shared/design/mpu-implicits.md.
+// those of docs/design/mpu-implicits.md.
 #pragma once
 
 #include <algorithm>

@@ -1,5 +1,5 @@
 // Multi-level Partition of Unity implicits (Ohtake, Belyaev, Alexa, Turk, Seidel, SIGGRAPH 2003),
-// following ../shared/design/mpu-implicits.md: an adaptive octree of local quadric fits blended
+// following docs/design/mpu-implicits.md: an adaptive octree of local quadric fits blended
 // by quadratic B-spline weights. The tree is built fully, then flattened to arrays; evaluation is
 // const and thread-safe. Every fit is kept, so a level cap gives the coarse reconstructions
 // (L0, L1, L2 ...) without refitting.

@@ -1,5 +1,5 @@
 // Piecewise quadric fits for sharp features (Ohtake et al. 2003, piecewise quadrics for sharp
-// features, after Kobbelt et al. 2001; ../shared/design/mpu-implicits.md 1.2 "Edge"). Used only
+// features, after Kobbelt et al. 2001; docs/design/mpu-implicits.md 1.2 "Edge"). Used only
 // with MpuSettings::sharp, which is off for faces (spec 1.2: noisy normals would make false
 // creases).
 #include <cmath>

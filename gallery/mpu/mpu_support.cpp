@@ -1,5 +1,5 @@
 // Cell supports for the MPU octree (Ohtake et al. 2003, ball growth; spec
-// ../shared/design/mpu-implicits.md 1.2 step 1 and 1.4 "infinite loop").
+// docs/design/mpu-implicits.md 1.2 step 1 and 1.4 "infinite loop").
 #include "mpu/mpu_support.hpp"
 
 #include <algorithm>

@@ -1,5 +1,5 @@
 // Internal to gallery/mpu: the support of a cell (Ohtake et al. 2003, ball growth; spec
-// ../shared/design/mpu-implicits.md 1.2 step 1), the points within the grown radius R1, found
+// docs/design/mpu-implicits.md 1.2 step 1), the points within the grown radius R1, found
 // from the parent's kept support where that is known to contain it, else from a kd-tree.
 #pragma once
 

@@ -17,12 +17,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-const std::vector<std::string>& engine_matchers() {
-  static const std::vector<std::string> names = {"adaptive", "adaptive-cpu", "kdtree",
-                                                 "embree-closest", "embree-ray"};
-  return names;
-}
-
 // Errors of opening or loading the file that mean "not a (sound) gallery" become kCorruptGallery.
 template <class F>
 auto as_corrupt_gallery(F&& f) {
@@ -52,11 +46,11 @@ void check_scan(const Scan& scan, const std::string& name, std::size_t max_point
 }
 
 Engine::Impl::Impl(GalleryStore s, const EngineSettings& es) : settings(es), store(std::move(s)) {
-  if (std::find(engine_matchers().begin(), engine_matchers().end(), es.matcher) ==
-      engine_matchers().end()) {
-    throw Error(ErrorKind::kUsage, "unknown matcher '" + es.matcher +
-                                       "' (adaptive, adaptive-cpu, kdtree, embree-closest, "
-                                       "embree-ray)");
+  const std::vector<std::string> offered = matcher_names(true);
+  if (std::find(offered.begin(), offered.end(), es.matcher) == offered.end()) {
+    std::string known;
+    for (const std::string& n : offered) known += (known.empty() ? "" : ", ") + n;
+    throw Error(ErrorKind::kUsage, "unknown matcher '" + es.matcher + "' (" + known + ")");
   }
   if (!(es.verify_threshold >= 0 && es.verify_threshold <= 1)) {
     throw Error(ErrorKind::kUsage, "verify_threshold must lie in [0, 1]");
@@ -64,8 +58,8 @@ Engine::Impl::Impl(GalleryStore s, const EngineSettings& es) : settings(es), sto
   if (!(es.batch_window_ms >= 0 && es.batch_window_ms <= 10000)) {
     throw Error(ErrorKind::kUsage, "batch_window_ms must lie in [0, 10000]");
   }
-  probe.clean = enroll;  // the probes are cleaned like the gallery scans
-  identify.top_k = 0;    // every subject: each caller keeps its own k
+  probe.face = enroll;  // the probes are prepared like the gallery scans
+  identify.top_k = 0;   // every subject: each caller keeps its own k
   identify.rerank = es.rerank;
   needs_scans = matcher_needs_scans(es.matcher);
   const std::size_t cores = std::max(1u, std::thread::hardware_concurrency());

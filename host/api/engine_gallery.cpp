@@ -5,6 +5,7 @@
 #include "api/status.hpp"
 #include "core/clock.hpp"
 #include "mpuface/error.hpp"
+#include "store/gallery_load.hpp"
 
 namespace mpuface {
 

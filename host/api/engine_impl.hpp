@@ -16,9 +16,9 @@
 #include "api/batcher.hpp"
 #include "api/writer_first_mutex.hpp"
 #include "enroll/enroll.hpp"
-#include "match/identify.hpp"
+#include "face/probe.hpp"
+#include "identify/identify.hpp"
 #include "match/matcher.hpp"
-#include "match/probe.hpp"
 #include "mpuface/engine.hpp"
 #include "store/gallery_store.hpp"
 

@@ -1,5 +1,5 @@
 // mpuface bench --dataset DIR --matchers LIST [--gallery-size N] [--probes CATS] [--json]
-//   [--normal gradient|probe|both] [--basin] [--threads 2]: the side-by-side harness of issue 6
+//   [--normal gradient|probe|both] [--basin] [--threads 2]: the side-by-side harness
 // (host/match/side_by_side.hpp); this file parses options, shows progress and prints.
 #include <cstdio>
 #include <memory>
@@ -7,7 +7,7 @@
 
 #include "cli/commands.hpp"
 #include "cli/progress.hpp"
-#include "match/side_by_side.hpp"
+#include "eval/side_by_side.hpp"
 #include "mpuface/error.hpp"
 
 namespace mpuface::cli {
@@ -23,8 +23,8 @@ std::vector<std::string> split_list(const std::string& text) {
 }
 
 void add_bench_command(CLI::App& app, const GlobalOptions& global, Handler& handler) {
-  auto* cmd = app.add_subcommand(
-      "bench", "Side-by-side matcher harness: ms/match, ratio to kdtree, rank-1 (issue 6)");
+  auto* cmd = app.add_subcommand("bench",
+                                 "Side-by-side matcher harness: ms/match, ratio to kdtree, rank-1");
   struct Options {
     std::string dataset, matchers, probes, normal = "gradient";
     std::size_t gallery_size = 0;

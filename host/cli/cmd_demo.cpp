@@ -1,6 +1,6 @@
 // mpuface demo: the longest end-to-end pipeline that exists, on the built-in model with no data
 // files: device self-test, a synthetic GavabDB-layout dataset, its statistics and renders,
-// landmark detection against its truth, then the evaluation of issue 7: enrollment of the
+// landmark detection against its truth, then the evaluation (host/eval): enrollment of the
 // frontal1 scans, every other capture identified, adaptive against kdtree, a report with plots.
 #include <cstdio>
 #include <optional>
@@ -10,9 +10,9 @@
 #include "cli/commands.hpp"
 #include "cli/progress.hpp"
 #include "eval/eval.hpp"
+#include "eval/landmark_eval.hpp"
 #include "eval/report.hpp"
 #include "geometry/scan_stats.hpp"
-#include "landmarks/landmark_eval.hpp"
 #include "mpuface/scan_io.hpp"
 #include "store/gallery_store.hpp"
 #include "synth/dataset.hpp"
@@ -85,7 +85,7 @@ void add_demo_command(CLI::App& app, const GlobalOptions& global, Handler& handl
           lr.all.scans, lr.all.ms_per_scan, lr.all.landmarks[0].median_mm,
           lr.all.landmarks[1].median_mm, lr.all.landmarks[2].median_mm, lr.all.failed);
       std::printf(
-          "== 6. evaluation (issue 7): enroll frontal1 (MPU implicit, landmarks, canonical upper "
+          "== 6. evaluation: enroll frontal1 (MPU implicit, landmarks, canonical upper "
           "face baked), probe with every other capture, adaptive (OpenCL) against kdtree\n");
       eval::EvalSettings es;
       es.dataset = dataset;

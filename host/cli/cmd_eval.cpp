@@ -1,5 +1,5 @@
 // mpuface eval --dataset DIR --matchers LIST --out REPORT_DIR [--json] [--gallery-category C]
-//   [--probes CATS] [--threads 2] [--no-plots]: the evaluation of issue 7 (host/eval/eval.hpp);
+//   [--probes CATS] [--threads 2] [--no-plots]: the evaluation (host/eval/eval.hpp);
 // this file parses options, shows progress, writes the report and prints the rank-1 table.
 #include <cstdio>
 #include <memory>

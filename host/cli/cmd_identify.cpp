@@ -1,6 +1,6 @@
 // mpuface identify --gallery G.db SCAN [-k K] [--matcher NAME] [--normal gradient|probe] [--json]:
 // the probe prepared like a gallery scan (canonical frame, upper face, 2 mm resampling) and
-// matched against every template in one batch (host/match/identify.hpp), ranked by score.
+// matched against every template in one batch (host/identify/identify.hpp), ranked by score.
 #include <cstdio>
 #include <set>
 

@@ -1,5 +1,5 @@
 // mpuface landmarks SCAN | --eval DATASET: the nose tip and inner eye corners of one scan, or the
-// detector measured against a dataset's true landmarks (host/landmarks/landmark_eval.hpp).
+// detector measured against a dataset's true landmarks (host/eval/landmark_eval.hpp).
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -10,7 +10,7 @@
 
 #include "cli/commands.hpp"
 #include "cli/progress.hpp"
-#include "landmarks/landmark_eval.hpp"
+#include "eval/landmark_eval.hpp"
 #include "mpuface/error.hpp"
 #include "mpuface/scan_io.hpp"
 
@@ -39,10 +39,10 @@ std::string mm(double v, const char* format = "%.2f") {
 int run_scan(const Options& o) {
   const Scan scan = read_scan(o.scan);
   const auto t0 = std::chrono::steady_clock::now();
-  const Scan clean = clean_scan(scan, o.scan, o.eval.enroll);
+  const Scan clean = clean_scan(scan, o.scan, o.eval.face);
   const double clean_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  const LandmarkResult r = locate_landmarks(clean, o.eval.enroll.mpu, o.eval.landmarks);
+  const LandmarkResult r = locate_landmarks(clean, o.eval.face.mpu, o.eval.landmarks);
   const std::array<const DetectedLandmark*, 3> found = {&r.nose_tip, &r.right_eye_inner,
                                                         &r.left_eye_inner};
   const Eigen::Matrix4d m = r.to_canonical.matrix();

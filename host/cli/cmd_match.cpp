@@ -7,7 +7,7 @@
 
 #include "cli/match_cli.hpp"
 #include "enroll/enroll.hpp"
-#include "match/deviation_colors.hpp"
+#include "eval/deviation_colors.hpp"
 #include "mpuface/error.hpp"
 #include "mpuface/scan_io.hpp"
 #include "synth/render.hpp"

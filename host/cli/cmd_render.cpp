@@ -13,8 +13,8 @@
 #include "cli/commands.hpp"
 #include "core/clock.hpp"
 #include "enroll/enroll.hpp"
-#include "landmarks/curvature.hpp"
-#include "landmarks/landmarks.hpp"
+#include "face/curvature.hpp"
+#include "face/landmarks.hpp"
 #include "mpu/mpu_implicit.hpp"
 #include "mpuface/error.hpp"
 #include "mpuface/manifest.hpp"
@@ -175,7 +175,7 @@ void add_render_command(CLI::App& app, const GlobalOptions&, Handler& handler) {
       std::optional<MpuImplicit> mpu;
       if (o->curvature || o->landmarks) {
         auto t0 = Clock::now();
-        clean = clean_scan(scan, o->path, EnrollSettings{});
+        clean = clean_scan(scan, o->path, FaceSettings{});
         const double clean_ms = ms_since(t0);
         MpuSettings coarse = face_mpu_settings();
         // The levels the detector uses (as locate_landmarks fits them), and --level.

@@ -41,7 +41,9 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // CLI11 prints the message (or the help) and gives its own codes (105, 106, 109, ...); every
+    // usage error exits 2, as the README promises, and --help / --version exit 0.
+    return app.exit(e) == 0 ? 0 : exit_code(ErrorKind::kUsage);
   }
   spdlog::set_default_logger(spdlog::stderr_color_mt("mpuface"));
   spdlog::set_level(spdlog::level::from_str(global.log_level));

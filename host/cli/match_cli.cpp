@@ -3,7 +3,7 @@
 #include "match/matchers.hpp"
 #include "mpuface/error.hpp"
 #include "mpuface/scan_io.hpp"
-#include "store/gallery_store.hpp"
+#include "store/gallery_load.hpp"
 
 namespace mpuface::cli {
 

@@ -12,8 +12,8 @@
 
 #include "cli/commands.hpp"
 #include "core/clock.hpp"
-#include "match/identify.hpp"
-#include "match/probe.hpp"
+#include "face/probe.hpp"
+#include "identify/identify.hpp"
 
 namespace mpuface::cli {
 

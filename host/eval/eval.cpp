@@ -17,7 +17,7 @@
 #include "cl/devices.hpp"
 #include "core/clock.hpp"
 #include "eval/protocol.hpp"
-#include "match/identify.hpp"
+#include "identify/identify.hpp"
 #include "mpuface/error.hpp"
 
 namespace mpuface::eval {

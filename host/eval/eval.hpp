@@ -1,4 +1,4 @@
-// `mpuface eval` (issue 7): a dataset under a stated protocol, every matcher on all
+// `mpuface eval`: a dataset under a stated protocol, every matcher on all
 // (probe, gallery template) pairs, and the error rates users judge a matcher by.
 //
 // Protocol: a manifest whose rows carry roles "gallery" / "probe" (and whose gallery rows do not
@@ -17,7 +17,7 @@
 #include <vector>
 
 #include "eval/metrics.hpp"
-#include "match/side_by_side.hpp"
+#include "eval/side_by_side.hpp"
 
 namespace mpuface::eval {
 

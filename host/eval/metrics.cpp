@@ -1,4 +1,4 @@
-// Identification and verification rates from a score matrix (issue 7). Terms after ISO/IEC
+// Identification and verification rates from a score matrix. Terms after ISO/IEC
 // 19795-1 (FMR/FNMR over completed comparisons, CMC(R) = 1 - FNIR(N,R,0)); the EER after
 // bob.measure; the Clopper-Pearson interval is in clopper_pearson.cpp.
 #include "eval/metrics.hpp"

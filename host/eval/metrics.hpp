@@ -1,4 +1,4 @@
-// Biometric error rates from a score matrix (issue 7), after ISO/IEC 19795-1 and bob.measure:
+// Biometric error rates from a score matrix, after ISO/IEC 19795-1 and bob.measure:
 // identification (rank of the mate, CMC, rank-1 with a Clopper-Pearson interval) and
 // verification (ROC and DET points, EER, FNMR at a fixed FMR, score histograms). Scores are
 // similarities: higher = more alike. A probe that could not be compared (failure to acquire)

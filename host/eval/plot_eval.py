@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Plots of an mpuface evaluation (issue 7), drawn with matplotlib (Agg backend).
+"""Plots of an mpuface evaluation, drawn with matplotlib (Agg backend).
 
   plot_eval.py curves.json        -> cmc.png, roc.png, det.png, hist_<matcher>.png
   plot_eval.py --scale scale.json -> scale.png

@@ -1,4 +1,4 @@
-// Plots of an evaluation (issue 7): the curves as JSON, and matplotlib run on them through the
+// Plots of an evaluation: the curves as JSON, and matplotlib run on them through the
 // embedded host/eval/plot_eval.py. Drawing is left to a well-kept plotting library
 // (python3-matplotlib, a Debian package) rather than done by hand; without it the report is
 // still written and says what to install.

@@ -1,4 +1,4 @@
-// Plots of an evaluation (issue 7): CMC, ROC, DET (probit axes) and genuine/impostor score
+// Plots of an evaluation: CMC, ROC, DET (probit axes) and genuine/impostor score
 // histograms per matcher, drawn by matplotlib (python3-matplotlib, a Debian package) from a
 // JSON dump of the curves. The plotting script (host/eval/plot_eval.py) is embedded in the
 // binary at build time and written next to its data, so a report can be re-plotted by hand.

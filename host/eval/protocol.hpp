@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "enroll/enroll_batch.hpp"
-#include "match/side_by_side.hpp"
+#include "eval/side_by_side.hpp"
 
 namespace mpuface::eval {
 

@@ -1,4 +1,4 @@
-// What `mpuface eval` writes (issue 7): report.md, report.json, the per-probe CSV, the score
+// What `mpuface eval` writes: report.md, report.json, the per-probe CSV, the score
 // files of every matcher and the plots, into one folder.
 #pragma once
 

@@ -19,7 +19,7 @@ std::vector<std::string> report_categories(const EvalReport& report);
 // The identification of `category` for `m`, or nullptr when the matcher has none.
 const Identification* find_category(const MatcherEval& m, const std::string& category);
 
-// The kd-tree baseline (the speed reference of issue 6), or nullptr when absent or failed.
+// The kd-tree baseline (the speed reference), or nullptr when absent or failed.
 const MatcherEval* kdtree_reference(const EvalReport& report);
 
 // kdtree ms per match / this matcher's (> 1 = faster than the kd-tree); 0 when not defined.

@@ -1,4 +1,4 @@
-// report.json (issue 7, "Machine-readable output"): the issue's keys {"protocol", "dataset",
+// report.json ("Machine-readable output"): the issue's keys {"protocol", "dataset",
 // "seed", "matchers": {NAME: {"ms_per_match", "eer", "fnmr_at_fmr_0.001", "categories":
 // {CATEGORY: {"probes", "hits", "rank1"}}}}} with rank1 a fraction, plus what a reader needs
 // to judge them: failures (ISO/IEC 19795-1 FTE/FTA), the 95 % Clopper-Pearson interval, the

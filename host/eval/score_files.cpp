@@ -1,4 +1,4 @@
-// Score files for bob and OpenBR (issue 7; ../shared/design/evaluation-anchors.md Sect. 3).
+// Score files for bob and OpenBR (docs/design/evaluation-anchors.md Sect. 3).
 // bob 4-column after bob.bio.base score/load.py; BEE matrices after OpenBR openbr/core/bee.cpp
 // (writeMatrix / readMatrix), whose header we reproduce byte for byte.
 #include "eval/score_files.hpp"

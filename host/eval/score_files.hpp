@@ -1,4 +1,4 @@
-// Score files other tools read (issue 7, ../shared/design/evaluation-anchors.md Sect. 3):
+// Score files other tools read (docs/design/evaluation-anchors.md Sect. 3):
 // bob's 4-column text format and OpenBR/BEE binary similarity matrices with their masks.
 #pragma once
 

@@ -1,4 +1,4 @@
-// The OpenCL side of the "adaptive" matcher (issue 6): the template arena in device buffers, the
+// The OpenCL side of the "adaptive" matcher: the template arena in device buffers, the
 // sampler kernel (kernels/sample_points.cl, for the oracle tests and the benchmarks) and the
 // batched ICP kernel (kernels/icp_batch.cl: the whole ICP loop of many pairs in one launch).
 #pragma once

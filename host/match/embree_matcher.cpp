@@ -1,4 +1,4 @@
-// The Embree baselines (issue 6): ICP on the registered gallery mesh, with correspondences from
+// The Embree baselines: ICP on the registered gallery mesh, with correspondences from
 // an Embree BVH per gallery item (EmbreeMesh, embree_mesh.hpp):
 //   "embree-closest": y = the closest point on the mesh to p (rtcPointQuery);
 //   "embree-ray":     y = the nearer intersection of the line p + t n (n: the probe normal after
@@ -25,10 +25,10 @@
 #include <utility>
 #include <vector>
 
-#include "match/embree_mesh.hpp"
+#include "embree/embree_mesh.hpp"
+#include "embree/embree_scene.hpp"
 #include "match/matchers.hpp"
 #include "mpuface/error.hpp"
-#include "synth/embree_scene.hpp"
 
 namespace mpuface {
 namespace {

@@ -3,8 +3,6 @@
 // the gallery normal, or point-to-point. Trimming, the tolerance schedule, the solve and stopping
 // are the shared loop's (run_icp), so the baseline differs from the adaptive matchers only in
 // where a probe point lands.
-#include "match/kdtree_matcher.hpp"
-
 #include <cmath>
 #include <cstdint>
 #include <memory>
@@ -14,27 +12,9 @@
 
 #include "match/matchers.hpp"
 #include "mpuface/error.hpp"
+#include "registration/kdtree_correspondence.hpp"
 
 namespace mpuface {
-
-Correspondence KdTreeCorrespondence::operator()(const Eigen::Vector3d& p,
-                                                const Eigen::Vector3d& n) const {
-  Correspondence c;
-  const std::int64_t i = tree->nearest(p.cast<float>());
-  if (i < 0) return c;
-  const auto k = static_cast<std::size_t>(i);
-  c.target = scan->points[k].cast<double>();
-  const Eigen::Vector3d d = p - c.target;
-  if (point_to_plane) {
-    c.normal = probe_normal && n.squaredNorm() > 0 ? n : scan->normals[k].cast<double>();
-    c.distance = d.dot(c.normal);
-  } else {
-    c.distance = d.norm();
-    if (c.distance > 0) c.normal = d / c.distance;  // p = y: zero, the term adds nothing
-  }
-  c.valid = true;
-  return c;
-}
 
 namespace {
 

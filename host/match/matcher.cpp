@@ -24,7 +24,8 @@ std::vector<MatchResult> Matcher::match_batch(const std::vector<const Scan*>& pr
   std::string error;
   ErrorKind error_kind = ErrorKind::kInternal;
   const auto n = static_cast<std::ptrdiff_t>(pairs.size());
-#pragma omp parallel for schedule(dynamic, 1)
+  const int threads = threads_ > 0 ? threads_ : omp_get_max_threads();
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
   for (std::ptrdiff_t i = 0; i < n; ++i) {
     const MatchPair& pair = pairs[static_cast<std::size_t>(i)];
     try {

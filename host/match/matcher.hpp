@@ -1,4 +1,4 @@
-// Matchers (issue 6): one interface over the adaptive (SDF) correspondences and the baselines.
+// Matchers: one interface over the adaptive (SDF) correspondences and the baselines.
 // A probe is a point set with normals in the canonical frame, cropped to the upper face; a
 // gallery item is what enrollment stored for one template: the baked grid and the registered
 // (cropped, canonical) scan with its mesh.
@@ -6,11 +6,12 @@
 
 #include <memory>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "bake/template.hpp"
-#include "match/icp.hpp"
 #include "mpuface/scan.hpp"
+#include "registration/icp.hpp"
 
 namespace mpuface {
 
@@ -28,7 +29,7 @@ struct MatchPair {
 
 struct MatcherOptions {
   std::string device;  // OpenCL device spec for "adaptive" (cl::select_device); empty = default
-  int threads = 0;     // OpenMP threads for the CPU matchers; 0 = the OpenMP default
+  int threads = 0;     // OpenMP threads of a batch for the CPU matchers; 0 = the OpenMP default
 };
 
 class Matcher {
@@ -49,12 +50,39 @@ class Matcher {
   virtual std::vector<MatchResult> match_batch(const std::vector<const Scan*>& probes,
                                                const std::vector<MatchPair>& pairs,
                                                const IcpSettings& settings) const;
+
+  // OpenMP threads of match_batch's parallel loop (0 = the OpenMP default); passed to the loop
+  // itself (num_threads), never set for the whole process.
+  void set_threads(int threads) { threads_ = threads; }
+  int threads() const { return threads_; }
+
+ private:
+  int threads_ = 0;
 };
 
-// "adaptive-cpu" (the oracle), "kdtree", "embree-closest", "embree-ray", "adaptive" (OpenCL).
-// Unknown names: Error(kUsage) listing the known ones.
+// The matcher table: one row a matcher. `needs_scans`: it matches against the registered gallery
+// scans (the baselines), not only the templates ("adaptive", "adaptive-cpu"), so a gallery for it
+// is loaded with its scans. `whole_face`: it works on whole faces ("kdtree-classic", the papers'
+// classic ICP) rather than on the upper-face crops of the templates, so its probes are prepared
+// with ProbeSettings::upper_face_only off and its gallery scans are the whole canonical faces.
+// `in_engine`: offered by the library API and the service.
+struct MatcherInfo {
+  std::string_view name;
+  std::unique_ptr<Matcher> (*make)(const MatcherOptions& options);
+  bool needs_scans = false;
+  bool whole_face = false;
+  bool in_engine = false;
+};
+const std::vector<MatcherInfo>& matcher_table();
+// The row of `name`; Error(kUsage) listing the known names for an unknown one.
+const MatcherInfo& matcher_info(const std::string& name);
+
+// A matcher of the table by name, with options.threads set (Error(kUsage) for unknown names).
 std::unique_ptr<Matcher> make_matcher(const std::string& name, const MatcherOptions& options = {});
-// The names make_matcher knows, in the order the harness lists them.
-std::vector<std::string> matcher_names();
+// The table's names, in its order (the order the harness lists them); `engine_only`: only the
+// Engine's.
+std::vector<std::string> matcher_names(bool engine_only = false);
+bool matcher_needs_scans(const std::string& matcher_name);
+bool matcher_whole_face(const std::string& matcher_name);
 
 }  // namespace mpuface

@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "match/matcher.hpp"
+#include "registration/score.hpp"
 
 namespace mpuface {
 
@@ -18,17 +19,14 @@ std::unique_ptr<Matcher> make_adaptive_ocl_matcher(const MatcherOptions& options
 // kdtree_matcher.cpp: nearest neighbour on the registered gallery scan (nanoflann via KdTree),
 // point-to-plane with the gallery normal (or point-to-point when `point_to_plane` is false).
 std::unique_ptr<Matcher> make_kdtree_matcher(bool point_to_plane = true);
-// "kdtree-classic" (issue 7): the papers' classic ICP baseline, point-to-point on the whole face
+// "kdtree-classic": the papers' classic ICP baseline, point-to-point on the whole face
 // with no trimming (every point at every iteration); give it whole-face probes and gallery scans
-// (matcher_whole_face in identify.hpp).
+// (matcher_whole_face, the matcher table in matcher.hpp).
 std::unique_ptr<Matcher> make_kdtree_classic_matcher();
 
 // embree_matcher.cpp: correspondences on the registered gallery mesh with Embree:
 // the closest point (rtcPointQuery) or, when `ray` is true, the intersection of the probe
 // normal's line with the mesh (rays cast both ways).
 std::unique_ptr<Matcher> make_embree_matcher(bool ray);
-
-// score.cpp: the similarity score of a result (higher = more similar); documented there.
-double match_score(const MatchResult& r);
 
 }  // namespace mpuface

@@ -1,4 +1,4 @@
-// The HTTP/JSON service over an Engine (issue 8; the contract: `mpuface serve --help` and the
+// The HTTP/JSON service over an Engine (the contract: `mpuface serve --help` and the
 // README): enroll, remove, identify, verify, health and Prometheus metrics, on cpp-httplib.
 // Requests are served by a pool of worker threads that call the thread-safe Engine directly, so
 // concurrent identifies meet in the Engine's batches.

@@ -9,7 +9,7 @@
 
 #include <Eigen/Geometry>
 
-#include "synth/embree_scene.hpp"
+#include "embree/embree_scene.hpp"
 #include "synth/scanner.hpp"
 
 namespace mpuface::synth {

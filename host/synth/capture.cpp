@@ -70,7 +70,7 @@ std::vector<float> expression_weights(const FaceModel& model, const std::string&
   return w;
 }
 
-// The per-category scale of the expression weights (the gavabdb calibration of issue 7).
+// The per-category scale of the expression weights (the gavabdb calibration, docs/results.md).
 float category_strength(const Preset& p, const std::string& category) {
   if (category == "sonrisa") return p.smile_strength;
   if (category == "risa") return p.laugh_strength;

@@ -45,7 +45,7 @@ Preset make_preset(const std::string& name);  // "gavabdb", "kinect" or "clean"
 
 // "key=value" overrides of a preset's numbers, keys as dataset.json's "preset" object names them
 // (noise_sigma_mm, hole_blobs, hair_probability, expression_strength, pose_spread_deg, ...): how
-// the gavabdb preset was calibrated (issue 7). Error(kUsage) for an unknown key or a bad value.
+// the gavabdb preset was calibrated. Error(kUsage) for an unknown key or a bad value.
 void apply_preset_override(Preset& preset, const std::string& assignment);
 
 struct SynthSettings {

@@ -1,5 +1,5 @@
 // Linear morphable face models: v = mean + sum_k a_k identity[k] + sum_e w_e expression[e].
-// Two sources: the fmm-1 layout on disk (../shared/data/README.md) and a built-in procedural
+// Two sources: the fmm-1 layout on disk (docs/design/fmm-1.md) and a built-in procedural
 // face that needs no data files.
 #pragma once
 

@@ -1,4 +1,4 @@
-// Reader for the fmm-1 morphable model layout (../shared/data/README.md). Every count comes from
+// Reader for the fmm-1 morphable model layout (docs/design/fmm-1.md). Every count comes from
 // model.json; each binary's size is checked against it before anything is allocated.
 #include <bit>
 #include <cmath>

@@ -1,6 +1,6 @@
 // Scanner presets. gavabdb imitates the Minolta VI-700 laser digitizer captures of GavabDB
 // (orthographic, 0.8 mm, light noise, holes at eyes and brows, some hair); its artefact strength
-// is calibrated against the papers' classic-ICP results by issue 7. kinect is a perspective
+// is calibrated against the papers' classic-ICP results (docs/results.md). kinect is a perspective
 // depth camera; clean has no artefacts at all.
 #include <cstdlib>
 #include <map>
@@ -33,7 +33,7 @@ Preset make_preset(const std::string& name) {
     p.beard_probability = 0.15f;
     p.beard_amplitude_mm = 0.8f;
     p.jitter_mm = 0.3f;
-    // Calibrated in issue 7 against Mahoor's classic-ICP column (docs/results.md): weaker smiles
+    // Calibrated against Mahoor's classic-ICP column (docs/results.md): weaker smiles
     // (our sfm3448 smile at full weight was harder than GavabDB's), looking up less steep and
     // looking down steeper than the nominal 35 deg (the whole-face baseline failed up and aced
     // down), and a wider pose spread.

@@ -8,8 +8,8 @@
 
 #include <Eigen/Geometry>
 
+#include "embree/embree_scene.hpp"
 #include "mpuface/error.hpp"
-#include "synth/embree_scene.hpp"
 #include "synth/render.hpp"
 
 namespace mpuface::synth {

@@ -7,8 +7,8 @@
 
 #include <Eigen/Geometry>
 
+#include "embree/embree_scene.hpp"
 #include "mpuface/error.hpp"
-#include "synth/embree_scene.hpp"
 #include "synth/scanner.hpp"
 
 namespace mpuface::synth {

@@ -1,4 +1,4 @@
-// libFuzzer target for the service's request-body path (issue 8): the Content-Type, the
+// libFuzzer target for the service's request-body path: the Content-Type, the
 // ?format= parameter and the body, as `mpuface serve` sees them after cpp-httplib has read the
 // request, go through read_scan_body (type routing, sniffing, every reader, the point limit and
 // the JSON error translation).

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""service.concurrency (issue 8): concurrent enroll, remove and identify against one
+"""service.concurrency: concurrent enroll, remove and identify against one
 `mpuface serve` for a while, then the results checked against a serial replay.
 
 - Stable subjects (enrolled first, never removed) are in every identify answer.

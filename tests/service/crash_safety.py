@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""service.crash_safety (issue 8): SIGKILL `mpuface serve` in the middle of a stream of
+"""service.crash_safety: SIGKILL `mpuface serve` in the middle of a stream of
 enrollments, at different points of the in-flight one, restart it on the same gallery, and check
 that every enrollment that was acknowledged (201) is there with its template id, that at most the
 in-flight one was added besides, that the restarted server sees the same gallery (health, verify

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""service.load_smoke (issue 8): mpuface_load, a separate client process, against `mpuface serve`
+"""service.load_smoke: mpuface_load, a separate client process, against `mpuface serve`
 on a 5-subject gallery: identify at 1 and 4 connections for a few seconds each and health at 2,
 no failed request, and the server's memory bounded (RSS after < 2 x RSS before + 200 MB).
 

@@ -1,4 +1,4 @@
-"""Shared helpers of the `mpuface serve` reliability tests (issue 8), standard library only.
+"""Shared helpers of the `mpuface serve` reliability tests, standard library only.
 
 A synthetic dataset from `mpuface synth`, a server child process that reads its port from the
 first stdout line and dies with the test (PR_SET_PDEATHSIG, so a CTest timeout leaves no server

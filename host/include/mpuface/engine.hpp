@@ -1,4 +1,4 @@
-// The library API (issue 8): an Engine opened on a persistent gallery enrolls, removes, identifies
+// The library API: an Engine opened on a persistent gallery enrolls, removes, identifies
 // (1:N) and verifies (1:1). Its shape follows NIST FRTE 1:N (enroll -> finalize -> identify with
 // a candidate list of descending similarity), with the gallery kept up to date in place.
 //
@@ -55,7 +55,8 @@ struct EngineSettings {
   int threads = 0;     // OpenMP threads of the CPU matchers; 0 = the OpenMP default
   bool create = true;  // create the gallery file when it does not exist
   // verify(): accept when the best score of the subject's templates is at least this (score in
-  // [0, 1], higher = more similar). The default, 0.75, and how it was measured: match/identify.hpp.
+  // [0, 1], higher = more similar). The default, 0.75, and how it was measured:
+  // identify/identify.hpp.
   double verify_threshold = 0.75;
   std::size_t max_points = 2'000'000;  // a scan with more points is refused (kRefusedInput)
   // Batching of concurrent identifies: probes that are ready while a batch runs wait and go
@@ -69,7 +70,7 @@ struct EngineSettings {
   // than the cores adds memory (~50 MB a scan) and latency, not throughput. 0 = the hardware
   // threads.
   std::size_t max_preparations = 0;
-  // Two-stage identification for large galleries (match/identify.hpp): every template scored
+  // Two-stage identification for large galleries (identify/identify.hpp): every template scored
   // with a sparse probe, the rerank best matched in full. 0 = every template matched in full.
   std::size_t rerank = 32;
 };
@@ -149,6 +150,7 @@ class Engine {
   struct Impl;
 
  private:
+  friend struct EngineTesting;  // the library's own tests (host/api/engine_testing.hpp)
   explicit Engine(std::unique_ptr<Impl> impl);
   std::unique_ptr<Impl> impl_;
 };

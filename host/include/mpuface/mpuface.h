@@ -1,4 +1,4 @@
-/* The C ABI of mpuface (issue 8), over the C++ Engine (mpuface/engine.hpp): the same calls,
+/* The C ABI of mpuface, over the C++ Engine (mpuface/engine.hpp): the same calls,
  * status codes and thread safety. Every function returns a status; no exception and no abort
  * crosses it. Strings returned by the library stay valid until the object that holds them is
  * freed (results) or, for mpuface_last_error, until the calling thread's next mpuface call.

@@ -1,0 +1,298 @@
+// The side-by-side harness (side_by_side.hpp): every matcher times the same match_batch of
+// (all probes x all gallery items) from the identity (probes and templates are both in the
+// canonical frame), then rank-1 is read off the scores.
+#include "eval/side_by_side.hpp"
+
+#include <omp.h>
+#include <sys/resource.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <ctime>
+#include <fstream>
+#include <limits>
+#include <set>
+
+#include "cl/devices.hpp"
+#include "core/clock.hpp"
+#include "geometry/preprocess.hpp"
+#include "match/matchers.hpp"
+#include "mpuface/error.hpp"
+
+namespace mpuface {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// A NaN or infinite score (a broken matcher) ranks last instead of breaking the comparison.
+double rank_key(double score) {
+  return std::isfinite(score) ? score : -std::numeric_limits<double>::infinity();
+}
+
+std::string cpu_name() {
+  std::ifstream in("/proc/cpuinfo");
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("model name", 0) == 0) {
+      const std::size_t colon = line.find(':');
+      if (colon != std::string::npos) return line.substr(line.find_first_not_of(' ', colon + 1));
+    }
+  }
+  return "unknown CPU";
+}
+
+double peak_rss_mb() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB on Linux
+}
+
+// The items the matchers see: the first N templates, or all of them repeated as distinct copies
+// (their own memory, so caches see N different templates) up to N.
+struct Items {
+  std::vector<Template> template_copies;
+  std::vector<Scan> scan_copies;
+  std::vector<GalleryItem> items;
+  std::size_t distinct = 0;
+};
+
+Items make_items(const BenchGallery& g, std::size_t wanted) {
+  Items out;
+  const std::size_t n = g.templates.size();
+  const std::size_t total = wanted == 0 ? n : wanted;
+  out.distinct = std::min(n, total);
+  if (total > n) {
+    out.template_copies.reserve(total - n);
+    out.scan_copies.reserve(total - n);
+    for (std::size_t i = n; i < total; ++i) {
+      out.template_copies.push_back(g.templates[i % n]);
+      out.scan_copies.push_back(g.scans[i % n]);
+    }
+  }
+  for (std::size_t i = 0; i < total; ++i) {
+    if (i < n) {
+      out.items.push_back({&g.templates[i], &g.scans[i]});
+    } else {
+      out.items.push_back({&out.template_copies[i - n], &out.scan_copies[i - n]});
+    }
+  }
+  return out;
+}
+
+// Runs one matcher on the pairs; fills the timing fields. Throws what the matcher throws.
+std::vector<MatchResult> time_matcher(const MatcherFactory& factory, MatcherRow& row,
+                                      const SideBySideSettings& s, const Items& items,
+                                      const std::vector<const Scan*>& probes,
+                                      const std::vector<MatchPair>& pairs,
+                                      std::unique_ptr<Matcher>& keep) {
+  const MatcherOptions options{s.device, s.threads};
+  auto t0 = Clock::now();
+  keep = factory(row.matcher, options);
+  keep->prepare(items.items);
+  IcpSettings icp = s.icp;
+  icp.normal = row.normal;
+  // One warm-up pair outside the timing: lazy set-up (an OpenCL program build, first-touch page
+  // faults) is not a per-match cost.
+  if (!pairs.empty()) keep->match_batch(probes, {pairs.front()}, icp);
+  row.prepare_ms = ms_since(t0);
+  const double cpu0 = process_cpu_ms();
+  t0 = Clock::now();
+  std::vector<MatchResult> results = keep->match_batch(probes, pairs, icp);
+  row.wall_ms = ms_since(t0);
+  row.cpu_ms = process_cpu_ms() - cpu0;
+  row.pairs = pairs.size();
+  if (!pairs.empty()) {
+    row.ms_per_match = row.wall_ms / static_cast<double>(pairs.size());
+    row.cpu_ms_per_match = row.cpu_ms / static_cast<double>(pairs.size());
+    row.matches_per_s = row.wall_ms > 0 ? 1000.0 * pairs.size() / row.wall_ms : 0.0;
+  }
+  return results;
+}
+
+// Rank-1 over the distinct subjects (the best-scoring distinct item; ties: the lower index) and
+// the row's means. `results` are probe-major over the prepared probes of `used`.
+void score_row(MatcherRow& row, const std::vector<const BenchProbe*>& used,
+               const std::vector<MatchResult>& results, const Items& items,
+               const std::vector<std::string>& subjects) {
+  std::size_t prepared = 0;
+  for (const BenchProbe* p : used) {
+    RankCount& cat = row.per_category[p->category];
+    ++row.rank1.total;
+    ++cat.total;
+    if (!p->error.empty()) continue;
+    const std::size_t base = prepared++ * items.items.size();
+    std::size_t best = 0;
+    for (std::size_t i = 1; i < items.distinct; ++i) {
+      if (rank_key(results[base + i].score) > rank_key(results[base + best].score)) best = i;
+    }
+    if (subjects[best] == p->subject) {
+      ++row.rank1.hits;
+      ++cat.hits;
+    }
+  }
+  for (const MatchResult& r : results) {
+    row.mean_iterations += r.iterations;
+    row.converged_fraction += r.converged ? 1 : 0;
+    row.mean_inlier_fraction += r.inlier_fraction;
+  }
+  if (!results.empty()) {
+    const double n = static_cast<double>(results.size());
+    row.mean_iterations /= n;
+    row.converged_fraction /= n;
+    row.mean_inlier_fraction /= n;
+  }
+}
+
+}  // namespace
+
+SideBySideReport run_side_by_side(const BenchGallery& gallery,
+                                  const std::vector<BenchProbe>& probes,
+                                  const SideBySideSettings& s, const BenchProgress& progress) {
+  SideBySideReport rep;
+  rep.rows = expand_matchers(s.matchers, s.normal);
+  if (gallery.templates.empty()) {
+    throw Error(ErrorKind::kUsage, "bench: the gallery is empty (every gallery scan refused?)");
+  }
+  if (s.threads > 0) omp_set_num_threads(s.threads);
+  rep.threads = s.threads > 0 ? s.threads : omp_get_max_threads();
+  rep.iterations = s.icp.max_iterations;
+  const MatcherFactory factory = s.factory ? s.factory : MatcherFactory(make_matcher);
+  const Items items = make_items(gallery, s.gallery_size);
+  rep.gallery_items = items.items.size();
+  rep.distinct_subjects = items.distinct;
+  rep.repeated_gallery = items.items.size() > items.distinct;
+  rep.gallery_from_cache = gallery.from_cache;
+  rep.enroll_seconds = gallery.enroll_seconds;
+  rep.gallery_rejected = gallery.rejected.size();
+  for (const Template& t : gallery.templates) rep.template_kb += t.grid.payload_bytes() / 1024.0;
+  rep.template_kb /= static_cast<double>(gallery.templates.size());
+  rep.basin = s.basin_settings;
+
+  // Probes of the subjects in the gallery; prepared ones are matched, failed ones are misses.
+  const std::set<std::string> in_gallery(gallery.subjects.begin(),
+                                         gallery.subjects.begin() + items.distinct);
+  std::vector<const BenchProbe*> used;
+  std::vector<const Scan*> scans;
+  double prep_ms = 0;
+  for (const BenchProbe& p : probes) {
+    if (!in_gallery.count(p.subject)) continue;
+    used.push_back(&p);
+    if (std::find(rep.categories.begin(), rep.categories.end(), p.category) ==
+        rep.categories.end()) {
+      rep.categories.push_back(p.category);
+    }
+    if (!p.error.empty()) {
+      ++rep.probe_failures;
+      continue;
+    }
+    const std::size_t n = p.scan.points.size();
+    rep.probe_points += static_cast<double>(n);
+    rep.probe_points_min = scans.empty() ? n : std::min(rep.probe_points_min, n);
+    rep.probe_points_max = std::max(rep.probe_points_max, n);
+    prep_ms += p.prep_ms;
+    scans.push_back(&p.scan);
+  }
+  rep.probes = used.size();
+  if (!scans.empty()) {
+    rep.probe_points /= static_cast<double>(scans.size());
+    rep.probe_prep_ms = prep_ms / static_cast<double>(scans.size());
+  }
+  std::vector<MatchPair> pairs;
+  for (std::size_t p = 0; p < scans.size(); ++p) {
+    for (std::size_t i = 0; i < items.items.size(); ++i) pairs.push_back({p, i, {}});
+  }
+  for (MatchPair& pair : pairs) pair.initial = Eigen::Isometry3d::Identity();
+
+  std::vector<BasinCase> basin_cases;
+  if (s.basin) {
+    for (std::size_t i = 0; i < items.distinct; ++i) {
+      const float spacing = static_cast<float>(s.basin_settings.probe_spacing_mm);
+      basin_cases.push_back(
+          {i, spacing > 0 ? resample_uniform(gallery.scans[i], spacing) : gallery.scans[i]});
+    }
+  }
+
+  for (MatcherRow& row : rep.rows) {
+    if (progress) progress("match " + row.name, 0, 1);
+    std::unique_ptr<Matcher> m;
+    std::vector<MatchResult> results;
+    try {
+      results = time_matcher(factory, row, s, items, scans, pairs, m);
+    } catch (const std::exception& e) {
+      row.error = e.what();
+      if (progress) progress("match " + row.name, 1, 1);
+      continue;
+    }
+    if (progress) progress("match " + row.name, 1, 1);
+    score_row(row, used, results, items, gallery.subjects);
+    if (s.basin) {
+      if (progress) progress("basin " + row.name, 0, 1);
+      IcpSettings icp = s.icp;
+      icp.normal = row.normal;
+      try {
+        row.basin = run_basin(*m, basin_cases, s.basin_settings, icp);
+        row.has_basin = true;
+      } catch (const std::exception& e) {
+        row.basin_error = e.what();
+      }
+      if (progress) progress("basin " + row.name, 1, 1);
+    }
+  }
+
+  // The kd-tree reference: the listed "kdtree" row, else kdtree timed on a strided subset.
+  auto listed = std::find_if(rep.rows.begin(), rep.rows.end(), [](const MatcherRow& r) {
+    return r.matcher == "kdtree" && r.normal == CorrespondenceNormal::kSdfGradient;
+  });
+  rep.kdtree_listed = listed != rep.rows.end();
+  if (rep.kdtree_listed) {
+    rep.kdtree_reference_pairs = listed->pairs;
+    rep.kdtree_ms_per_match = listed->error.empty() ? listed->ms_per_match : 0.0;
+    rep.kdtree_cpu_ms_per_match = listed->error.empty() ? listed->cpu_ms_per_match : 0.0;
+  } else if (!pairs.empty() && s.kdtree_reference_pairs > 0) {
+    const std::size_t stride = std::max<std::size_t>(1, pairs.size() / s.kdtree_reference_pairs);
+    std::vector<MatchPair> subset;
+    for (std::size_t k = 0; k < pairs.size() && subset.size() < s.kdtree_reference_pairs;
+         k += stride) {
+      subset.push_back(pairs[k]);
+    }
+    if (progress) progress("match kdtree (reference subset)", 0, 1);
+    MatcherRow ref;
+    ref.matcher = "kdtree";
+    std::unique_ptr<Matcher> m;
+    try {
+      time_matcher(make_matcher, ref, s, items, scans, subset, m);
+      rep.kdtree_reference_pairs = subset.size();
+      rep.kdtree_ms_per_match = ref.ms_per_match;
+      rep.kdtree_cpu_ms_per_match = ref.cpu_ms_per_match;
+    } catch (const std::exception&) {
+      rep.kdtree_ms_per_match = rep.kdtree_cpu_ms_per_match = 0;  // no reference: ratios stay 0
+    }
+    if (progress) progress("match kdtree (reference subset)", 1, 1);
+  }
+  const MatcherRow* kdtree_row = rep.kdtree_listed ? &*listed : nullptr;
+  for (MatcherRow& row : rep.rows) {
+    if (row.error.empty() && row.ms_per_match > 0 && rep.kdtree_ms_per_match > 0) {
+      row.ratio_vs_kdtree = &row == kdtree_row ? 1.0 : rep.kdtree_ms_per_match / row.ms_per_match;
+      if (row.cpu_ms_per_match > 0) {
+        row.cpu_ratio_vs_kdtree =
+            &row == kdtree_row ? 1.0 : rep.kdtree_cpu_ms_per_match / row.cpu_ms_per_match;
+      }
+    }
+  }
+
+  rep.device = "cpu: " + cpu_name();
+  for (const MatcherRow& row : rep.rows) {
+    if (row.matcher != "adaptive") continue;
+    try {
+      const cl::DeviceInfo d = cl::select_device(s.device);
+      rep.device = "opencl: " + d.name + " (" + d.platform + ")";
+    } catch (const std::exception& e) {
+      rep.device = std::string("opencl: unavailable (") + e.what() + ")";
+    }
+    break;
+  }
+  rep.peak_rss_mb = peak_rss_mb();
+  return rep;
+}
+
+}  // namespace mpuface

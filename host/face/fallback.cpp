@@ -1,0 +1,122 @@
+// The fallback for faces where the HK triple fails: the nose tip by protrusion, the
+// face's vertical by PCA, and the sagittal plane by a coarse rotation search for bilateral
+// symmetry (mirror the face about candidate planes through the tip and keep the plane whose
+// mirror image lies closest to the face).
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <string>
+
+#include <Eigen/Eigenvalues>
+
+#include "face/detect_parts.hpp"
+
+namespace mpuface::landmarks_detail {
+
+namespace {
+std::string fixed1(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%.1f", v);
+  return buf;
+}
+}  // namespace
+
+bool symmetry_fallback(const std::vector<SurfaceSample>& fine, const Eigen::Vector3d& forward,
+                       const LandmarkSettings& s, LandmarkResult& r, std::string& why) {
+  why = "too few surface samples for the symmetry search";
+  std::vector<Eigen::Vector3f> pts;
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  for (const SurfaceSample& f : fine) {
+    if (f.ok) {
+      pts.push_back(f.position);
+      centroid += f.position.cast<double>();
+    }
+  }
+  if (pts.size() < 50) return false;
+  centroid /= static_cast<double>(pts.size());
+
+  // Vertical: the face's longest in-plane axis, signed to the scan's +y (scans are upright).
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const Eigen::Vector3f& p : pts) {
+    const Eigen::Vector3d d = p.cast<double>() - centroid;
+    cov += d * d.transpose();
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+  Eigen::Vector3d up = eig.eigenvectors().col(2);
+  up -= up.dot(forward) * forward;
+  if (up.norm() < 1e-6) return false;
+  up.normalize();
+  if (up.y() < 0) up = -up;
+
+  // Nose tip: the most protruding point within 60 mm of the centroid across the face.
+  const Eigen::Vector3f* tip = nullptr;
+  for (const Eigen::Vector3f& p : pts) {
+    Eigen::Vector3d d = p.cast<double>() - centroid;
+    d -= d.dot(forward) * forward;
+    if (d.norm() > 60.0) continue;
+    if (!tip || p.cast<double>().dot(forward) > tip->cast<double>().dot(forward)) tip = &p;
+  }
+  if (!tip) return false;
+  const Eigen::Vector3d nose = tip->cast<double>();
+  // A nose stands out of the face: compare the tip with the ring 25-40 mm around it (a plane
+  // gives 0, a head-sized sphere ~6 mm, a nose ~15-30 mm).
+  double ring = 0;
+  std::size_t ring_n = 0;
+  for (const Eigen::Vector3f& p : pts) {
+    Eigen::Vector3d d = p.cast<double>() - nose;
+    const double along = d.dot(forward);
+    d -= along * forward;
+    if (d.norm() >= 25.0 && d.norm() <= 40.0) {
+      ring += along;
+      ++ring_n;
+    }
+  }
+  const double protrusion = ring_n ? -ring / static_cast<double>(ring_n) : 0.0;
+  if (protrusion < s.fallback_min_protrusion_mm) {
+    why = "nothing stands out like a nose (the most protruding point is " + fixed1(protrusion) +
+          " mm above the surface 25-40 mm around it; a nose is >= " +
+          fixed1(s.fallback_min_protrusion_mm) + " mm)";
+    return false;
+  }
+
+  // The mirror test uses the points near the tip (the upper face, least changed by expression).
+  std::vector<Eigen::Vector3f> near;
+  const std::size_t stride = std::max<std::size_t>(1, pts.size() / 1500);
+  for (std::size_t i = 0; i < pts.size(); i += stride) {
+    if ((pts[i].cast<double>() - nose).norm() < 70.0) near.push_back(pts[i]);
+  }
+  if (near.size() < 30) return false;
+  const KdTree tree(pts);
+  const Eigen::Vector3d x0 = up.cross(forward).normalized();
+  // Coarse-to-fine: 6 degree steps over roll +-30 and yaw +-45, then 1.5 degree steps.
+  SymmetrySearch search{near, tree, nose, up, forward};
+  const Eigen::Vector3d best_x = search.refine(search.refine(x0, 30, 45, 6), 4.5, 4.5, 1.5);
+  const double best_cost = search.best_cost;
+  if (std::sqrt(best_cost) > s.fallback_max_asymmetry_mm) {
+    why = "not mirror-symmetric like a face (the best plane leaves " +
+          fixed1(std::sqrt(best_cost)) + " mm RMS, limit " + fixed1(s.fallback_max_asymmetry_mm) +
+          " mm)";
+    return false;
+  }
+  // Frame: x across the sagittal plane, y the vertical orthogonalised against it, z = x cross y.
+  Eigen::Vector3d y = up - up.dot(best_x) * best_x;
+  y.normalize();
+  Eigen::Matrix3d rot;
+  rot.row(0) = best_x.transpose();
+  rot.row(1) = y.transpose();
+  rot.row(2) = best_x.cross(y).transpose();
+  r.method = LandmarkMethod::kFallback;
+  r.nose_tip = {nose, 0.3, true};
+  r.confidence = std::clamp(1.0 - std::sqrt(best_cost) / 5.0, 0.0, 1.0) * 0.3;
+  r.to_canonical.setIdentity();
+  r.to_canonical.linear() = rot;
+  r.to_canonical.translation() = -(rot * nose);
+  // The eye corners are not found; report where a typical face has them, confidence 0.
+  const Eigen::Isometry3d back = r.to_canonical.inverse();
+  r.right_eye_inner = {back * Eigen::Vector3d(-16.5, 30, -30), 0, false};
+  r.left_eye_inner = {back * Eigen::Vector3d(16.5, 30, -30), 0, false};
+  return true;
+}
+
+}  // namespace mpuface::landmarks_detail

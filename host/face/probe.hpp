@@ -1,0 +1,34 @@
+// A probe as matching takes it (Hu & Liu Sect. 2.3): prepared like a gallery scan (prepare_face,
+// coarse MPU levels only), in the canonical frame, cut to the expression-stable upper face and
+// resampled to a uniform spacing, so that every probe has a few thousand evenly spread points
+// whatever its scanner's density.
+#pragma once
+
+#include <string>
+
+#include <Eigen/Geometry>
+
+#include "face/face_settings.hpp"
+#include "face/landmarks.hpp"
+#include "mpuface/scan.hpp"
+
+namespace mpuface {
+
+struct ProbeSettings {
+  FaceSettings face;            // the same checks, cleaning, landmarks and crop as enrollment
+  bool upper_face_only = true;  // false: the whole canonical face (kdtree-classic)
+  float spacing_mm = 2.0f;      // uniform resampling of the crop (0 keeps every point)
+};
+
+struct PreparedProbe {
+  Scan scan;  // canonical frame, upper face, resampled; points with normals
+  LandmarkResult landmarks;
+  Eigen::Isometry3d to_canonical = Eigen::Isometry3d::Identity();  // input scan -> canonical
+  double ms = 0;  // wall time of the whole preparation
+};
+
+// prepare_face with FaceFit::kCoarse and the settings' crop and spacing; its errors.
+PreparedProbe prepare_probe(const Scan& raw, const std::string& source_name,
+                            const ProbeSettings& settings = {});
+
+}  // namespace mpuface

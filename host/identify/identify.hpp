@@ -1,0 +1,94 @@
+// 1:N identification and 1:1 verification over a loaded gallery: one batch of matches (one
+// OpenCL launch for "adaptive"), ranked by score. Shared by the CLI, the bench harness and the
+// library API / service.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "bake/template.hpp"
+#include "match/matcher.hpp"
+#include "mpuface/scan.hpp"
+
+namespace mpuface {
+
+// A gallery in memory, item i = template i (in the store's template id order). The items are
+// the template ids; `templates` may be left empty by a caller that keeps the templates elsewhere
+// (the Engine shares them between gallery versions) and prepares its matcher itself.
+struct LoadedGallery {
+  std::vector<Template> templates;
+  std::vector<Scan> scans;  // registered scans, item order; empty unless loaded
+  std::vector<std::string> subjects;
+  std::vector<std::int64_t> template_ids;
+  std::vector<std::string> sources;  // the enrolled scan's source name, item order
+  std::string name;                  // where it came from (the store's path), for error messages
+
+  std::size_t size() const { return template_ids.size(); }
+  std::vector<GalleryItem> items() const;  // scan pointers null when scans are not loaded
+};
+
+struct IdentifySettings {
+  std::size_t top_k = 10;   // candidates returned (0 = all)
+  bool per_subject = true;  // one candidate a subject: its best-scoring template
+  IcpSettings icp;
+  // Two-stage 1:N for large galleries (a cascade): every template is first scored with a sparse
+  // probe (every k-th point, about screen_points of them, at most screen_iterations ICP
+  // iterations); the `rerank` best templates of each probe are then matched with the full probe
+  // from the identity, exactly as without the cascade (so a shortlisted template gets the very
+  // result of a full match), and ranked ahead of the rest (which keep their screening
+  // results, Candidate::refined false). Off (every template fully matched) when rerank is 0 or
+  // the gallery has no more than rerank templates. Measured in docs/benchmarks.md.
+  std::size_t rerank = 32;
+  std::size_t screen_points = 400;
+  int screen_iterations = 12;
+  // Start the refinement from the screening's pose instead. Measured: fewer iterations but
+  // slightly different optima, 3 more rank-1 misses of 366 on sfm3448 (docs/benchmarks.md).
+  bool refine_from_screening_pose = false;
+};
+
+struct Candidate {
+  std::size_t rank = 0;  // 1 = best
+  std::string subject;
+  std::int64_t template_id = 0;
+  std::size_t item = 0;
+  MatchResult result;
+  bool refined = true;  // false: only the cascade's screening match was run (IdentifySettings)
+};
+
+// `matcher` must have been prepared with gallery.items(). Every pair starts from the identity:
+// probe and templates are both in the canonical frame. Ranks by score, higher first; ties by
+// item index (a non-finite score ranks last). An empty gallery gives no candidates.
+std::vector<Candidate> identify(const Matcher& matcher, const LoadedGallery& gallery,
+                                const Scan& probe, const IdentifySettings& settings = {});
+
+// Many probes against the whole gallery in ONE match_batch (one OpenCL launch for "adaptive"):
+// element i is identify(matcher, gallery, *probes[i], settings).
+std::vector<std::vector<Candidate>> identify_batch(const Matcher& matcher,
+                                                   const LoadedGallery& gallery,
+                                                   const std::vector<const Scan*>& probes,
+                                                   const IdentifySettings& settings = {});
+
+// The default verification threshold on match_score (score.cpp). Measured with adaptive-cpu
+// (the oracle of "adaptive") on `mpuface synth --subjects 10 --seed 5` (built-in face), frontal1
+// enrolled, the 60 non-profile probes identified with -k 0: 540 impostor scores (max 0.765, p99
+// 0.716) and 60 genuine ones (median 0.92). At 0.75 one impostor pair in 540 passes (0.2 %) and
+// 6 genuine ones in 60 fail (10 %; 3 of them are probes whose landmarks gave a wrong frame and
+// score ~0.1 against every template). Checked on seed 11: 0 of 531 impostors pass (max 0.734);
+// every genuine pair with a sound frame scores >= 0.78, the 7 failures < 0.23. The built-in
+// face's identities are closer than real faces, so its impostor tail is a pessimistic guide.
+inline constexpr double kDefaultVerifyThreshold = 0.75;
+
+struct Verification {
+  std::string subject;
+  bool accepted = false;  // best score of the subject's templates >= threshold
+  double threshold = 0;
+  Candidate best;  // rank 0 (not ranked against other subjects)
+};
+
+// Matches the probe against the subject's templates only (one batch). Error(kUsage) naming the
+// subject and the gallery for an unknown subject.
+Verification verify(const Matcher& matcher, const LoadedGallery& gallery, const Scan& probe,
+                    const std::string& subject, double threshold, const IcpSettings& icp = {});
+
+}  // namespace mpuface
