@@ -1,4 +1,4 @@
-// The Engine under concurrency (issue 8): identifies batched together, enroll / remove visible to
+// The Engine under concurrency: identifies batched together, enroll / remove visible to
 // identifies that start after they return, and the batcher's group commit on its own.
 #include <atomic>
 #include <chrono>
@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "api/batcher.hpp"
+#include "api/engine_testing.hpp"
 #include "api_engine_test_util.hpp"
 #include "mpuface/engine.hpp"
 
@@ -19,12 +20,14 @@ using testing::engine_scan;
 
 TEST(ApiEngineConcurrency, ConcurrentIdentifiesAreBatchedAndSeeEnrollsThatReturned) {
   EngineSettings s;
-  s.batch_window_ms = 300;  // so that the threads' probes, ready within ~0.1 s, share batches
   std::unique_ptr<Engine> e;
   ASSERT_TRUE(Engine::open(copy_base_gallery("concurrency").string(), s, e).ok());
   const Scan probe = engine_scan(2, "frontal2");
   IdentifyResult serial;
   ASSERT_TRUE(e->identify(probe, 0, serial).ok());
+  // The 4 clients' first probes are matched in one batch, whatever the scheduler does: the batcher
+  // holds the next batch until they are all queued.
+  EngineTesting::batcher(*e).hold_next_batch_until(4);
 
   const Scan s4 = engine_scan(4, "frontal1");
   std::atomic<bool> enrolled{false};
@@ -58,7 +61,7 @@ TEST(ApiEngineConcurrency, ConcurrentIdentifiesAreBatchedAndSeeEnrollsThatReturn
   const EngineStats stats = e->stats();
   EXPECT_EQ(stats.identifies, 13u);
   EXPECT_EQ(stats.batched_probes, 13u);
-  EXPECT_LT(stats.batches, stats.identifies) << "concurrent identifies share batches";
+  EXPECT_LE(stats.batches, stats.identifies - 3) << "the 4 held probes shared one batch";
 
   IdentifyResult last;
   ASSERT_TRUE(e->identify(engine_scan(4, "frontal2"), 1, last).ok());
@@ -108,7 +111,7 @@ TEST(ApiBatcher, ProbesQueuedDuringABatchGoTogetherUpToMaxBatch) {
   for (std::size_t i = 1; i < scans.size(); ++i) {
     out.push_back(std::async(std::launch::async, [&, i] { return b.submit(scans[i]); }));
   }
-  std::this_thread::sleep_for(std::chrono::milliseconds(200));  // the 9 are queued by now
+  while (b.queued() < 9) std::this_thread::yield();  // the 9 are queued (no timing assumption)
   release.set_value();
   std::size_t total = 0;
   for (std::size_t i = 0; i < out.size(); ++i) {
@@ -123,14 +126,36 @@ TEST(ApiBatcher, ProbesQueuedDuringABatchGoTogetherUpToMaxBatch) {
 }
 
 TEST(ApiBatcher, ABatchsExceptionReachesEveryProbeInIt) {
-  IdentifyBatcher b(8, 50, [](const std::vector<const Scan*>&) -> IdentifyBatcher::BatchRun {
+  IdentifyBatcher b(8, 0, [](const std::vector<const Scan*>&) -> IdentifyBatcher::BatchRun {
     throw std::runtime_error("device lost");
   });
+  b.hold_next_batch_until(2);  // both probes in the one failing batch
   Scan p;
   auto f1 = std::async(std::launch::async, [&] { return b.submit(p); });
   auto f2 = std::async(std::launch::async, [&] { return b.submit(p); });
   EXPECT_THROW(f1.get(), std::runtime_error);
   EXPECT_THROW(f2.get(), std::runtime_error);
+  EXPECT_EQ(b.batches(), 1u);
+}
+
+TEST(ApiBatcher, AHeldBatchWaitsForItsProbesThenTakesThemTogether) {
+  IdentifyBatcher b(8, 0, fake_run);
+  b.hold_next_batch_until(3);
+  std::vector<Scan> scans(3);
+  std::vector<std::future<api::BatchOutcome>> out;
+  for (std::size_t i = 0; i < scans.size(); ++i) {
+    scans[i].points.resize(i);
+    out.push_back(std::async(std::launch::async, [&, i] { return b.submit(scans[i]); }));
+  }
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    const api::BatchOutcome o = out[i].get();
+    EXPECT_EQ(o.batch_probes, 3u);
+    EXPECT_EQ(o.candidates.at(0).subject, "n" + std::to_string(i));
+  }
+  EXPECT_EQ(b.batches(), 1u);
+  // The hold was for one batch: a lone probe afterwards runs at once.
+  Scan lone;
+  EXPECT_EQ(b.submit(lone).batch_probes, 1u);
 }
 
 }  // namespace

@@ -69,7 +69,7 @@ TEST(ClDevices, SpecByIndexNameAndEnvironment) {
 
 TEST(ClSources, IncludesAreInlinedOnce) {
   const std::string source = assemble_source("selftest.cl");
-  EXPECT_NE(source.find("#define MPU_WG_SIZE"), std::string::npos);
+  EXPECT_NE(source.find("#define MPU_DEVICE_IS_GPU"), std::string::npos);
   EXPECT_EQ(source.find("#include \"mpu_config.h\""), std::string::npos);
   EXPECT_NE(source.find("selftest_axpb_reduce"), std::string::npos);
   expect_error([] { assemble_source("missing.cl"); }, ErrorKind::kInternal, "not embedded");
@@ -98,7 +98,7 @@ TEST_P(EveryDevice, ProgramsAreCachedWithDeviceOptions) {
   const BuiltProgram& a = runtime.program("selftest.cl");
   const BuiltProgram& b = runtime.program("selftest.cl");
   EXPECT_EQ(&a, &b);
-  EXPECT_NE(a.options.find("-DMPU_WG_SIZE="), std::string::npos);
+  EXPECT_EQ(a.options.find("-DMPU_WG_SIZE="), std::string::npos) << "read by no kernel";
   EXPECT_NE(a.options.find("-DMPU_DEVICE_IS_GPU="), std::string::npos);
   const BuiltProgram& c = runtime.program("selftest.cl", "-DMPU_EXTRA=1");
   EXPECT_NE(&a, &c);

@@ -46,13 +46,28 @@ std::uint64_t IdentifyBatcher::probes() const {
   return probes_;
 }
 
+std::size_t IdentifyBatcher::queued() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return queue_.size();
+}
+
+void IdentifyBatcher::hold_next_batch_until(std::size_t probes) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    hold_until_ = probes;
+  }
+  wake_.notify_all();
+}
+
 void IdentifyBatcher::loop() {
   for (;;) {
     std::vector<Pending> batch;
     {
       std::unique_lock<std::mutex> lock(mutex_);
-      wake_.wait(lock, [&] { return stopping_ || !queue_.empty(); });
+      wake_.wait(lock,
+                 [&] { return stopping_ || (!queue_.empty() && queue_.size() >= hold_until_); });
       if (queue_.empty()) return;  // stopping, nothing left
+      hold_until_ = 0;
       if (window_.count() > 0 && !stopping_) {
         const Clock::time_point until =
             queue_.front().queued + std::chrono::duration_cast<Clock::duration>(window_);

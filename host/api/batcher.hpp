@@ -1,4 +1,4 @@
-// Batching of concurrent identifications (issue 8): probes that are ready while a batch runs wait
+// Batching of concurrent identifications: probes that are ready while a batch runs wait
 // and go together into the next one, so that N clients cost one matching launch (one OpenCL
 // launch for "adaptive") instead of N. This is group commit: an idle batcher starts a batch at
 // once, so a lone probe waits for nothing; under load the batch grows to what arrived meanwhile.
@@ -15,7 +15,7 @@
 #include <thread>
 #include <vector>
 
-#include "match/identify.hpp"
+#include "identify/identify.hpp"
 #include "mpuface/scan.hpp"
 
 namespace mpuface::api {
@@ -49,6 +49,12 @@ class IdentifyBatcher {
 
   std::uint64_t batches() const;
   std::uint64_t probes() const;
+  std::size_t queued() const;  // probes waiting for a batch now
+
+  // For tests: the next batch starts only once at least `probes` probes are queued (or the
+  // batcher stops), so that a test can force the overlap it is about instead of depending on
+  // the scheduler. 0 releases a hold.
+  void hold_next_batch_until(std::size_t probes);
 
  private:
   using Clock = std::chrono::steady_clock;
@@ -67,6 +73,7 @@ class IdentifyBatcher {
   std::condition_variable wake_;
   std::deque<Pending> queue_;
   bool stopping_ = false;
+  std::size_t hold_until_ = 0;  // hold_next_batch_until
   std::uint64_t batches_ = 0, probes_ = 0;
   std::thread thread_;  // last: started once the members above exist
 };

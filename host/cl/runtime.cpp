@@ -13,13 +13,6 @@ namespace mpuface::cl {
 
 namespace {
 
-// Largest power of two not above `n`, so tree reductions over a work-group stay exact.
-std::size_t pow2_floor(std::size_t n) {
-  std::size_t p = 1;
-  while (p * 2 <= n) p *= 2;
-  return p;
-}
-
 std::string all_build_logs(const ::cl::Program& program) {
   std::string out;
   cl_int err = CL_SUCCESS;
@@ -33,12 +26,9 @@ std::string all_build_logs(const ::cl::Program& program) {
 }  // namespace
 
 std::string device_build_options(const DeviceInfo& device) {
-  const std::size_t wg = pow2_floor(std::min<std::size_t>(device.max_work_group_size, 256));
+  // Only what a kernel reads (kernels/mpu_config.h holds the defaults of every such option).
   std::string options = "-cl-std=CL1.2";
-  options += " -DMPU_WG_SIZE=" + std::to_string(wg);
   options += " -DMPU_DEVICE_IS_GPU=" + std::to_string(device.type == DeviceType::kGpu ? 1 : 0);
-  options += " -DMPU_COMPUTE_UNITS=" + std::to_string(device.compute_units);
-  options += " -DMPU_LOCAL_MEM_BYTES=" + std::to_string(device.local_mem_bytes);
   return options;
 }
 
