@@ -17,7 +17,9 @@ set(MPUFACE_EXPORTS_MAP ${CMAKE_SOURCE_DIR}/cmake/mpuface_exports.map)
 add_library(mpuface_shared SHARED)
 target_sources(mpuface_shared PRIVATE $<TARGET_OBJECTS:mpuface_api>)
 set_target_properties(mpuface_shared PROPERTIES OUTPUT_NAME mpuface EXPORT_NAME mpuface
-                      VERSION ${PROJECT_VERSION} SOVERSION 0 LINKER_LANGUAGE CXX
+                      # SOVERSION 1 since 0.2.0: mpuface_settings gained struct_size and the
+                      # identify result its timings (one ABI break; settings grow by appending).
+                      VERSION ${PROJECT_VERSION} SOVERSION 1 LINKER_LANGUAGE CXX
                       LINK_DEPENDS ${MPUFACE_EXPORTS_MAP})
 target_include_directories(mpuface_shared
   PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/host/include>

@@ -3,7 +3,7 @@
 cmake_minimum_required(VERSION 3.16)
 project(mpuface_examples LANGUAGES C CXX)
 
-find_package(mpuface 0.1 REQUIRED)
+find_package(mpuface 0.2 REQUIRED)
 
 add_executable(identify_c identify.c)
 target_link_libraries(identify_c PRIVATE mpuface::mpuface)

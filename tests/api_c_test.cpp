@@ -2,6 +2,7 @@
 // verify on built-in faces (api_c_input_test.cpp: the other scan sources, remove, refusals, result
 // ownership, the per-thread last error). The gallery of three subjects is enrolled once per test
 // process; each ctest case is a process of its own, so only the two tests that need it pay.
+#include <filesystem>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -29,6 +30,35 @@ TEST(ApiC, StatusNamesAndVersion) {
   EXPECT_EQ(s.create, 1);
   EXPECT_DOUBLE_EQ(s.verify_threshold, 0.75);
   EXPECT_EQ(s.max_points, 2'000'000u);
+  EXPECT_EQ(s.struct_size, sizeof(mpuface_settings));
+}
+
+TEST(ApiC, SettingsNotFromSettingsInitAreRefused) {
+  // A struct filled by hand (struct_size 0), or from a header older than the first version's
+  // fields, is refused with a message that says what to do; nothing is created.
+  mpuface_settings s{};
+  s.matcher = "adaptive-cpu";
+  const std::string path = temp_path("by_hand.db");
+  mpuface_engine* e = nullptr;
+  EXPECT_EQ(mpuface_open(path.c_str(), &s, &e), MPUFACE_INVALID_ARGUMENT);
+  EXPECT_EQ(e, nullptr);
+  EXPECT_NE(last_error().find("struct_size is 0"), std::string::npos) << last_error();
+  EXPECT_NE(last_error().find("mpuface_settings_init"), std::string::npos) << last_error();
+  EXPECT_FALSE(std::filesystem::exists(path));
+  // A caller compiled against a later header (a larger struct) is fine: the extra bytes are not
+  // read.
+  struct Later {
+    mpuface_settings v1;
+    double field_of_a_later_version;
+  } later{};
+  mpuface_settings_init(&later.v1);
+  later.v1.struct_size = sizeof(Later);
+  later.v1.matcher = "adaptive-cpu";
+  ASSERT_EQ(mpuface_open(path.c_str(), &later.v1, &e), MPUFACE_OK) << last_error();
+  EXPECT_EQ(mpuface_check(e), MPUFACE_OK) << last_error();
+  EXPECT_EQ(mpuface_check(nullptr), MPUFACE_INVALID_ARGUMENT);
+  EXPECT_EQ(last_error(), "mpuface_check: engine is NULL");
+  mpuface_close(e);
 }
 
 TEST(ApiC, NullArgumentsAreNamed) {
@@ -133,6 +163,10 @@ TEST_F(ApiCGallery, IdentifyRanksTheMateFirst) {
   EXPECT_GT(r->candidates[0].inlier_fraction, 0.8);
   EXPECT_GT(r->candidates[0].score - r->candidates[1].score, 0.05);
   EXPECT_GT(r->total_ms, 0.0);
+  EXPECT_GT(r->prepare_ms, 0.0);
+  EXPECT_GT(r->match_ms, 0.0);
+  EXPECT_GE(r->queue_ms, 0.0);
+  EXPECT_LE(r->prepare_ms + r->queue_ms + r->match_ms, r->total_ms * 1.001 + 0.01);
   mpuface_identify_result_free(r);
 
   // k limits the list.
@@ -146,6 +180,7 @@ TEST_F(ApiCGallery, IdentifyRanksTheMateFirst) {
   EXPECT_EQ(st.templates, 3u);
   EXPECT_EQ(st.enrolls, 3u);
   EXPECT_EQ(st.identifies, 2u);
+  EXPECT_EQ(mpuface_check(engine_), MPUFACE_OK) << mpuface_last_error();
 }
 
 TEST_F(ApiCGallery, VerifyAcceptsTheMateAndRejectsAnImpostor) {

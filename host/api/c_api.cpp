@@ -1,6 +1,7 @@
 // The C ABI (mpuface.h) over the C++ Engine. This is the last boundary: every function catches
 // everything, turns it into a status and keeps the message in a thread-local string, so that no
 // exception and no abort reaches a C caller.
+#include <cstddef>
 #include <cstdlib>
 #include <cstring>
 #include <exception>
@@ -73,9 +74,22 @@ mpuface_status guarded(const char* function, std::initializer_list<Arg> args,
   }
 }
 
+// The first version's fields end with max_preparations; a caller's struct_size below that is
+// not a struct from mpuface_settings_init (or from a header older than the field).
+constexpr std::size_t kSettingsV1Size =
+    offsetof(mpuface_settings, max_preparations) + sizeof(std::size_t);
+
 mpuface::EngineSettings engine_settings(const mpuface_settings* s) {
   mpuface::EngineSettings out;
   if (s == nullptr) return out;
+  if (s->struct_size < kSettingsV1Size) {
+    throw mpuface::Error(mpuface::ErrorKind::kUsage,
+                         "settings.struct_size is " + std::to_string(s->struct_size) +
+                             ", less than this version's first fields (" +
+                             std::to_string(kSettingsV1Size) +
+                             " bytes): fill the settings with mpuface_settings_init");
+  }
+  // Fields added after the first version are read only when s->struct_size covers them.
   if (s->matcher != nullptr && s->matcher[0] != '\0') out.matcher = s->matcher;
   if (s->device != nullptr) out.device = s->device;
   out.threads = s->threads;
@@ -142,6 +156,9 @@ mpuface_identify_result* pack(const mpuface::IdentifyResult& r) {
   out->templates = r.templates;
   out->batch_probes = r.batch_probes;
   out->total_ms = r.total_ms;
+  out->prepare_ms = r.prepare_ms;
+  out->queue_ms = r.queue_ms;
+  out->match_ms = r.match_ms;
   for (std::size_t i = 0; i < r.candidates.size(); ++i) {
     const mpuface::RankedCandidate& c = r.candidates[i];
     char* text = block + text_at;
@@ -193,11 +210,18 @@ void mpuface_settings_init(mpuface_settings* settings) {
   if (settings == nullptr) return;
   // The defaults are EngineSettings' own; the matcher name needs storage that outlives the call.
   static const mpuface::EngineSettings defaults;
-  *settings = mpuface_settings{defaults.matcher.c_str(),  nullptr,
-                               defaults.threads,          defaults.create ? 1 : 0,
-                               defaults.verify_threshold, defaults.max_points,
-                               defaults.max_batch,        defaults.batch_window_ms,
-                               defaults.rerank,           defaults.max_preparations};
+  *settings = mpuface_settings{};
+  settings->struct_size = sizeof(mpuface_settings);
+  settings->matcher = defaults.matcher.c_str();
+  settings->device = nullptr;
+  settings->threads = defaults.threads;
+  settings->create = defaults.create ? 1 : 0;
+  settings->verify_threshold = defaults.verify_threshold;
+  settings->max_points = defaults.max_points;
+  settings->max_batch = defaults.max_batch;
+  settings->batch_window_ms = defaults.batch_window_ms;
+  settings->rerank = defaults.rerank;
+  settings->max_preparations = defaults.max_preparations;
 }
 
 mpuface_status mpuface_open(const char* gallery_path, const mpuface_settings* settings,
@@ -327,6 +351,11 @@ mpuface_status mpuface_stats_get(const mpuface_engine* engine, mpuface_stats* ou
                          s.verifies, s.batches,   s.batched_probes, s.failures};
     return MPUFACE_OK;
   });
+}
+
+mpuface_status mpuface_check(const mpuface_engine* engine) {
+  return guarded("mpuface_check", {{engine, "engine"}},
+                 [&] { return finish(engine->engine->check()); });
 }
 
 }  // extern "C"

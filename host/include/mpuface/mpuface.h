@@ -46,8 +46,12 @@ typedef enum mpuface_status {
 
 typedef struct mpuface_engine mpuface_engine;
 
-/* mpuface::EngineSettings; fill with mpuface_settings_init, then change fields. */
+/* mpuface::EngineSettings; fill with mpuface_settings_init, then change fields. struct_size
+ * (set by mpuface_settings_init to the sizeof the caller was compiled with) tells the library
+ * which fields the caller has: later versions only append fields, and read none past
+ * struct_size, so a program built against this header keeps working with a newer library. */
 typedef struct mpuface_settings {
+  size_t struct_size;      /* sizeof(mpuface_settings); set by mpuface_settings_init */
   const char* matcher;     /* "adaptive" (default), "adaptive-cpu", "kdtree", ... */
   const char* device;      /* OpenCL device spec; NULL or "" = default */
   int threads;             /* OpenMP threads of the CPU matchers; 0 = default */
@@ -74,7 +78,10 @@ typedef struct mpuface_identify_result {
   mpuface_candidate* candidates;
   size_t templates;    /* templates matched */
   size_t batch_probes; /* probes in the batch this one was matched in */
-  double total_ms;
+  double total_ms;     /* the whole call */
+  double prepare_ms;   /* probe preparation (cleaning, landmarks, crop) */
+  double queue_ms;     /* waiting for the batch to start */
+  double match_ms;     /* the batch's matching */
 } mpuface_identify_result;
 
 typedef struct mpuface_verify_result {
@@ -134,6 +141,9 @@ MPUFACE_API mpuface_status mpuface_verify_bytes(mpuface_engine* engine, const ch
                                                 mpuface_verify_result* out);
 
 MPUFACE_API mpuface_status mpuface_stats_get(const mpuface_engine* engine, mpuface_stats* out);
+/* Every template's checksum and decoding (Engine::check, the CLI's `gallery check`): MPUFACE_OK,
+ * or MPUFACE_CORRUPT_GALLERY with the problems in mpuface_last_error(). */
+MPUFACE_API mpuface_status mpuface_check(const mpuface_engine* engine);
 
 #ifdef __cplusplus
 }
