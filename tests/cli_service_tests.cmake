@@ -27,3 +27,9 @@ if(MPUFACE_BUILD_BENCH)
                    --duration-s 3)
   set_tests_properties(service.load_smoke PROPERTIES TIMEOUT 180)
 endif()
+
+# The service's bodies against docs/schemas/ (needs python3-jsonschema, from scripts/setup).
+add_test(NAME service.json_schemas
+         COMMAND /usr/bin/python3 ${MPUFACE_SERVICE_TESTS}/json_schemas.py
+                 --mpuface $<TARGET_FILE:mpuface_cli> --schemas ${CMAKE_SOURCE_DIR}/docs/schemas)
+set_tests_properties(service.json_schemas PROPERTIES TIMEOUT 180)

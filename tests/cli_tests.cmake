@@ -249,6 +249,32 @@ mpuface_identify_test(match_json 0
     "\"converged\": true,.*\"histogram\": .[0-9, \n]+.,.*\"inlier_fraction\": ${MPUFACE_IDN_NUM},.*\"mse\": ${MPUFACE_IDN_NUM},.*\"pose\": ..*\"score\": ${MPUFACE_IDN_NUM},.*\"sd\": ${MPUFACE_IDN_NUM}"
     ARGS match ${MPUFACE_IDN}/cara2_frontal2.ply ${MPUFACE_IDN}/cara2_frontal1.ply --json)
 
+# The JSON outputs against their schemas (docs/schemas/), errors included.
+set(MPUFACE_SCHEMAS ${CMAKE_SOURCE_DIR}/docs/schemas)
+function(mpuface_schema_test name schema status)
+  add_test(NAME cli.${name}
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/schemas/check_json_output.py
+                   ${MPUFACE_SCHEMAS}/${schema}.schema.json ${status} $<TARGET_FILE:mpuface_cli>
+                   ${ARGN})
+  set_tests_properties(cli.${name} PROPERTIES TIMEOUT 300)
+endfunction()
+mpuface_schema_test(schema_identify cli-identify 0
+    identify --gallery ${MPUFACE_IDN_DB} ${MPUFACE_IDN}/cara1_frontal2.ply --json)
+mpuface_schema_test(schema_verify cli-verify 10
+    verify --gallery ${MPUFACE_IDN_DB} --subject cara1 ${MPUFACE_IDN}/cara2_frontal2.ply --json)
+mpuface_schema_test(schema_match cli-match 0
+    match ${MPUFACE_IDN}/cara2_frontal2.ply ${MPUFACE_IDN}/cara2_frontal1.ply --json)
+mpuface_schema_test(schema_error_no_landmarks error 4
+    identify --gallery ${MPUFACE_IDN_DB} ${MPUFACE_IDN}/cara1_derecha.ply --json)
+mpuface_schema_test(schema_error_usage error 2 identify ${MPUFACE_SAMPLE} --json)
+mpuface_schema_test(schema_error_missing_file error 3
+    verify --gallery ${MPUFACE_IDN_DB} --subject cara1 ${MPUFACE_IDN}/nowhere.ply --json)
+set(MPUFACE_IDN_TESTS ${MPUFACE_IDN_TESTS} cli.schema_identify cli.schema_verify cli.schema_match
+                      cli.schema_error_no_landmarks cli.schema_error_missing_file)
+mpuface_identify_test(identify_json_error_on_stdout 4
+    "\"code\": \"no_landmarks\",[^}]*\"exit_status\": 4,[^}]*\"message\": \"[^\"]*cara1_derecha.ply: no landmarks found"
+    ARGS identify --gallery ${MPUFACE_IDN_DB} ${MPUFACE_IDN}/cara1_derecha.ply --json)
+
 # Errors: the file (or name) in the message, the exit status of its kind.
 mpuface_identify_test(identify_no_landmarks 4 "cara1_derecha.ply: no landmarks found"
     ARGS identify --gallery ${MPUFACE_IDN_DB} ${MPUFACE_IDN}/cara1_derecha.ply)

@@ -7,6 +7,7 @@
 #include <random>
 #include <thread>
 
+#include "api/engine_testing.hpp"
 #include "service_test_fixture.hpp"
 
 namespace mpuface::service {
@@ -154,13 +155,14 @@ TEST(ServiceScan, EnrollIdentifyVerifyRemoveInEveryFormat) {
 // responses agree with the batch counters of /v1/metrics, and a probe scores the same whatever
 // batch it was in.
 TEST(ServiceScan, ConcurrentIdentifiesShareBatches) {
-  EngineSettings engine_settings;
-  engine_settings.batch_window_ms = 1500;  // the probes' preparations end at different times
-  Served served({}, engine_settings);
+  Served served({}, EngineSettings{});
   Enrollment e;
   ASSERT_TRUE(served.engine().enroll(face(1, "frontal1"), "cara1", e).ok());
   const std::string probe = testing::ply_body(face(1, "frontal2"));
   constexpr int kClients = 3;
+  // The three requests' probes go into one batch whatever the scheduler does: the batcher holds
+  // the next batch until all three are queued (their preparations end at different times).
+  EngineTesting::batcher(served.engine()).hold_next_batch_until(kClients);
   std::vector<std::future<httplib::Result>> replies;
   for (int i = 0; i < kClients; ++i) {
     replies.push_back(std::async(std::launch::async, [&] {
@@ -178,7 +180,7 @@ TEST(ServiceScan, ConcurrentIdentifiesShareBatches) {
     ASSERT_EQ(j["candidates"].size(), 1u);
     scores.push_back(j["candidates"][0]["score"].get<double>());
     const int b = j["batch_probes"].get<int>();
-    ASSERT_GE(b, 1);
+    ASSERT_EQ(b, kClients) << "the held batch takes the three probes together";
     batches += 1.0 / b;  // each batch of b probes is counted b times
     sizes += " " + std::to_string(b);
   }

@@ -82,6 +82,30 @@ Status guarded(const std::function<void()>& body) noexcept {
   }
 }
 
+const char* status_code_key(StatusCode code) noexcept {
+  switch (code) {
+    case StatusCode::kOk:
+      return "ok";
+    case StatusCode::kRefusedInput:
+      return "refused_input";
+    case StatusCode::kInvalidArgument:
+      return "bad_request";
+    case StatusCode::kNoLandmarks:
+      return "no_landmarks";
+    case StatusCode::kNotFound:
+      return "not_found";
+    case StatusCode::kDeviceError:
+      return "device_error";
+    case StatusCode::kCorruptGallery:
+      return "corrupt_gallery";
+    case StatusCode::kIoError:
+      return "io_error";
+    case StatusCode::kInternal:
+      return "internal";
+  }
+  return "internal";
+}
+
 }  // namespace api
 
 namespace {

@@ -29,6 +29,11 @@ Status status_of(const std::exception_ptr& error);
 // Runs `body`; an exception becomes its Status.
 Status guarded(const std::function<void()>& body) noexcept;
 
+// The code's key in every JSON error, {"error": {"code": KEY, "message": ...}}: the service's
+// bodies and the CLI's --json output ("refused_input", "no_landmarks", "not_found",
+// "corrupt_gallery", "device_error", "bad_request", "io_error", "internal"; "ok" for kOk).
+const char* status_code_key(StatusCode code) noexcept;
+
 inline Status make_status(StatusCode code, std::string message) {
   return Status{code, std::move(message)};
 }

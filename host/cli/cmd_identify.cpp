@@ -42,7 +42,17 @@ int run_identify(const IdentifyOptions& o, const GlobalOptions& global) {
   const std::set<std::string> subjects(gallery.subjects.begin(), gallery.subjects.end());
 
   if (o.match.json) {
+    // The shared vocabulary (docs/json.md): timings_ms and mse_mm2; "ms", "probe_ms",
+    // "prepare_ms", "match_ms", "load_ms", "total_ms" and a candidate's "mse" are the earlier
+    // names, kept as deprecated aliases.
     nlohmann::json out = {{"candidates", nlohmann::json::array()},
+                          {"timings_ms",
+                           {{"total", total_ms},
+                            {"load", load_ms},
+                            {"prepare", probe.ms},
+                            {"matcher_setup", prepare_ms},
+                            {"match", match_ms},
+                            {"identify", ms}}},
                           {"ms", ms},
                           {"probe_ms", probe.ms},
                           {"prepare_ms", prepare_ms},
@@ -61,6 +71,7 @@ int run_identify(const IdentifyOptions& o, const GlobalOptions& global) {
       out["candidates"].push_back({{"rank", c.rank},
                                    {"subject", c.subject},
                                    {"score", c.result.score},
+                                   {"mse_mm2", c.result.mse_mm2},
                                    {"mse", c.result.mse_mm2},
                                    {"inlier_fraction", c.result.inlier_fraction},
                                    {"template_id", c.template_id},

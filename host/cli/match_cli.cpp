@@ -62,6 +62,10 @@ nlohmann::json result_json(const MatchResult& r, const IcpSettings& icp) {
           {"converged", r.converged},
           {"inliers", r.inliers},
           {"inlier_fraction", r.inlier_fraction},
+          {"mse_mm2", r.mse_mm2},
+          {"mean_mm", r.mean_mm},
+          {"sd_mm", r.sd_mm},
+          // deprecated aliases of mse_mm2, mean_mm and sd_mm:
           {"mse", r.mse_mm2},
           {"mean", r.mean_mm},
           {"sd", r.sd_mm},

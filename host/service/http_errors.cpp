@@ -1,5 +1,7 @@
 #include "service/http_errors.hpp"
 
+#include "api/status.hpp"
+
 namespace mpuface::service {
 
 int http_status(StatusCode code) noexcept {
@@ -24,27 +26,7 @@ int http_status(StatusCode code) noexcept {
 }
 
 const char* error_code(StatusCode code) noexcept {
-  switch (code) {
-    case StatusCode::kOk:
-      return "ok";
-    case StatusCode::kRefusedInput:
-      return "refused_input";
-    case StatusCode::kInvalidArgument:
-      return "bad_request";
-    case StatusCode::kNoLandmarks:
-      return "no_landmarks";
-    case StatusCode::kNotFound:
-      return "not_found";
-    case StatusCode::kDeviceError:
-      return "device_error";
-    case StatusCode::kCorruptGallery:
-      return "corrupt_gallery";
-    case StatusCode::kIoError:
-      return "io_error";
-    case StatusCode::kInternal:
-      return "internal";
-  }
-  return "internal";
+  return api::status_code_key(code);
 }
 
 void send_json(httplib::Response& res, int status, const nlohmann::json& body) {

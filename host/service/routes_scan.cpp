@@ -57,7 +57,8 @@ void enroll(ServiceContext& ctx, const httplib::Request& req, const std::string&
             {{"subject", *subject},
              {"template_id", e.template_id},
              {"landmarks", e.landmarks},
-             {"ms", ms_since(t0)}});
+             {"timings_ms", {{"total", ms_since(t0)}}},
+             {"ms", ms_since(t0)}});  // deprecated alias of timings_ms.total
 }
 
 void remove(ServiceContext& ctx, const httplib::Request& req, httplib::Response& res) {
@@ -89,16 +90,17 @@ void identify(ServiceContext& ctx, const httplib::Request& req, const std::strin
                           {"inlier_fraction", c.inlier_fraction}});
   }
   // "total" is the whole handling in the service (parse included); the rest are the Engine's.
+  const nlohmann::json timings = {{"total", ms_since(t0)},
+                                  {"parse", parse_ms},
+                                  {"prepare", r.prepare_ms},
+                                  {"queue", r.queue_ms},
+                                  {"match", r.match_ms}};
   send_json(res, 200,
             {{"candidates", std::move(candidates)},
              {"templates", r.templates},
              {"batch_probes", r.batch_probes},
-             {"ms",
-              {{"total", ms_since(t0)},
-               {"parse", parse_ms},
-               {"prepare", r.prepare_ms},
-               {"queue", r.queue_ms},
-               {"match", r.match_ms}}}});
+             {"timings_ms", timings},
+             {"ms", timings}});  // "ms": the earlier name of timings_ms, a deprecated alias
 }
 
 void verify(ServiceContext& ctx, const httplib::Request& req, const std::string& body,
@@ -116,7 +118,8 @@ void verify(ServiceContext& ctx, const httplib::Request& req, const std::string&
              {"threshold", v.threshold},
              {"accepted", v.accepted},
              {"template_id", v.template_id},
-             {"ms", ms_since(t0)}});
+             {"timings_ms", {{"total", ms_since(t0)}}},
+             {"ms", ms_since(t0)}});  // deprecated alias of timings_ms.total
 }
 
 }  // namespace
