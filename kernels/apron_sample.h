@@ -1,6 +1,6 @@
-/* The samplers the ICP kernel uses, on the aproned brick layout (template_apron.h): the same
- * float operations as the mirror sampler (template_sample.h, itself a mirror of
- * gallery/bake/sampler.cpp), so a valid sample is bit-identical to it and validity is the same;
+/* The samplers the ICP kernel uses, on the aproned brick layout (template_apron.h): the cell
+ * arithmetic of every sampler (cell_trilinear.h, shared with template_sample.h and
+ * gallery/bake/sampler.cpp), so a valid sample is bit-identical to theirs and validity the same;
  * an invalid sample returns value = band and a zero gradient (the ICP never reads them).
  *   mpu_sample_apron: one point (GPUs: a work-item a point);
  *   mpu_sample_lanes: MPU_LANES points at once in OpenCL vector types (CPUs: the arithmetic in
@@ -58,26 +58,10 @@ MPU_HOT MpuSample mpu_sample_apron(const MpuGrid* grid, __global const int* inde
   const float tz = uz - (float)gz;
   const float c0 = (float)a.x, c1 = (float)a.y, c2 = (float)b.x, c3 = (float)b.y;
   const float c4 = (float)c.x, c5 = (float)c.y, c6 = (float)d.x, c7 = (float)d.y;
-  const float x00 = c0 + tx * (c1 - c0);
-  const float x10 = c2 + tx * (c3 - c2);
-  const float x01 = c4 + tx * (c5 - c4);
-  const float x11 = c6 + tx * (c7 - c6);
-  const float y0 = x00 + ty * (x10 - x00);
-  const float y1 = x01 + ty * (x11 - x01);
-  const float d00 = c1 - c0;
-  const float d10 = c3 - c2;
-  const float d01 = c5 - c4;
-  const float d11 = c7 - c6;
-  const float e0 = d00 + ty * (d10 - d00);
-  const float e1 = d01 + ty * (d11 - d01);
-  const float dy0 = x10 - x00;
-  const float dy1 = x11 - x01;
   const float scale = grid->scale;
   const float gscale = scale * inv_h;
-  out.value = (y0 + tz * (y1 - y0)) * scale;
-  out.gx = (e0 + tz * (e1 - e0)) * gscale;
-  out.gy = (dy0 + tz * (dy1 - dy0)) * gscale;
-  out.gz = (y1 - y0) * gscale;
+  MPU_CELL_TRILINEAR(float, c0, c1, c2, c3, c4, c5, c6, c7, tx, ty, tz, scale, gscale, out.value,
+                     out.gx, out.gy, out.gz);
   out.valid = 1;
   return out;
 }
@@ -193,7 +177,7 @@ MPU_HOT MpuCorners mpu_gather_lanes(__global const char* apron, const mpu_i at) 
   return k;
 }
 
-/* Value and gradient (the operations of template_sample.h, in the same order). */
+/* Value and gradient: the shared cell arithmetic, in vector lanes. */
 MPU_HOT MpuSamples mpu_interpolate_lanes(const MpuGrid* grid, const MpuCells* cell,
                                          const MpuCorners* k) {
 #pragma OPENCL FP_CONTRACT OFF
@@ -206,28 +190,17 @@ MPU_HOT MpuSamples mpu_interpolate_lanes(const MpuGrid* grid, const MpuCells* ce
   const mpu_f c0 = MPU_CONVERT_F(k->k0), c1 = MPU_CONVERT_F(k->k1), c2 = MPU_CONVERT_F(k->k2);
   const mpu_f c3 = MPU_CONVERT_F(k->k3), c4 = MPU_CONVERT_F(k->k4), c5 = MPU_CONVERT_F(k->k5);
   const mpu_f c6 = MPU_CONVERT_F(k->k6), c7 = MPU_CONVERT_F(k->k7);
-  const mpu_f x00 = c0 + tx * (c1 - c0);
-  const mpu_f x10 = c2 + tx * (c3 - c2);
-  const mpu_f x01 = c4 + tx * (c5 - c4);
-  const mpu_f x11 = c6 + tx * (c7 - c6);
-  const mpu_f y0 = x00 + ty * (x10 - x00);
-  const mpu_f y1 = x01 + ty * (x11 - x01);
-  const mpu_f d00 = c1 - c0;
-  const mpu_f d10 = c3 - c2;
-  const mpu_f d01 = c5 - c4;
-  const mpu_f d11 = c7 - c6;
-  const mpu_f e0 = d00 + ty * (d10 - d00);
-  const mpu_f e1 = d01 + ty * (d11 - d01);
-  const mpu_f dy0 = x10 - x00;
-  const mpu_f dy1 = x11 - x01;
   const float scale = grid->scale;
   const float gscale = scale * grid->inv_h;
+  mpu_f value, gx, gy, gz;
+  MPU_CELL_TRILINEAR(mpu_f, c0, c1, c2, c3, c4, c5, c6, c7, tx, ty, tz, scale, gscale, value, gx,
+                     gy, gz);
   MpuSamples out;
   out.valid = in;
-  out.value = select((mpu_f)(grid->band), (y0 + tz * (y1 - y0)) * scale, in);
-  out.gx = select((mpu_f)(0.0f), (e0 + tz * (e1 - e0)) * gscale, in);
-  out.gy = select((mpu_f)(0.0f), (dy0 + tz * (dy1 - dy0)) * gscale, in);
-  out.gz = select((mpu_f)(0.0f), (y1 - y0) * gscale, in);
+  out.value = select((mpu_f)(grid->band), value, in);
+  out.gx = select((mpu_f)(0.0f), gx, in);
+  out.gy = select((mpu_f)(0.0f), gy, in);
+  out.gz = select((mpu_f)(0.0f), gz, in);
   return out;
 }
 

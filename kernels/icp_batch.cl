@@ -17,24 +17,13 @@
 // MPU_LANES = 1: a work-item samples one point at a time (GPUs); 4, 8 or 16: MPU_LANES
 // consecutive points at once in vector types (CPU SIMD; MPU_BLOCKS lane groups in flight). Probe
 // points and normals are planes of floats: x, y, z, nx, ny, nz, each `plane` long (padded by 64
-// past the last probe). Output record per pair (MPU_ICP_RECORD words, then `bins` histogram
-// counts):
-//   [0..11] pose (R row-major, then t) as float bits, [12] iterations, [13] converged,
-//   [14] inliers, [15] sum d^2 (float bits), [16] sum |d| (float bits).
-#ifndef MPU_ICP_WG
-#define MPU_ICP_WG 64
-#endif
-#ifndef MPU_LANES
-#define MPU_LANES 1
-#endif
-
-#include "mpu_config.h"  // first: the -D defaults the headers below read
+// past the last probe). Output record per pair: MPU_ICP_RECORD words (pose, iterations,
+// converged, inliers, sum d^2, sum |d|: the MPU_REC_* indices of mpu_abi.h), then `bins`
+// histogram counts.
+#include "mpu_config.h"  // first: the -D defaults (MPU_ICP_WG, MPU_LANES, MPU_BLOCKS)
 
 #include "apron_sample.h"
 #include "icp_solve.h"
-
-#define MPU_ICP_TERMS 27 /* 21 of J^T J (upper triangle, row by row) + 6 of J^T r */
-#define MPU_ICP_RECORD 17
 
 // Sums red[t * WG + lid] over the group for terms t < terms, and cnt[lid], into index 0. The
 // tree has a fixed shape, so the rounding is the same on every run.
@@ -68,13 +57,21 @@ typedef struct {
 __kernel __attribute__((reqd_work_group_size(MPU_ICP_WG, 1, 1))) void icp_batch(
     __global const MpuArenaHeader* headers, __global const float* inv_h,
     __global const int* brick_index, __global const char* apron, __global const float* probe,
-    const uint plane, __global const uint2* probe_ranges, __global const int2* pair_ids,
+    __global const uint2* probe_ranges, __global const int2* pair_ids,
     __global const float* pair_initial,  // 12 per pair: R row-major, then t
     __global const float* tolerances,    // T_k per iteration (mm)
-    const int max_iterations, const int schedule_iterations, const float min_translation,
-    const float min_rotation, const uint min_inliers, const int probe_normal,
-    const float tolerance_end, const int bins, const float per_bin, __global uint* out,
-    __local uint* hist) {
+    const MpuIcpParams prm,              // the scalar parameters (mpu_abi.h)
+    __global uint* out, __local uint* hist) {
+  const uint plane = prm.plane;
+  const int max_iterations = prm.max_iterations;
+  const int schedule_iterations = prm.schedule_iterations;
+  const float min_translation = prm.min_translation;
+  const float min_rotation = prm.min_rotation;
+  const uint min_inliers = prm.min_inliers;
+  const int probe_normal = prm.probe_normal;
+  const float tolerance_end = prm.tolerance_end;
+  const int bins = prm.bins;
+  const float per_bin = prm.per_bin;
   __local float red[MPU_ICP_TERMS * MPU_ICP_WG];
   __local uint cnt[MPU_ICP_WG];
   __local float pose[12];
@@ -146,12 +143,12 @@ __kernel __attribute__((reqd_work_group_size(MPU_ICP_WG, 1, 1))) void icp_batch(
 
   __global uint* rec = out + (ulong)pair * (MPU_ICP_RECORD + bins);
   if (lid == 0) {
-    for (int i = 0; i < 12; ++i) rec[i] = as_uint(pose[i]);
-    rec[12] = (uint)state[1];
-    rec[13] = (uint)state[2];
-    rec[14] = cnt[0];
-    rec[15] = as_uint(red[0]);
-    rec[16] = as_uint(red[MPU_ICP_WG]);
+    for (int i = 0; i < 12; ++i) rec[MPU_REC_POSE + i] = as_uint(pose[i]);
+    rec[MPU_REC_ITERATIONS] = (uint)state[1];
+    rec[MPU_REC_CONVERGED] = (uint)state[2];
+    rec[MPU_REC_INLIERS] = cnt[0];
+    rec[MPU_REC_SUM_D2] = as_uint(red[0]);
+    rec[MPU_REC_SUM_ABS] = as_uint(red[MPU_ICP_WG]);
   }
   for (int b = lid; b < bins; b += MPU_ICP_WG) rec[MPU_ICP_RECORD + b] = hist[b];
 }

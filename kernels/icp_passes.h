@@ -80,10 +80,6 @@ MPU_HOT uint mpu_deviations(const MpuPair* pr, const float* m, const float tol, 
 
 #else /* MPU_LANES points at once */
 
-#ifndef MPU_BLOCKS
-#define MPU_BLOCKS 1
-#endif
-
 /* The inlier mask of MPU_LANES consecutive points from `base`, with p, the unit normal and f;
  * rejected lanes get zero j terms through select (never 0 * NaN). */
 typedef struct {

@@ -4,9 +4,7 @@
 #ifndef MPU_ICP_SOLVE_H
 #define MPU_ICP_SOLVE_H
 
-#ifndef MPU_INLINE
-#define MPU_INLINE static inline
-#endif
+#include "mpu_config.h" /* MPU_INLINE */
 
 /* Solves (J^T J + lambda I) delta = -J^T r from sums[0..20] (the upper triangle of J^T J, row by
  * row) and sums[21..26] (J^T r), lambda = 1e-9 trace / 6 + 1e-12 as on the host. In float the

@@ -5,11 +5,7 @@
 //   sample_points_apron:  the ICP kernel's one-point sampler on the aproned bricks;
 //   sample_points_lanes:  the ICP kernel's MPU_LANES-point sampler, MPU_LANES points a work-item.
 // out: (value, gradient x, y, z) per point; out_valid: 1 where all 8 corners are valid.
-#ifndef MPU_LANES
-#define MPU_LANES 16
-#endif
-
-#include "mpu_config.h"  // first: the -D defaults the headers below read
+#include "mpu_config.h"  // first: the -D defaults; the host builds this file with MPU_LANES=16
 
 #include "apron_sample.h"
 

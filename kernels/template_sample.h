@@ -1,30 +1,17 @@
 /* The OpenCL C template sampler: trilinear value and the analytic gradient of the trilinear
  * interpolant from the 8 grid samples around p, found through the dense brick index of one
- * template of the arena (gallery/bake/arena.hpp). It mirrors gallery/bake/sampler.cpp line for
- * line (the same float operations in the same order, no contraction into fma), so that the C++
- * sampler is its oracle: tests/match_adaptive_ocl_test.cpp compares the two on random points.
+ * template of the arena (gallery/bake/arena.hpp). It follows gallery/bake/sampler.cpp line for
+ * line and shares its cell arithmetic (cell_trilinear.h; no contraction into fma), so that the
+ * C++ sampler is its oracle: tests/match_adaptive_ocl_test.cpp compares the two on random points.
  *
  * Corners are numbered c = i + 2 j + 4 k for the offsets (i, j, k) in {0, 1}^3. */
 #ifndef MPU_TEMPLATE_SAMPLE_H
 #define MPU_TEMPLATE_SAMPLE_H
 
+#include "cell_trilinear.h"
+#include "mpu_abi.h"
+#include "mpu_config.h" /* MPU_INLINE */
 #include "template_layout.h"
-
-/* Helper functions are `static inline` (OpenCL C 1.2): a plain C99 `inline` definition gives no
- * external definition, and a compiler that chooses not to inline a call would fail to link. */
-#define MPU_INLINE static inline
-
-/* Mirror of mpuface::ArenaHeader (48 bytes, 4-byte fields only, so the layouts agree). */
-typedef struct {
-  float origin[3];
-  float voxel_mm;
-  int bricks[3];
-  float scale_mm;
-  uint index_offset; /* into the arena's brick index (entries) */
-  uint brick_offset; /* added to every brick id of this template (bricks) */
-  float band_mm;
-  uint reserved;
-} MpuArenaHeader;
 
 /* One template as the sampler reads it: the header fields in private memory and the template's
  * slices of the arena arrays (pointers already offset). */
@@ -131,29 +118,10 @@ MPU_INLINE MpuSample mpu_sample(const MpuGrid* grid, __global const int* index,
     }
   }
 
-  /* Trilinear interpolation (in code units) along x, then y, then z. */
-  const float x00 = c[0] + tx * (c[1] - c[0]);
-  const float x10 = c[2] + tx * (c[3] - c[2]);
-  const float x01 = c[4] + tx * (c[5] - c[4]);
-  const float x11 = c[6] + tx * (c[7] - c[6]);
-  const float y0 = x00 + ty * (x10 - x00);
-  const float y1 = x01 + ty * (x11 - x01);
-  /* Its partial derivatives with respect to tx, ty, tz. */
-  const float d00 = c[1] - c[0];
-  const float d10 = c[3] - c[2];
-  const float d01 = c[5] - c[4];
-  const float d11 = c[7] - c[6];
-  const float e0 = d00 + ty * (d10 - d00);
-  const float e1 = d01 + ty * (d11 - d01);
-  const float dy0 = x10 - x00;
-  const float dy1 = x11 - x01;
-
   const float scale = grid->scale;
   const float gscale = scale * inv_h;
-  out.value = (y0 + tz * (y1 - y0)) * scale;
-  out.gx = (e0 + tz * (e1 - e0)) * gscale;
-  out.gy = (dy0 + tz * (dy1 - dy0)) * gscale;
-  out.gz = (y1 - y0) * gscale;
+  MPU_CELL_TRILINEAR(float, c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], tx, ty, tz, scale,
+                     gscale, out.value, out.gx, out.gy, out.gz);
   out.valid = all_valid != 0;
   return out;
 }

@@ -3,25 +3,23 @@
 // and offsets. Matching uploads these arrays as they are.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
 #include "bake/template.hpp"
+#include "mpu_abi.h"
 
 namespace mpuface {
 
-// Plain-old-data, 16-byte aligned fields, mirrored by a struct in the kernels.
-struct ArenaHeader {
-  float origin[3];
-  float voxel_mm;
-  std::int32_t bricks[3];
-  float scale_mm;
-  std::uint32_t index_offset;  // into TemplateArena::brick_index (entries)
-  std::uint32_t brick_offset;  // added to every brick id of this template (bricks)
-  float band_mm;
-  std::uint32_t reserved;
-};
+// One template's header, the struct the kernels read (kernels/mpu_abi.h declares it for both).
+using ArenaHeader = ::MpuArenaHeader;
 static_assert(sizeof(ArenaHeader) == 48, "ArenaHeader must match the kernels' layout");
+static_assert(offsetof(ArenaHeader, voxel_mm) == 12 && offsetof(ArenaHeader, bricks) == 16 &&
+                  offsetof(ArenaHeader, scale_mm) == 28 &&
+                  offsetof(ArenaHeader, index_offset) == 32 &&
+                  offsetof(ArenaHeader, brick_offset) == 36 && offsetof(ArenaHeader, band_mm) == 40,
+              "every field at the offset an OpenCL compiler gives it (4-byte fields, no padding)");
 
 struct TemplateArena {
   std::vector<ArenaHeader> headers;

@@ -1,15 +1,17 @@
 // The C++ template sampler: trilinear value and the analytic gradient of the trilinear
 // interpolant from the 8 grid samples around p, found through the dense brick index.
 //
-// It is the oracle of the OpenCL sampler, so it is written the way an OpenCL C 1.2 kernel reads:
-// float and int arithmetic only, the constants of template_layout.h, flat arrays and no
-// library calls, so that the kernel can mirror it line for line.
+// It is the oracle of the OpenCL samplers, so it is written the way an OpenCL C 1.2 kernel reads:
+// float and int arithmetic only, the constants of template_layout.h, flat arrays and no library
+// calls; the cell's arithmetic is the one they share (kernels/cell_trilinear.h).
 //
 // Corners are numbered c = i + 2 j + 4 k for the offsets (i, j, k) in {0, 1}^3. A cell whose
 // lower corner has all three voxel coordinates below MPU_BRICK_DIM - 1 lies inside one brick
 // (7^3 / 8^3 = 67% of the cells): one index lookup and fixed code offsets serve all 8 corners
 // (measured on a 2-core EPYC VM: 49-53 ns a sample, 64-67 ns through the general path alone).
 #include "bake/bake.hpp"
+
+#include "cell_trilinear.h"
 
 namespace mpuface {
 namespace {
@@ -84,28 +86,10 @@ TemplateSample sample(const TemplateGrid& grid, const Eigen::Vector3f& p) {
     }
   }
 
-  // Trilinear interpolation (in code units) along x, then y, then z.
-  const float x00 = c[0] + tx * (c[1] - c[0]);
-  const float x10 = c[2] + tx * (c[3] - c[2]);
-  const float x01 = c[4] + tx * (c[5] - c[4]);
-  const float x11 = c[6] + tx * (c[7] - c[6]);
-  const float y0 = x00 + ty * (x10 - x00);
-  const float y1 = x01 + ty * (x11 - x01);
-  // Its partial derivatives with respect to tx, ty, tz.
-  const float d00 = c[1] - c[0];
-  const float d10 = c[3] - c[2];
-  const float d01 = c[5] - c[4];
-  const float d11 = c[7] - c[6];
-  const float e0 = d00 + ty * (d10 - d00);
-  const float e1 = d01 + ty * (d11 - d01);
-  const float dy0 = x10 - x00;
-  const float dy1 = x11 - x01;
-
   const float scale = grid.scale_mm;
   const float gscale = scale * inv_h;
-  out.value = (y0 + tz * (y1 - y0)) * scale;
-  out.gradient = Eigen::Vector3f((e0 + tz * (e1 - e0)) * gscale, (dy0 + tz * (dy1 - dy0)) * gscale,
-                                 (y1 - y0) * gscale);
+  MPU_CELL_TRILINEAR(float, c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], tx, ty, tz, scale,
+                     gscale, out.value, out.gradient.x(), out.gradient.y(), out.gradient.z());
   out.valid = all_valid != 0;
   return out;
 }

@@ -5,6 +5,7 @@
 // of all results.
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <cstring>
 #include <limits>
 #include <string>
@@ -14,13 +15,18 @@
 #include "cl/cl_error.hpp"
 #include "match/adaptive_ocl.hpp"
 #include "match/matchers.hpp"
+#include "mpu_abi.h"
 #include "mpuface/error.hpp"
 
 namespace mpuface {
 namespace {
 
-constexpr std::size_t kRecord = 17;  // MPU_ICP_RECORD in icp_batch.cl: words before the histogram
-constexpr std::size_t kTerms = 27;   // MPU_ICP_TERMS
+constexpr std::size_t kRecord = MPU_ICP_RECORD;  // words before the histogram (mpu_abi.h)
+// The kernel argument is the struct itself: its layout must be the OpenCL compiler's.
+static_assert(sizeof(MpuIcpParams) == 40 && offsetof(MpuIcpParams, min_inliers) == 20 &&
+                  offsetof(MpuIcpParams, per_bin) == 36,
+              "MpuIcpParams: 4-byte fields without padding, as OpenCL C lays them out");
+constexpr std::size_t kTerms = MPU_ICP_TERMS;
 // Zero points past the last probe in each plane: a work-item's lanes x blocks may read past a
 // probe's end (masked out) and must stay inside the buffer.
 constexpr std::size_t kPlanePad = 64;
@@ -96,6 +102,128 @@ OclIcpKernel::OclIcpKernel(cl::Runtime& runtime, const OclIcpTuning& tuning) : r
   }
 }
 
+namespace {
+
+// Probes back to back in planes x, y, z, nx, ny, nz (structure of arrays: a work-item's lanes
+// load consecutive points at once), each plane padded by kPlanePad so that the lanes past a
+// probe's last point stay inside the buffer. A probe without normals gets zero normals (unused
+// by the SDF-gradient normal).
+struct PackedProbes {
+  std::size_t plane = 0;         // the length of each plane
+  std::vector<float> planes;     // 6 planes
+  std::vector<cl_uint2> ranges;  // probe i: (first point, points)
+};
+
+PackedProbes pack_probes(const std::vector<const Scan*>& probes) {
+  std::size_t total = 0;
+  for (const Scan* p : probes) total += p ? p->points.size() : 0;
+  if (total > std::numeric_limits<cl_uint>::max() - kPlanePad) {
+    throw Error(ErrorKind::kUsage, "adaptive: " + std::to_string(total) +
+                                       " probe points in one batch (32-bit offsets)");
+  }
+  PackedProbes out;
+  out.plane = total + kPlanePad;
+  const std::size_t plane = out.plane;
+  out.planes.assign(plane * 6, 0.0f);
+  out.ranges.assign(probes.size(), cl_uint2{{0, 0}});
+  std::size_t first = 0;
+  for (std::size_t p = 0; p < probes.size(); ++p) {
+    if (!probes[p]) continue;
+    const Scan& s = *probes[p];
+    out.ranges[p] = {{static_cast<cl_uint>(first), static_cast<cl_uint>(s.points.size())}};
+    for (std::size_t i = 0; i < s.points.size(); ++i) {
+      for (int a = 0; a < 3; ++a) {
+        out.planes[a * plane + first + i] = s.points[i][a];
+        if (s.has_normals()) out.planes[(3 + a) * plane + first + i] = s.normals[i][a];
+      }
+    }
+    first += s.points.size();
+  }
+  return out;
+}
+
+// Per pair: (probe, item) and the initial pose as 12 floats (R row-major, then t).
+struct PairInputs {
+  std::vector<cl_int2> ids;
+  std::vector<float> initial;
+};
+
+PairInputs pair_inputs(const std::vector<MatchPair>& pairs) {
+  PairInputs out;
+  out.ids.resize(pairs.size());
+  out.initial.resize(pairs.size() * 12);
+  for (std::size_t i = 0; i < pairs.size(); ++i) {
+    out.ids[i] = {{static_cast<cl_int>(pairs[i].probe), static_cast<cl_int>(pairs[i].item)}};
+    const Eigen::Matrix3d r = pairs[i].initial.linear();
+    const Eigen::Vector3d t = pairs[i].initial.translation();
+    for (int a = 0; a < 3; ++a) {
+      for (int b = 0; b < 3; ++b) out.initial[i * 12 + a * 3 + b] = static_cast<float>(r(a, b));
+      out.initial[i * 12 + 9 + a] = static_cast<float>(t[a]);
+    }
+  }
+  return out;
+}
+
+// The schedule T_k of every iteration, rounded down to float (never a wider tolerance).
+std::vector<float> tolerance_schedule(const IcpSettings& settings) {
+  std::vector<float> tolerances(static_cast<std::size_t>(std::max(settings.max_iterations, 1)));
+  for (std::size_t k = 0; k < tolerances.size(); ++k) {
+    tolerances[k] = float_at_most(tolerance_at(settings, static_cast<int>(k)));
+  }
+  return tolerances;
+}
+
+MpuIcpParams icp_params(const IcpSettings& settings, std::size_t plane, int bins) {
+  MpuIcpParams prm{};
+  prm.plane = static_cast<mpu_u32>(plane);
+  prm.max_iterations = std::max(settings.max_iterations, 0);
+  prm.schedule_iterations = settings.schedule_iterations;
+  prm.min_translation = static_cast<float>(settings.min_translation_mm);
+  prm.min_rotation = static_cast<float>(settings.min_rotation_rad);
+  prm.min_inliers = static_cast<mpu_u32>(std::min<std::size_t>(settings.min_inliers, 0xffffffffu));
+  prm.probe_normal = settings.normal == CorrespondenceNormal::kProbeNormal ? 1 : 0;
+  prm.tolerance_end = float_at_most(settings.tolerance_end_mm);
+  prm.bins = bins;
+  prm.per_bin = static_cast<float>(bins / std::max(settings.histogram_max_mm, 1e-12));
+  return prm;
+}
+
+// One pair's output record (mpu_abi.h) as a MatchResult; `points`: the probe's point count.
+MatchResult decode_record(const cl_uint* rec, std::size_t stride, const MatchPair& pair,
+                          std::size_t points) {
+  const auto word = [rec](std::size_t k) {
+    float f;
+    std::memcpy(&f, rec + k, sizeof(f));
+    return static_cast<double>(f);
+  };
+  MatchResult r;
+  r.iterations = static_cast<int>(rec[MPU_REC_ITERATIONS]);
+  r.converged = rec[MPU_REC_CONVERGED] != 0;
+  r.pose = pair.initial;  // unmoved when no step was taken
+  if (r.iterations > 0) {
+    Eigen::Matrix3d rot;
+    for (int u = 0; u < 3; ++u) {
+      for (int v = 0; v < 3; ++v) rot(u, v) = word(MPU_REC_POSE + u * 3 + v);
+      r.pose.translation()[u] = word(MPU_REC_POSE + 9 + u);
+    }
+    r.pose.linear() = Eigen::Quaterniond(rot).normalized().matrix();
+  }
+  r.inliers = rec[MPU_REC_INLIERS];
+  r.inlier_fraction =
+      points == 0 ? 0.0 : static_cast<double>(r.inliers) / static_cast<double>(points);
+  r.histogram.assign(rec + kRecord, rec + stride);
+  if (r.inliers > 0) {
+    const double count = static_cast<double>(r.inliers);
+    r.mse_mm2 = word(MPU_REC_SUM_D2) / count;
+    r.mean_mm = word(MPU_REC_SUM_ABS) / count;
+    r.sd_mm = std::sqrt(std::max(0.0, r.mse_mm2 - r.mean_mm * r.mean_mm));
+  }
+  r.score = match_score(r);
+  return r;
+}
+
+}  // namespace
+
 std::vector<MatchResult> OclIcpKernel::run(const OclTemplateArena& arena,
                                            const std::vector<const Scan*>& probes,
                                            const std::vector<MatchPair>& pairs,
@@ -110,54 +238,13 @@ std::vector<MatchResult> OclIcpKernel::run(const OclTemplateArena& arena,
                                        device.name + "' (" +
                                        std::to_string(device.local_mem_bytes) + " bytes)");
   }
-
-  // Probes back to back in planes x, y, z, nx, ny, nz (structure of arrays: a work-item's
-  // lanes load consecutive points at once), each plane padded by kPlanePad so that the lanes past a
-  // probe's last point stay inside the buffer. A probe without normals gets zero normals
-  // (unused by the SDF-gradient normal).
-  std::size_t total = 0;
-  for (const Scan* p : probes) total += p ? p->points.size() : 0;
-  if (total > std::numeric_limits<cl_uint>::max() - kPlanePad) {
-    throw Error(ErrorKind::kUsage, "adaptive: " + std::to_string(total) +
-                                       " probe points in one batch (32-bit offsets)");
-  }
-  const std::size_t plane = total + kPlanePad;
-  std::vector<float> planes(plane * 6, 0.0f);
-  std::vector<cl_uint2> ranges(probes.size(), cl_uint2{{0, 0}});
-  std::size_t first = 0;
-  for (std::size_t p = 0; p < probes.size(); ++p) {
-    if (!probes[p]) continue;
-    const Scan& s = *probes[p];
-    ranges[p] = {{static_cast<cl_uint>(first), static_cast<cl_uint>(s.points.size())}};
-    for (std::size_t i = 0; i < s.points.size(); ++i) {
-      for (int a = 0; a < 3; ++a) {
-        planes[a * plane + first + i] = s.points[i][a];
-        if (s.has_normals()) planes[(3 + a) * plane + first + i] = s.normals[i][a];
-      }
-    }
-    first += s.points.size();
-  }
-  std::vector<cl_int2> ids(pairs.size());
-  std::vector<float> initial(pairs.size() * 12);
-  for (std::size_t i = 0; i < pairs.size(); ++i) {
-    ids[i] = {{static_cast<cl_int>(pairs[i].probe), static_cast<cl_int>(pairs[i].item)}};
-    const Eigen::Matrix3d r = pairs[i].initial.linear();
-    const Eigen::Vector3d t = pairs[i].initial.translation();
-    for (int a = 0; a < 3; ++a) {
-      for (int b = 0; b < 3; ++b) initial[i * 12 + a * 3 + b] = static_cast<float>(r(a, b));
-      initial[i * 12 + 9 + a] = static_cast<float>(t[a]);
-    }
-  }
-  std::vector<float> tolerances(static_cast<std::size_t>(std::max(settings.max_iterations, 1)));
-  for (std::size_t k = 0; k < tolerances.size(); ++k) {
-    tolerances[k] = float_at_most(tolerance_at(settings, static_cast<int>(k)));
-  }
-
-  const ::cl::Buffer d_probe = upload(runtime_, planes, "probe points");
-  const ::cl::Buffer d_ranges = upload(runtime_, ranges, "probe ranges");
-  const ::cl::Buffer d_ids = upload(runtime_, ids, "pairs");
-  const ::cl::Buffer d_initial = upload(runtime_, initial, "initial poses");
-  const ::cl::Buffer d_tol = upload(runtime_, tolerances, "tolerances");
+  const PackedProbes packed = pack_probes(probes);
+  const PairInputs inputs = pair_inputs(pairs);
+  const ::cl::Buffer d_probe = upload(runtime_, packed.planes, "probe points");
+  const ::cl::Buffer d_ranges = upload(runtime_, packed.ranges, "probe ranges");
+  const ::cl::Buffer d_ids = upload(runtime_, inputs.ids, "pairs");
+  const ::cl::Buffer d_initial = upload(runtime_, inputs.initial, "initial poses");
+  const ::cl::Buffer d_tol = upload(runtime_, tolerance_schedule(settings), "tolerances");
   const std::size_t stride = kRecord + static_cast<std::size_t>(bins);
   std::vector<cl_uint> out(pairs.size() * stride);
   cl_int err = CL_SUCCESS;
@@ -168,21 +255,11 @@ std::vector<MatchResult> OclIcpKernel::run(const OclTemplateArena& arena,
   arena.set_apron_args(kernel_, 0);
   cl_uint a = 4;
   kernel_.setArg(a++, d_probe);
-  kernel_.setArg(a++, static_cast<cl_uint>(plane));
   kernel_.setArg(a++, d_ranges);
   kernel_.setArg(a++, d_ids);
   kernel_.setArg(a++, d_initial);
   kernel_.setArg(a++, d_tol);
-  kernel_.setArg(a++, static_cast<cl_int>(std::max(settings.max_iterations, 0)));
-  kernel_.setArg(a++, static_cast<cl_int>(settings.schedule_iterations));
-  kernel_.setArg(a++, static_cast<cl_float>(settings.min_translation_mm));
-  kernel_.setArg(a++, static_cast<cl_float>(settings.min_rotation_rad));
-  kernel_.setArg(a++,
-                 static_cast<cl_uint>(std::min<std::size_t>(settings.min_inliers, 0xffffffffu)));
-  kernel_.setArg(a++, static_cast<cl_int>(settings.normal == CorrespondenceNormal::kProbeNormal));
-  kernel_.setArg(a++, float_at_most(settings.tolerance_end_mm));
-  kernel_.setArg(a++, static_cast<cl_int>(bins));
-  kernel_.setArg(a++, static_cast<cl_float>(bins / std::max(settings.histogram_max_mm, 1e-12)));
+  kernel_.setArg(a++, icp_params(settings, packed.plane, bins));
   kernel_.setArg(a++, d_out);
   kernel_.setArg(a++, ::cl::Local(hist_bytes));
   ::cl::CommandQueue& queue = runtime_.queue();
@@ -195,35 +272,8 @@ std::vector<MatchResult> OclIcpKernel::run(const OclTemplateArena& arena,
 
   std::vector<MatchResult> results(pairs.size());
   for (std::size_t i = 0; i < pairs.size(); ++i) {
-    const cl_uint* rec = out.data() + i * stride;
-    const auto word = [rec](std::size_t k) {
-      float f;
-      std::memcpy(&f, rec + k, sizeof(f));
-      return static_cast<double>(f);
-    };
-    MatchResult& r = results[i];
-    r.iterations = static_cast<int>(rec[12]);
-    r.converged = rec[13] != 0;
-    r.pose = pairs[i].initial;  // unmoved when no step was taken
-    if (r.iterations > 0) {
-      Eigen::Matrix3d rot;
-      for (int u = 0; u < 3; ++u) {
-        for (int v = 0; v < 3; ++v) rot(u, v) = word(static_cast<std::size_t>(u * 3 + v));
-        r.pose.translation()[u] = word(static_cast<std::size_t>(9 + u));
-      }
-      r.pose.linear() = Eigen::Quaterniond(rot).normalized().matrix();
-    }
-    r.inliers = rec[14];
-    const std::size_t n = probes[pairs[i].probe]->points.size();
-    r.inlier_fraction = n == 0 ? 0.0 : static_cast<double>(r.inliers) / static_cast<double>(n);
-    r.histogram.assign(rec + kRecord, rec + stride);
-    if (r.inliers > 0) {
-      const double count = static_cast<double>(r.inliers);
-      r.mse_mm2 = word(15) / count;
-      r.mean_mm = word(16) / count;
-      r.sd_mm = std::sqrt(std::max(0.0, r.mse_mm2 - r.mean_mm * r.mean_mm));
-    }
-    r.score = match_score(r);
+    results[i] = decode_record(out.data() + i * stride, stride, pairs[i],
+                               probes[pairs[i].probe]->points.size());
   }
   return results;
 }

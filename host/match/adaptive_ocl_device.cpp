@@ -128,15 +128,16 @@ const char* sampler_kernel(OclSamplerKind kind) {
   return "sample_points";
 }
 
-constexpr int kSamplerLanes = 16;  // MPU_LANES of sample_points.cl
+constexpr int kSamplerLanes = 16;  // MPU_LANES that sample_points.cl is built with
 
 }  // namespace
 
 OclSampler::OclSampler(cl::Runtime& runtime, OclSamplerKind kind) : runtime_(runtime), kind_(kind) {
   cl_int err = CL_SUCCESS;
   // -w: PoCL warns that float16 arguments of its builtins change the ABI without AVX-512.
-  kernel_ =
-      ::cl::Kernel(runtime.program("sample_points.cl", "-w").program, sampler_kernel(kind), &err);
+  const std::string options = "-w -DMPU_LANES=" + std::to_string(kSamplerLanes);
+  kernel_ = ::cl::Kernel(runtime.program("sample_points.cl", options).program, sampler_kernel(kind),
+                         &err);
   cl::check(err, "clCreateKernel(sample_points)", runtime.device().name);
 }
 
