@@ -17,10 +17,11 @@ namespace mpuface::cli {
 namespace {
 
 struct ServeOptions {
-  std::string gallery, listen = "127.0.0.1:8080", token_file, matcher = "adaptive";
-  double max_body_mb = 64, timeout_s = 30, batch_window_ms = 0, threshold = 0.75;
-  std::size_t max_points = 2'000'000, max_concurrent = 32, max_batch = 64, rerank = 32;
-  std::size_t max_preparations = 0;
+  std::string gallery, listen = "127.0.0.1:8080", token_file;
+  // The defaults are EngineSettings' and ServiceSettings' own (one definition each).
+  EngineSettings engine;
+  service::ServiceSettings service;
+  double max_body_mb = static_cast<double>(service::ServiceSettings{}.max_body_bytes) / (1 << 20);
   bool log_level_given = false;  // without --log-level a service logs at info (a line a request)
 };
 
@@ -88,22 +89,13 @@ int run_serve(const ServeOptions& o, const GlobalOptions& global) {
   pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
 
   const auto [host, port] = parse_listen(o.listen);
-  service::ServiceSettings ss;
+  service::ServiceSettings ss = o.service;
   ss.max_body_bytes = static_cast<std::size_t>(o.max_body_mb * 1024 * 1024);
-  ss.max_points = o.max_points;
-  ss.timeout_s = o.timeout_s;
-  ss.max_concurrent = o.max_concurrent;
+  ss.max_points = o.engine.max_points;  // one limit: the body's parse and the Engine's check
   if (!o.token_file.empty()) ss.token = read_token(o.token_file);
 
-  EngineSettings es;
-  es.matcher = o.matcher;
+  EngineSettings es = o.engine;
   es.device = global.device;
-  es.verify_threshold = o.threshold;
-  es.max_points = o.max_points;
-  es.max_batch = o.max_batch;
-  es.batch_window_ms = o.batch_window_ms;
-  es.rerank = o.rerank;
-  es.max_preparations = o.max_preparations;
   std::unique_ptr<Engine> engine;
   const Status opened = Engine::open(o.gallery, es, engine);
   if (!opened.ok()) throw_status(opened);
@@ -151,39 +143,40 @@ void add_serve_command(CLI::App& app, const GlobalOptions& global, Handler& hand
   cmd->add_option("--max-body-mb", o->max_body_mb, "Largest request body (MiB; larger: 413)")
       ->check(CLI::Range(0.001, 4096.0))
       ->capture_default_str();
-  cmd->add_option("--max-points", o->max_points, "Most points in a scan (more: 413)")
+  cmd->add_option("--max-points", o->engine.max_points, "Most points in a scan (more: 413)")
       ->check(CLI::Range(1, 1'000'000'000))
       ->capture_default_str();
-  cmd->add_option("--timeout-s", o->timeout_s, "Socket read / write timeout (seconds)")
+  cmd->add_option("--timeout-s", o->service.timeout_s, "Socket read / write timeout (seconds)")
       ->check(CLI::Range(0.1, 3600.0))
       ->capture_default_str();
-  cmd->add_option("--max-concurrent", o->max_concurrent,
+  cmd->add_option("--max-concurrent", o->service.max_concurrent,
                   "Scan requests (enroll, identify, verify) handled at once; more get 503 with "
                   "Retry-After: 1")
       ->check(CLI::Range(1, 4096))
       ->capture_default_str();
-  cmd->add_option("--max-batch", o->max_batch,
+  cmd->add_option("--max-batch", o->engine.max_batch,
                   "Most identify probes matched in one batch (1: no batching)")
       ->check(CLI::Range(1, 4096))
       ->capture_default_str();
-  cmd->add_option("--max-preparations", o->max_preparations,
+  cmd->add_option("--max-preparations", o->engine.max_preparations,
                   "Scans prepared at once (landmarks, templates); the rest wait (0: the "
                   "hardware threads; more adds memory and latency, not throughput)")
       ->check(CLI::Range(0, 4096))
       ->capture_default_str();
-  cmd->add_option("--batch-window-ms", o->batch_window_ms,
+  cmd->add_option("--batch-window-ms", o->engine.batch_window_ms,
                   "Wait this long after a batch's first probe for more (0: batch only what "
                   "queued while the previous batch ran)")
       ->check(CLI::Range(0.0, 10000.0))
       ->capture_default_str();
-  cmd->add_option("--matcher", o->matcher,
+  cmd->add_option("--matcher", o->engine.matcher,
                   "adaptive (OpenCL), adaptive-cpu, kdtree, embree-closest or embree-ray")
       ->capture_default_str();
-  cmd->add_option("--rerank", o->rerank,
+  cmd->add_option("--rerank", o->engine.rerank,
                   "Templates matched in full after the sparse screening of every template (0: "
                   "all in full)")
       ->capture_default_str();
-  cmd->add_option("--threshold", o->threshold, "verify: accept when the score reaches this")
+  cmd->add_option("--threshold", o->engine.verify_threshold,
+                  "verify: accept when the score reaches this")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
   CLI::Option* log_level = app.get_option("--log-level");

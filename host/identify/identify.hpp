@@ -9,6 +9,7 @@
 
 #include "bake/template.hpp"
 #include "match/matcher.hpp"
+#include "mpuface/defaults.hpp"
 #include "mpuface/scan.hpp"
 
 namespace mpuface {
@@ -39,7 +40,7 @@ struct IdentifySettings {
   // result of a full match), and ranked ahead of the rest (which keep their screening
   // results, Candidate::refined false). Off (every template fully matched) when rerank is 0 or
   // the gallery has no more than rerank templates. Measured in docs/benchmarks.md.
-  std::size_t rerank = 32;
+  std::size_t rerank = kDefaultRerank;
   std::size_t screen_points = 400;
   int screen_iterations = 12;
   // Start the refinement from the screening's pose instead. Measured: fewer iterations but
@@ -68,16 +69,6 @@ std::vector<std::vector<Candidate>> identify_batch(const Matcher& matcher,
                                                    const LoadedGallery& gallery,
                                                    const std::vector<const Scan*>& probes,
                                                    const IdentifySettings& settings = {});
-
-// The default verification threshold on match_score (score.cpp). Measured with adaptive-cpu
-// (the oracle of "adaptive") on `mpuface synth --subjects 10 --seed 5` (built-in face), frontal1
-// enrolled, the 60 non-profile probes identified with -k 0: 540 impostor scores (max 0.765, p99
-// 0.716) and 60 genuine ones (median 0.92). At 0.75 one impostor pair in 540 passes (0.2 %) and
-// 6 genuine ones in 60 fail (10 %; 3 of them are probes whose landmarks gave a wrong frame and
-// score ~0.1 against every template). Checked on seed 11: 0 of 531 impostors pass (max 0.734);
-// every genuine pair with a sound frame scores >= 0.78, the 7 failures < 0.23. The built-in
-// face's identities are closer than real faces, so its impostor tail is a pessimistic guide.
-inline constexpr double kDefaultVerifyThreshold = 0.75;
 
 struct Verification {
   std::string subject;

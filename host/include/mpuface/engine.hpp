@@ -20,6 +20,7 @@
 #include <string_view>
 #include <vector>
 
+#include "mpuface/defaults.hpp"
 #include "mpuface/scan.hpp"
 
 namespace mpuface {
@@ -55,9 +56,8 @@ struct EngineSettings {
   int threads = 0;     // OpenMP threads of the CPU matchers; 0 = the OpenMP default
   bool create = true;  // create the gallery file when it does not exist
   // verify(): accept when the best score of the subject's templates is at least this (score in
-  // [0, 1], higher = more similar). The default, 0.75, and how it was measured:
-  // identify/identify.hpp.
-  double verify_threshold = 0.75;
+  // [0, 1], higher = more similar). The default, 0.75, and how it was measured: defaults.hpp.
+  double verify_threshold = kDefaultVerifyThreshold;
   std::size_t max_points = 2'000'000;  // a scan with more points is refused (kRefusedInput)
   // Batching of concurrent identifies: probes that are ready while a batch runs wait and go
   // together into the next one (no added latency when the engine is idle). A batch takes at most
@@ -70,9 +70,9 @@ struct EngineSettings {
   // than the cores adds memory (~50 MB a scan) and latency, not throughput. 0 = the hardware
   // threads.
   std::size_t max_preparations = 0;
-  // Two-stage identification for large galleries (identify/identify.hpp): every template scored
-  // with a sparse probe, the rerank best matched in full. 0 = every template matched in full.
-  std::size_t rerank = 32;
+  // Two-stage identification for large galleries: every template scored with a sparse probe,
+  // the rerank best matched in full. 0 = every template matched in full.
+  std::size_t rerank = kDefaultRerank;
 };
 
 struct RankedCandidate {
