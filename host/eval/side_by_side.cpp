@@ -143,6 +143,161 @@ void score_row(MatcherRow& row, const std::vector<const BenchProbe*>& used,
   }
 }
 
+// The gallery's part of the report: items, subjects, cache, template sizes.
+void describe_gallery(SideBySideReport& rep, const BenchGallery& gallery, const Items& items) {
+  rep.gallery_items = items.items.size();
+  rep.distinct_subjects = items.distinct;
+  rep.repeated_gallery = items.items.size() > items.distinct;
+  rep.gallery_from_cache = gallery.from_cache;
+  rep.enroll_seconds = gallery.enroll_seconds;
+  rep.gallery_rejected = gallery.rejected.size();
+  for (const Template& t : gallery.templates) rep.template_kb += t.grid.payload_bytes() / 1024.0;
+  rep.template_kb /= static_cast<double>(gallery.templates.size());
+}
+
+// Probes of the subjects in the gallery (`used`); the prepared ones are matched (`scans`), the
+// failed ones are misses.
+struct UsedProbes {
+  std::vector<const BenchProbe*> used;
+  std::vector<const Scan*> scans;
+};
+
+UsedProbes collect_probes(SideBySideReport& rep, const BenchGallery& gallery, const Items& items,
+                          const std::vector<BenchProbe>& probes) {
+  const std::set<std::string> in_gallery(gallery.subjects.begin(),
+                                         gallery.subjects.begin() + items.distinct);
+  UsedProbes out;
+  double prep_ms = 0;
+  for (const BenchProbe& p : probes) {
+    if (!in_gallery.count(p.subject)) continue;
+    out.used.push_back(&p);
+    if (std::find(rep.categories.begin(), rep.categories.end(), p.category) ==
+        rep.categories.end()) {
+      rep.categories.push_back(p.category);
+    }
+    if (!p.error.empty()) {
+      ++rep.probe_failures;
+      continue;
+    }
+    const std::size_t n = p.scan.points.size();
+    rep.probe_points += static_cast<double>(n);
+    rep.probe_points_min = out.scans.empty() ? n : std::min(rep.probe_points_min, n);
+    rep.probe_points_max = std::max(rep.probe_points_max, n);
+    prep_ms += p.prep_ms;
+    out.scans.push_back(&p.scan);
+  }
+  rep.probes = out.used.size();
+  if (!out.scans.empty()) {
+    rep.probe_points /= static_cast<double>(out.scans.size());
+    rep.probe_prep_ms = prep_ms / static_cast<double>(out.scans.size());
+  }
+  return out;
+}
+
+// Every matcher row on every pair (and the basin study when asked); a row's error is kept.
+void run_rows(SideBySideReport& rep, const SideBySideSettings& s, const MatcherFactory& factory,
+              const BenchGallery& gallery, const Items& items, const UsedProbes& probes,
+              const std::vector<MatchPair>& pairs, const BenchProgress& progress) {
+  std::vector<BasinCase> basin_cases;
+  if (s.basin) {
+    for (std::size_t i = 0; i < items.distinct; ++i) {
+      const float spacing = static_cast<float>(s.basin_settings.probe_spacing_mm);
+      basin_cases.push_back(
+          {i, spacing > 0 ? resample_uniform(gallery.scans[i], spacing) : gallery.scans[i]});
+    }
+  }
+  for (MatcherRow& row : rep.rows) {
+    if (progress) progress("match " + row.name, 0, 1);
+    std::unique_ptr<Matcher> m;
+    std::vector<MatchResult> results;
+    try {
+      results = time_matcher(factory, row, s, items, probes.scans, pairs, m);
+    } catch (const std::exception& e) {
+      row.error = e.what();
+      if (progress) progress("match " + row.name, 1, 1);
+      continue;
+    }
+    if (progress) progress("match " + row.name, 1, 1);
+    score_row(row, probes.used, results, items, gallery.subjects);
+    if (!s.basin) continue;
+    if (progress) progress("basin " + row.name, 0, 1);
+    IcpSettings icp = s.icp;
+    icp.normal = row.normal;
+    try {
+      row.basin = run_basin(*m, basin_cases, s.basin_settings, icp);
+      row.has_basin = true;
+    } catch (const std::exception& e) {
+      row.basin_error = e.what();
+    }
+    if (progress) progress("basin " + row.name, 1, 1);
+  }
+}
+
+// The kd-tree reference: the listed "kdtree" row (returned), else kdtree timed on a strided
+// subset of the pairs (nullptr returned).
+const MatcherRow* kdtree_reference(SideBySideReport& rep, const SideBySideSettings& s,
+                                   const Items& items, const UsedProbes& probes,
+                                   const std::vector<MatchPair>& pairs,
+                                   const BenchProgress& progress) {
+  auto listed = std::find_if(rep.rows.begin(), rep.rows.end(), [](const MatcherRow& r) {
+    return r.matcher == "kdtree" && r.normal == CorrespondenceNormal::kSdfGradient;
+  });
+  rep.kdtree_listed = listed != rep.rows.end();
+  if (rep.kdtree_listed) {
+    rep.kdtree_reference_pairs = listed->pairs;
+    rep.kdtree_ms_per_match = listed->error.empty() ? listed->ms_per_match : 0.0;
+    rep.kdtree_cpu_ms_per_match = listed->error.empty() ? listed->cpu_ms_per_match : 0.0;
+    return &*listed;
+  }
+  if (pairs.empty() || s.kdtree_reference_pairs == 0) return nullptr;
+  const std::size_t stride = std::max<std::size_t>(1, pairs.size() / s.kdtree_reference_pairs);
+  std::vector<MatchPair> subset;
+  for (std::size_t k = 0; k < pairs.size() && subset.size() < s.kdtree_reference_pairs;
+       k += stride) {
+    subset.push_back(pairs[k]);
+  }
+  if (progress) progress("match kdtree (reference subset)", 0, 1);
+  MatcherRow ref;
+  ref.matcher = "kdtree";
+  std::unique_ptr<Matcher> m;
+  try {
+    time_matcher(make_matcher, ref, s, items, probes.scans, subset, m);
+    rep.kdtree_reference_pairs = subset.size();
+    rep.kdtree_ms_per_match = ref.ms_per_match;
+    rep.kdtree_cpu_ms_per_match = ref.cpu_ms_per_match;
+  } catch (const std::exception&) {
+    rep.kdtree_ms_per_match = rep.kdtree_cpu_ms_per_match = 0;  // no reference: ratios stay 0
+  }
+  if (progress) progress("match kdtree (reference subset)", 1, 1);
+  return nullptr;
+}
+
+void fill_ratios(SideBySideReport& rep, const MatcherRow* kdtree_row) {
+  for (MatcherRow& row : rep.rows) {
+    if (row.error.empty() && row.ms_per_match > 0 && rep.kdtree_ms_per_match > 0) {
+      row.ratio_vs_kdtree = &row == kdtree_row ? 1.0 : rep.kdtree_ms_per_match / row.ms_per_match;
+      if (row.cpu_ms_per_match > 0) {
+        row.cpu_ratio_vs_kdtree =
+            &row == kdtree_row ? 1.0 : rep.kdtree_cpu_ms_per_match / row.cpu_ms_per_match;
+      }
+    }
+  }
+}
+
+// The CPU, or the OpenCL device when an "adaptive" row ran.
+std::string report_device(const SideBySideReport& rep, const SideBySideSettings& s) {
+  for (const MatcherRow& row : rep.rows) {
+    if (row.matcher != "adaptive") continue;
+    try {
+      const cl::DeviceInfo d = cl::select_device(s.device);
+      return "opencl: " + d.name + " (" + d.platform + ")";
+    } catch (const std::exception& e) {
+      return std::string("opencl: unavailable (") + e.what() + ")";
+    }
+  }
+  return "cpu: " + cpu_name();
+}
+
 }  // namespace
 
 SideBySideReport run_side_by_side(const BenchGallery& gallery,
@@ -158,139 +313,17 @@ SideBySideReport run_side_by_side(const BenchGallery& gallery,
   rep.iterations = s.icp.max_iterations;
   const MatcherFactory factory = s.factory ? s.factory : MatcherFactory(make_matcher);
   const Items items = make_items(gallery, s.gallery_size);
-  rep.gallery_items = items.items.size();
-  rep.distinct_subjects = items.distinct;
-  rep.repeated_gallery = items.items.size() > items.distinct;
-  rep.gallery_from_cache = gallery.from_cache;
-  rep.enroll_seconds = gallery.enroll_seconds;
-  rep.gallery_rejected = gallery.rejected.size();
-  for (const Template& t : gallery.templates) rep.template_kb += t.grid.payload_bytes() / 1024.0;
-  rep.template_kb /= static_cast<double>(gallery.templates.size());
+  describe_gallery(rep, gallery, items);
   rep.basin = s.basin_settings;
-
-  // Probes of the subjects in the gallery; prepared ones are matched, failed ones are misses.
-  const std::set<std::string> in_gallery(gallery.subjects.begin(),
-                                         gallery.subjects.begin() + items.distinct);
-  std::vector<const BenchProbe*> used;
-  std::vector<const Scan*> scans;
-  double prep_ms = 0;
-  for (const BenchProbe& p : probes) {
-    if (!in_gallery.count(p.subject)) continue;
-    used.push_back(&p);
-    if (std::find(rep.categories.begin(), rep.categories.end(), p.category) ==
-        rep.categories.end()) {
-      rep.categories.push_back(p.category);
-    }
-    if (!p.error.empty()) {
-      ++rep.probe_failures;
-      continue;
-    }
-    const std::size_t n = p.scan.points.size();
-    rep.probe_points += static_cast<double>(n);
-    rep.probe_points_min = scans.empty() ? n : std::min(rep.probe_points_min, n);
-    rep.probe_points_max = std::max(rep.probe_points_max, n);
-    prep_ms += p.prep_ms;
-    scans.push_back(&p.scan);
-  }
-  rep.probes = used.size();
-  if (!scans.empty()) {
-    rep.probe_points /= static_cast<double>(scans.size());
-    rep.probe_prep_ms = prep_ms / static_cast<double>(scans.size());
-  }
+  const UsedProbes used = collect_probes(rep, gallery, items, probes);
   std::vector<MatchPair> pairs;
-  for (std::size_t p = 0; p < scans.size(); ++p) {
+  for (std::size_t p = 0; p < used.scans.size(); ++p) {
     for (std::size_t i = 0; i < items.items.size(); ++i) pairs.push_back({p, i, {}});
   }
   for (MatchPair& pair : pairs) pair.initial = Eigen::Isometry3d::Identity();
-
-  std::vector<BasinCase> basin_cases;
-  if (s.basin) {
-    for (std::size_t i = 0; i < items.distinct; ++i) {
-      const float spacing = static_cast<float>(s.basin_settings.probe_spacing_mm);
-      basin_cases.push_back(
-          {i, spacing > 0 ? resample_uniform(gallery.scans[i], spacing) : gallery.scans[i]});
-    }
-  }
-
-  for (MatcherRow& row : rep.rows) {
-    if (progress) progress("match " + row.name, 0, 1);
-    std::unique_ptr<Matcher> m;
-    std::vector<MatchResult> results;
-    try {
-      results = time_matcher(factory, row, s, items, scans, pairs, m);
-    } catch (const std::exception& e) {
-      row.error = e.what();
-      if (progress) progress("match " + row.name, 1, 1);
-      continue;
-    }
-    if (progress) progress("match " + row.name, 1, 1);
-    score_row(row, used, results, items, gallery.subjects);
-    if (s.basin) {
-      if (progress) progress("basin " + row.name, 0, 1);
-      IcpSettings icp = s.icp;
-      icp.normal = row.normal;
-      try {
-        row.basin = run_basin(*m, basin_cases, s.basin_settings, icp);
-        row.has_basin = true;
-      } catch (const std::exception& e) {
-        row.basin_error = e.what();
-      }
-      if (progress) progress("basin " + row.name, 1, 1);
-    }
-  }
-
-  // The kd-tree reference: the listed "kdtree" row, else kdtree timed on a strided subset.
-  auto listed = std::find_if(rep.rows.begin(), rep.rows.end(), [](const MatcherRow& r) {
-    return r.matcher == "kdtree" && r.normal == CorrespondenceNormal::kSdfGradient;
-  });
-  rep.kdtree_listed = listed != rep.rows.end();
-  if (rep.kdtree_listed) {
-    rep.kdtree_reference_pairs = listed->pairs;
-    rep.kdtree_ms_per_match = listed->error.empty() ? listed->ms_per_match : 0.0;
-    rep.kdtree_cpu_ms_per_match = listed->error.empty() ? listed->cpu_ms_per_match : 0.0;
-  } else if (!pairs.empty() && s.kdtree_reference_pairs > 0) {
-    const std::size_t stride = std::max<std::size_t>(1, pairs.size() / s.kdtree_reference_pairs);
-    std::vector<MatchPair> subset;
-    for (std::size_t k = 0; k < pairs.size() && subset.size() < s.kdtree_reference_pairs;
-         k += stride) {
-      subset.push_back(pairs[k]);
-    }
-    if (progress) progress("match kdtree (reference subset)", 0, 1);
-    MatcherRow ref;
-    ref.matcher = "kdtree";
-    std::unique_ptr<Matcher> m;
-    try {
-      time_matcher(make_matcher, ref, s, items, scans, subset, m);
-      rep.kdtree_reference_pairs = subset.size();
-      rep.kdtree_ms_per_match = ref.ms_per_match;
-      rep.kdtree_cpu_ms_per_match = ref.cpu_ms_per_match;
-    } catch (const std::exception&) {
-      rep.kdtree_ms_per_match = rep.kdtree_cpu_ms_per_match = 0;  // no reference: ratios stay 0
-    }
-    if (progress) progress("match kdtree (reference subset)", 1, 1);
-  }
-  const MatcherRow* kdtree_row = rep.kdtree_listed ? &*listed : nullptr;
-  for (MatcherRow& row : rep.rows) {
-    if (row.error.empty() && row.ms_per_match > 0 && rep.kdtree_ms_per_match > 0) {
-      row.ratio_vs_kdtree = &row == kdtree_row ? 1.0 : rep.kdtree_ms_per_match / row.ms_per_match;
-      if (row.cpu_ms_per_match > 0) {
-        row.cpu_ratio_vs_kdtree =
-            &row == kdtree_row ? 1.0 : rep.kdtree_cpu_ms_per_match / row.cpu_ms_per_match;
-      }
-    }
-  }
-
-  rep.device = "cpu: " + cpu_name();
-  for (const MatcherRow& row : rep.rows) {
-    if (row.matcher != "adaptive") continue;
-    try {
-      const cl::DeviceInfo d = cl::select_device(s.device);
-      rep.device = "opencl: " + d.name + " (" + d.platform + ")";
-    } catch (const std::exception& e) {
-      rep.device = std::string("opencl: unavailable (") + e.what() + ")";
-    }
-    break;
-  }
+  run_rows(rep, s, factory, gallery, items, used, pairs, progress);
+  fill_ratios(rep, kdtree_reference(rep, s, items, used, pairs, progress));
+  rep.device = report_device(rep, s);
   rep.peak_rss_mb = peak_rss_mb();
   return rep;
 }
