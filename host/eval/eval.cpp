@@ -16,6 +16,7 @@
 
 #include "cl/devices.hpp"
 #include "core/clock.hpp"
+#include "eval/eval_match.hpp"
 #include "eval/protocol.hpp"
 #include "identify/identify.hpp"
 #include "mpuface/error.hpp"
@@ -93,71 +94,6 @@ std::string stem_of(const std::string& path) {
   return std::filesystem::path(path).stem().string();
 }
 
-// The matcher on every (acquired probe x template) pair, in chunks of probes so that progress
-// shows; NaN rows for the probes that were not acquired.
-void run_matcher(MatcherEval& m, const EvalSettings& s, const std::vector<GalleryItem>& items,
-                 const std::vector<BenchProbe>& probes, const EvalProgress& progress) {
-  const MatcherOptions options{s.device, s.threads};
-  std::unique_ptr<Matcher> matcher = make_matcher(m.name, options);
-  matcher->prepare(items);
-  std::vector<std::size_t> rows;
-  std::vector<const Scan*> scans;
-  for (std::size_t i = 0; i < probes.size(); ++i) {
-    if (!probes[i].error.empty()) continue;
-    rows.push_back(i);
-    scans.push_back(&probes[i].scan);
-  }
-  const std::size_t cols = items.size();
-  m.scores.scores.assign(probes.size() * cols, std::numeric_limits<double>::quiet_NaN());
-  if (!scans.empty() && cols > 0) {
-    matcher->match_batch(scans, {{0, 0, Eigen::Isometry3d::Identity()}}, s.icp);  // warm-up
-  }
-  // Chunks of about 2,000 pairs: one OpenCL launch each, and a progress step.
-  const std::size_t chunk = std::max<std::size_t>(1, 2000 / std::max<std::size_t>(cols, 1));
-  const std::string stage = "match " + m.name;
-  if (progress) progress(stage, 0, scans.size());
-  double wall = 0, cpu = 0;
-  for (std::size_t first = 0; first < scans.size(); first += chunk) {
-    const std::size_t last = std::min(scans.size(), first + chunk);
-    std::vector<MatchPair> pairs;
-    pairs.reserve((last - first) * cols);
-    for (std::size_t p = first; p < last; ++p) {
-      for (std::size_t g = 0; g < cols; ++g) pairs.push_back({p, g, Eigen::Isometry3d::Identity()});
-    }
-    const double cpu0 = process_cpu_ms();
-    const auto t0 = Clock::now();
-    const std::vector<MatchResult> results = matcher->match_batch(scans, pairs, s.icp);
-    wall += seconds_since(t0);
-    cpu += process_cpu_ms() - cpu0;
-    for (std::size_t k = 0; k < pairs.size(); ++k) {
-      m.scores.scores[rows[pairs[k].probe] * cols + pairs[k].item] = results[k].score;
-    }
-    m.pairs += pairs.size();
-    if (progress) progress(stage, last, scans.size());
-  }
-  m.wall_s = wall;
-  if (m.pairs > 0) {
-    m.ms_per_match = 1000.0 * wall / static_cast<double>(m.pairs);
-    m.cpu_ms_per_match = cpu / static_cast<double>(m.pairs);
-  }
-}
-
-void score(MatcherEval& m, const EvalReport& r, const EvalSettings& s) {
-  m.ranks = probe_ranks(m.scores);
-  std::vector<std::size_t> all(r.probes.size());
-  for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
-  m.all = identification(m.ranks, all, s.max_rank);
-  for (const std::string& c : r.categories) {
-    std::vector<std::size_t> rows;
-    for (std::size_t i = 0; i < r.probes.size(); ++i) {
-      if (r.probes[i].category == c) rows.push_back(i);
-    }
-    m.categories[c] = identification(m.ranks, rows, s.max_rank);
-  }
-  m.verify = verification(m.scores);
-  m.histograms = score_histograms(m.scores, s.histogram_bins);
-}
-
 // The gallery scans of `dir` (its own protocol) appended as distractor identities.
 void add_distractors(BenchGallery& g, const std::filesystem::path& dir, const EvalSettings& s,
                      const EvalProgress& progress) {
@@ -179,35 +115,6 @@ void add_distractors(BenchGallery& g, const std::filesystem::path& dir, const Ev
   for (const std::string& why : d.rejected) g.rejected.push_back(prefix + "/" + why);
 }
 
-// Rank-1 against the first N gallery columns, for each N asked for (at most the gallery).
-void score_scale(EvalReport& r, const EvalSettings& s) {
-  for (const MatcherEval& m : r.matchers) {
-    if (!m.error.empty()) continue;
-    for (const std::size_t wanted : s.gallery_sizes) {
-      const std::size_t n = std::min(wanted, m.scores.cols());
-      ScoreMatrix sub;
-      sub.probe_labels = m.scores.probe_labels;
-      sub.probe_subjects = m.scores.probe_subjects;
-      sub.gallery_labels.assign(m.scores.gallery_labels.begin(),
-                                m.scores.gallery_labels.begin() + n);
-      sub.gallery_subjects.assign(m.scores.gallery_subjects.begin(),
-                                  m.scores.gallery_subjects.begin() + n);
-      sub.scores.reserve(sub.rows() * n);
-      for (std::size_t p = 0; p < sub.rows(); ++p) {
-        for (std::size_t g = 0; g < n; ++g) sub.scores.push_back(m.scores.at(p, g));
-      }
-      std::vector<std::size_t> all(sub.rows());
-      for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
-      ScaleRow row;
-      row.matcher = m.name;
-      row.gallery_size = n;
-      row.id = identification(probe_ranks(sub), all, s.max_rank);
-      row.ms_per_probe = m.ms_per_match * static_cast<double>(n);
-      r.scale.push_back(std::move(row));
-    }
-  }
-}
-
 }  // namespace
 
 std::string category_label(const std::string& category) {
@@ -217,35 +124,17 @@ std::string category_label(const std::string& category) {
   return category;
 }
 
-EvalReport run_eval(const EvalSettings& s, const EvalProgress& progress) {
-  if (s.matchers.empty()) throw Error(ErrorKind::kUsage, "eval: no matchers given (--matchers)");
-  const std::vector<std::string> known = matcher_names();
-  for (const std::string& name : s.matchers) {
-    if (std::find(known.begin(), known.end(), name) == known.end()) {
-      make_matcher(name);  // throws Error(kUsage) listing the known names
-    }
-  }
-  if (s.threads > 0) omp_set_num_threads(s.threads);
-  EvalReport r;
-  r.dataset = s.dataset.string();
-  r.started_utc = utc_now();
-  r.version = std::string("mpuface ") + MPUFACE_VERSION + " (" + MPUFACE_GIT_DESCRIBE + ")";
-  r.threads = s.threads > 0 ? s.threads : omp_get_max_threads();
-  read_dataset_json(s.dataset, r);
-  auto t0 = Clock::now();
-  const Protocol protocol =
-      make_protocol(s.dataset, s.gallery_category, s.probe_categories, s.use_manifest_roles);
-  r.protocol = protocol.description;
-  std::filesystem::path cache = s.dataset;
-  if (!writable(cache)) {
-    cache = s.cache_dir;
-    std::filesystem::create_directories(cache);
-  }
+namespace {
 
-  // Enrollment (failures to enroll are counted; their subjects' probes have no mate).
+// The protocol's gallery enrolled (failures to enroll are counted; their subjects' probes have no
+// mate), with the distractor folders' gallery scans appended.
+BenchGallery enroll_gallery(EvalReport& r, const EvalSettings& s, const Protocol& protocol,
+                            const std::filesystem::path& cache, const EvalProgress& progress,
+                            std::size_t& own_templates) {
+  const auto t0 = Clock::now();
   BenchGallery gallery = load_gallery_jobs(protocol.gallery, cache, "eval_gallery", "eval gallery",
                                            s.enroll, progress, false);
-  const std::size_t own_templates = gallery.templates.size();
+  own_templates = gallery.templates.size();
   for (const std::filesystem::path& dir : s.distractors) add_distractors(gallery, dir, s, progress);
   r.stages.push_back({gallery.from_cache ? "enroll (cached)" : "enroll", seconds_since(t0)});
   r.distractor_templates = gallery.templates.size() - own_templates;
@@ -258,27 +147,45 @@ EvalReport run_eval(const EvalSettings& s, const EvalProgress& progress) {
                     (r.failed_to_enroll.empty() ? std::string() : r.failed_to_enroll.front()) +
                     ")");
   }
+  return gallery;
+}
 
-  // Probes: the upper-face crops, and the whole faces when a classic matcher runs.
-  const bool need_crop = std::any_of(s.matchers.begin(), s.matchers.end(),
-                                     [](const std::string& n) { return !matcher_whole_face(n); });
+// The probes as the matchers take them: the upper-face crops, and the whole faces (probes and
+// gallery scans) when a classic matcher runs.
+struct ProbeSets {
+  std::vector<BenchProbe> cropped, whole, gallery_whole;
+  bool need_crop = false;
+  const std::vector<BenchProbe>& main() const { return need_crop ? cropped : whole; }
+};
+
+ProbeSets prepare_probes(EvalReport& r, const EvalSettings& s, const Protocol& protocol,
+                         const std::filesystem::path& cache, const EvalProgress& progress) {
+  ProbeSets out;
+  out.need_crop = std::any_of(s.matchers.begin(), s.matchers.end(),
+                              [](const std::string& n) { return !matcher_whole_face(n); });
   const bool need_whole = std::any_of(s.matchers.begin(), s.matchers.end(),
                                       [](const std::string& n) { return matcher_whole_face(n); });
-  t0 = Clock::now();
-  std::vector<BenchProbe> cropped, whole, gallery_whole;
-  if (need_crop) cropped = load_probe_jobs(protocol.probes, cache, s.probe, progress, "probes");
+  const auto t0 = Clock::now();
+  if (out.need_crop) {
+    out.cropped = load_probe_jobs(protocol.probes, cache, s.probe, progress, "probes");
+  }
   if (need_whole) {
     ProbeSettings ws = s.probe;
     ws.upper_face_only = false;
     ws.spacing_mm = s.whole_probe_spacing_mm;
-    whole = load_probe_jobs(protocol.probes, cache, ws, progress, "probes (whole face)");
+    out.whole = load_probe_jobs(protocol.probes, cache, ws, progress, "probes (whole face)");
     std::vector<ProbeJob> jobs;
     for (const EnrollJob& j : protocol.gallery) jobs.push_back({j.subject, "", j.path});
     ws.spacing_mm = s.whole_gallery_spacing_mm;
-    gallery_whole = load_probe_jobs(jobs, cache, ws, progress, "gallery (whole face)");
+    out.gallery_whole = load_probe_jobs(jobs, cache, ws, progress, "gallery (whole face)");
   }
   r.stages.push_back({"probes", seconds_since(t0)});
-  const std::vector<BenchProbe>& main = need_crop ? cropped : whole;
+  return out;
+}
+
+// One outcome a probe (acquired or not, with a mate in the gallery or not) and the mean points.
+void record_probes(EvalReport& r, const std::vector<BenchProbe>& main,
+                   const BenchGallery& gallery) {
   r.categories = ordered_categories(main);
   double points = 0;
   std::size_t acquired = 0;
@@ -300,22 +207,33 @@ EvalReport run_eval(const EvalSettings& s, const EvalProgress& progress) {
     r.probes.push_back(std::move(o));
   }
   r.probe_points = acquired ? points / static_cast<double>(acquired) : 0;
+}
 
-  // Gallery items: templates with their registered (cropped) scans, or the whole faces.
+// Gallery items: templates with their registered (cropped) scans, or with the whole faces.
+struct GalleryItems {
+  std::vector<GalleryItem> cropped, whole;
+};
+
+GalleryItems gallery_items(const BenchGallery& gallery,
+                           const std::vector<BenchProbe>& gallery_whole) {
   std::map<std::string, const Scan*> whole_by_path;
   for (const BenchProbe& g : gallery_whole) {
     if (g.error.empty()) whole_by_path[std::filesystem::path(g.path).filename().string()] = &g.scan;
   }
   static const Scan kEmpty;
-  std::vector<GalleryItem> cropped_items, whole_items;
+  GalleryItems out;
   for (std::size_t i = 0; i < gallery.templates.size(); ++i) {
-    cropped_items.push_back({&gallery.templates[i], &gallery.scans[i]});
+    out.cropped.push_back({&gallery.templates[i], &gallery.scans[i]});
     const std::string file = std::filesystem::path(gallery.sources[i]).filename().string();
     const auto it = whole_by_path.find(file);
-    whole_items.push_back(
-        {&gallery.templates[i], it == whole_by_path.end() ? &kEmpty : it->second});
+    out.whole.push_back({&gallery.templates[i], it == whole_by_path.end() ? &kEmpty : it->second});
   }
+  return out;
+}
 
+// The score matrix's labels: a row a probe, a column a template.
+ScoreMatrix labelled_matrix(const EvalReport& r, const BenchGallery& gallery,
+                            std::size_t own_templates) {
   ScoreMatrix base;
   for (const ProbeOutcome& o : r.probes) {
     base.probe_labels.push_back(o.label);
@@ -330,14 +248,56 @@ EvalReport run_eval(const EvalSettings& s, const EvalProgress& progress) {
     base.gallery_labels.push_back(label);
     base.gallery_subjects.push_back(gallery.subjects[i]);
   }
+  return base;
+}
+
+std::string eval_device(const EvalSettings& s) {
+  if (std::find(s.matchers.begin(), s.matchers.end(), "adaptive") == s.matchers.end()) {
+    return "cpu";
+  }
+  try {
+    const cl::DeviceInfo d = cl::select_device(s.device);
+    return "opencl: " + d.name + " (" + d.platform + ")";
+  } catch (const std::exception& e) {
+    return std::string("opencl: unavailable (") + e.what() + ")";
+  }
+}
+
+}  // namespace
+
+EvalReport run_eval(const EvalSettings& s, const EvalProgress& progress) {
+  if (s.matchers.empty()) throw Error(ErrorKind::kUsage, "eval: no matchers given (--matchers)");
+  for (const std::string& name : s.matchers) matcher_info(name);  // Error(kUsage) when unknown
+  if (s.threads > 0) omp_set_num_threads(s.threads);
+  EvalReport r;
+  r.dataset = s.dataset.string();
+  r.started_utc = utc_now();
+  r.version = std::string("mpuface ") + MPUFACE_VERSION + " (" + MPUFACE_GIT_DESCRIBE + ")";
+  r.threads = s.threads > 0 ? s.threads : omp_get_max_threads();
+  read_dataset_json(s.dataset, r);
+  const Protocol protocol =
+      make_protocol(s.dataset, s.gallery_category, s.probe_categories, s.use_manifest_roles);
+  r.protocol = protocol.description;
+  std::filesystem::path cache = s.dataset;
+  if (!writable(cache)) {
+    cache = s.cache_dir;
+    std::filesystem::create_directories(cache);
+  }
+  std::size_t own_templates = 0;
+  const BenchGallery gallery = enroll_gallery(r, s, protocol, cache, progress, own_templates);
+  const ProbeSets probes = prepare_probes(r, s, protocol, cache, progress);
+  record_probes(r, probes.main(), gallery);
+  const GalleryItems items = gallery_items(gallery, probes.gallery_whole);
+  const ScoreMatrix base = labelled_matrix(r, gallery, own_templates);
   for (const std::string& name : s.matchers) {
     MatcherEval m;
     m.name = name;
     m.scores = base;
-    t0 = Clock::now();
+    const auto t0 = Clock::now();
     const bool classic = matcher_whole_face(name);
     try {
-      run_matcher(m, s, classic ? whole_items : cropped_items, classic ? whole : cropped, progress);
+      run_matcher(m, s, classic ? items.whole : items.cropped,
+                  classic ? probes.whole : probes.cropped, progress);
       // A probe acquired for one probe set but not the other is a miss for the matcher whose
       // set lost it: its row stays NaN.
       score(m, r, s);
@@ -347,17 +307,8 @@ EvalReport run_eval(const EvalSettings& s, const EvalProgress& progress) {
     r.stages.push_back({"match " + name, seconds_since(t0)});
     r.matchers.push_back(std::move(m));
   }
-
   if (!s.gallery_sizes.empty()) score_scale(r, s);
-  r.device = "cpu";
-  if (std::find(s.matchers.begin(), s.matchers.end(), "adaptive") != s.matchers.end()) {
-    try {
-      const cl::DeviceInfo d = cl::select_device(s.device);
-      r.device = "opencl: " + d.name + " (" + d.platform + ")";
-    } catch (const std::exception& e) {
-      r.device = std::string("opencl: unavailable (") + e.what() + ")";
-    }
-  }
+  r.device = eval_device(s);
   return r;
 }
 

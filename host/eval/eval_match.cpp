@@ -1,0 +1,119 @@
+// The matching and scoring steps of run_eval (eval.cpp): every matcher on all pairs, and the
+// metrics per category, over all probes and by gallery size.
+#include "eval/eval_match.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <limits>
+
+#include "core/clock.hpp"
+#include "eval/metrics.hpp"
+#include "match/matcher.hpp"
+
+namespace mpuface::eval {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+}  // namespace
+
+// The matcher on every (acquired probe x template) pair, in chunks of probes so that progress
+// shows; NaN rows for the probes that were not acquired.
+void run_matcher(MatcherEval& m, const EvalSettings& s, const std::vector<GalleryItem>& items,
+                 const std::vector<BenchProbe>& probes, const EvalProgress& progress) {
+  const MatcherOptions options{s.device, s.threads};
+  std::unique_ptr<Matcher> matcher = make_matcher(m.name, options);
+  matcher->prepare(items);
+  std::vector<std::size_t> rows;
+  std::vector<const Scan*> scans;
+  for (std::size_t i = 0; i < probes.size(); ++i) {
+    if (!probes[i].error.empty()) continue;
+    rows.push_back(i);
+    scans.push_back(&probes[i].scan);
+  }
+  const std::size_t cols = items.size();
+  m.scores.scores.assign(probes.size() * cols, std::numeric_limits<double>::quiet_NaN());
+  if (!scans.empty() && cols > 0) {
+    matcher->match_batch(scans, {{0, 0, Eigen::Isometry3d::Identity()}}, s.icp);  // warm-up
+  }
+  // Chunks of about 2,000 pairs: one OpenCL launch each, and a progress step.
+  const std::size_t chunk = std::max<std::size_t>(1, 2000 / std::max<std::size_t>(cols, 1));
+  const std::string stage = "match " + m.name;
+  if (progress) progress(stage, 0, scans.size());
+  double wall = 0, cpu = 0;
+  for (std::size_t first = 0; first < scans.size(); first += chunk) {
+    const std::size_t last = std::min(scans.size(), first + chunk);
+    std::vector<MatchPair> pairs;
+    pairs.reserve((last - first) * cols);
+    for (std::size_t p = first; p < last; ++p) {
+      for (std::size_t g = 0; g < cols; ++g) pairs.push_back({p, g, Eigen::Isometry3d::Identity()});
+    }
+    const double cpu0 = process_cpu_ms();
+    const auto t0 = Clock::now();
+    const std::vector<MatchResult> results = matcher->match_batch(scans, pairs, s.icp);
+    wall += seconds_since(t0);
+    cpu += process_cpu_ms() - cpu0;
+    for (std::size_t k = 0; k < pairs.size(); ++k) {
+      m.scores.scores[rows[pairs[k].probe] * cols + pairs[k].item] = results[k].score;
+    }
+    m.pairs += pairs.size();
+    if (progress) progress(stage, last, scans.size());
+  }
+  m.wall_s = wall;
+  if (m.pairs > 0) {
+    m.ms_per_match = 1000.0 * wall / static_cast<double>(m.pairs);
+    m.cpu_ms_per_match = cpu / static_cast<double>(m.pairs);
+  }
+}
+
+void score(MatcherEval& m, const EvalReport& r, const EvalSettings& s) {
+  m.ranks = probe_ranks(m.scores);
+  std::vector<std::size_t> all(r.probes.size());
+  for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
+  m.all = identification(m.ranks, all, s.max_rank);
+  for (const std::string& c : r.categories) {
+    std::vector<std::size_t> rows;
+    for (std::size_t i = 0; i < r.probes.size(); ++i) {
+      if (r.probes[i].category == c) rows.push_back(i);
+    }
+    m.categories[c] = identification(m.ranks, rows, s.max_rank);
+  }
+  m.verify = verification(m.scores);
+  m.histograms = score_histograms(m.scores, s.histogram_bins);
+}
+
+// Rank-1 against the first N gallery columns, for each N asked for (at most the gallery).
+void score_scale(EvalReport& r, const EvalSettings& s) {
+  for (const MatcherEval& m : r.matchers) {
+    if (!m.error.empty()) continue;
+    for (const std::size_t wanted : s.gallery_sizes) {
+      const std::size_t n = std::min(wanted, m.scores.cols());
+      ScoreMatrix sub;
+      sub.probe_labels = m.scores.probe_labels;
+      sub.probe_subjects = m.scores.probe_subjects;
+      sub.gallery_labels.assign(m.scores.gallery_labels.begin(),
+                                m.scores.gallery_labels.begin() + n);
+      sub.gallery_subjects.assign(m.scores.gallery_subjects.begin(),
+                                  m.scores.gallery_subjects.begin() + n);
+      sub.scores.reserve(sub.rows() * n);
+      for (std::size_t p = 0; p < sub.rows(); ++p) {
+        for (std::size_t g = 0; g < n; ++g) sub.scores.push_back(m.scores.at(p, g));
+      }
+      std::vector<std::size_t> all(sub.rows());
+      for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
+      ScaleRow row;
+      row.matcher = m.name;
+      row.gallery_size = n;
+      row.id = identification(probe_ranks(sub), all, s.max_rank);
+      row.ms_per_probe = m.ms_per_match * static_cast<double>(n);
+      r.scale.push_back(std::move(row));
+    }
+  }
+}
+
+}  // namespace mpuface::eval
