@@ -15,6 +15,7 @@
 // Bricks are numbered in index order (x fastest) and each is written by one OpenMP thread, so the
 // output does not depend on the thread count.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <utility>
@@ -79,25 +80,19 @@ std::pair<double, bool> distance_at(const Implicit& f, const Eigen::Vector3d& x0
   return {std::clamp(d, -band, band), true};
 }
 
-}  // namespace
+using Dims = std::array<std::int64_t, 3>;  // bricks along x, y, z
 
-TemplateGrid bake(const Implicit& f, const std::vector<Eigen::Vector3f>& samples,
-                  const BakeSettings& settings) {
-  check_settings(samples, settings);
+// 1. Box: the samples' bounding box plus the margin, the origin on the world brick lattice.
+Dims place_box(TemplateGrid& grid, const std::vector<Eigen::Vector3f>& samples,
+               const BakeSettings& settings) {
   const double h = settings.voxel_mm;
   const double brick_mm = h * MPU_BRICK_DIM;
-  TemplateGrid grid;
-  grid.voxel_mm = settings.voxel_mm;
-  grid.band_mm = settings.band_mm;
-  grid.scale_mm = settings.band_mm / static_cast<float>(MPU_CODE_MAX);
-
-  // 1. Box.
   Eigen::Vector3f lo = samples[0], hi = samples[0];
   for (const Eigen::Vector3f& p : samples) {
     lo = lo.cwiseMin(p);
     hi = hi.cwiseMax(p);
   }
-  std::int64_t n[3];
+  Dims n{};
   for (int a = 0; a < 3; ++a) {
     const double lo_mm = static_cast<double>(lo[a]) - settings.margin_mm;
     const double hi_mm = static_cast<double>(hi[a]) + settings.margin_mm;
@@ -116,8 +111,16 @@ TemplateGrid bake(const Implicit& f, const std::vector<Eigen::Vector3f>& samples
   if (n[0] * n[1] * n[2] > kMaxDenseBricks) {
     throw Error(ErrorKind::kUsage, "bake: brick index too large; raise voxel_mm");
   }
+  return n;
+}
 
-  // 2. Allocation: bricks whose voxel box lies within `reach` of a sample.
+// 2. Allocation: the bricks whose voxel box lies within `reach` of a sample get ids in index
+// order (x fastest); returns the index cell of every brick id.
+std::vector<std::int64_t> allocate_bricks(TemplateGrid& grid,
+                                          const std::vector<Eigen::Vector3f>& samples,
+                                          const BakeSettings& settings, const Dims& n) {
+  const double h = settings.voxel_mm;
+  const double brick_mm = h * MPU_BRICK_DIM;
   const double reach = settings.band_mm + std::sqrt(3.0) * h;
   const double box_mm = (MPU_BRICK_DIM - 1) * h;
   std::vector<std::uint8_t> near(static_cast<std::size_t>(n[0] * n[1] * n[2]), 0);
@@ -156,18 +159,84 @@ TemplateGrid bake(const Implicit& f, const std::vector<Eigen::Vector3f>& samples
   if (brick_cell.size() > 0x7FFFFFFFu / MPU_BRICK_VOXELS) {
     throw Error(ErrorKind::kUsage, "bake: too many bricks; raise voxel_mm");
   }
+  return brick_cell;
+}
+
+// 4. Validity of one brick (first grid sample g0): the balls of the samples near it, splatted.
+void splat_validity(const KdTree& tree, const std::vector<Eigen::Vector3f>& samples,
+                    const Eigen::Vector3d& origin, double h, double r, float query_r,
+                    const std::int64_t g0[3], std::vector<std::uint32_t>& hits,
+                    std::uint8_t* valid) {
+  Eigen::Vector3f center;
+  for (int a = 0; a < 3; ++a) {
+    center[a] = static_cast<float>(origin[a] + (g0[a] + 0.5 * (MPU_BRICK_DIM - 1)) * h);
+  }
+  tree.radius(center, query_r, hits);
+  for (std::uint32_t hit : hits) {
+    const Eigen::Vector3d q = (samples[hit].cast<double>() - origin) / h;
+    const double rv = r / h;
+    int lo_v[3], hi_v[3];
+    for (int a = 0; a < 3; ++a) {
+      lo_v[a] = static_cast<int>(std::max<double>(0, std::ceil(q[a] - rv - g0[a])));
+      hi_v[a] =
+          static_cast<int>(std::min<double>(MPU_BRICK_DIM - 1, std::floor(q[a] + rv - g0[a])));
+    }
+    for (int z = lo_v[2]; z <= hi_v[2]; ++z) {
+      for (int y = lo_v[1]; y <= hi_v[1]; ++y) {
+        for (int x = lo_v[0]; x <= hi_v[0]; ++x) {
+          const Eigen::Vector3d d(g0[0] + x - q[0], g0[1] + y - q[1], g0[2] + z - q[2]);
+          if (d.squaredNorm() * h * h > r * r) continue;
+          const int v = x + MPU_BRICK_DIM * (y + MPU_BRICK_DIM * z);
+          valid[v >> 3] = static_cast<std::uint8_t>(valid[v >> 3] | (1u << (v & 7)));
+        }
+      }
+    }
+  }
+}
+
+// 3. Distances of one brick's voxels; a voxel f does not cover loses its validity bit.
+void brick_distances(const Implicit& f, const TemplateGrid& grid, const BakeSettings& settings,
+                     const Eigen::Vector3d& origin, const std::int64_t g0[3], double tolerance,
+                     std::int8_t* codes, std::uint8_t* valid) {
+  const double h = settings.voxel_mm;
+  for (int v = 0; v < MPU_BRICK_VOXELS; ++v) {
+    const int x = v & (MPU_BRICK_DIM - 1);
+    const int y = (v >> MPU_BRICK_LOG2) & (MPU_BRICK_DIM - 1);
+    const int z = v >> (2 * MPU_BRICK_LOG2);
+    const Eigen::Vector3d pos =
+        origin + h * Eigen::Vector3d(static_cast<double>(g0[0] + x), static_cast<double>(g0[1] + y),
+                                     static_cast<double>(g0[2] + z));
+    const auto [d, covered] =
+        distance_at(f, pos, settings.newton_steps, settings.band_mm, tolerance);
+    const long code = std::lround(d / grid.scale_mm);
+    codes[v] = static_cast<std::int8_t>(std::clamp<long>(code, -MPU_CODE_MAX, MPU_CODE_MAX));
+    if (!covered) valid[v >> 3] = static_cast<std::uint8_t>(valid[v >> 3] & ~(1u << (v & 7)));
+  }
+}
+
+}  // namespace
+
+TemplateGrid bake(const Implicit& f, const std::vector<Eigen::Vector3f>& samples,
+                  const BakeSettings& settings) {
+  check_settings(samples, settings);
+  const double h = settings.voxel_mm;
+  TemplateGrid grid;
+  grid.voxel_mm = settings.voxel_mm;
+  grid.band_mm = settings.band_mm;
+  grid.scale_mm = settings.band_mm / static_cast<float>(MPU_CODE_MAX);
+  const Dims n = place_box(grid, samples, settings);
+  const std::vector<std::int64_t> brick_cell = allocate_bricks(grid, samples, settings, n);
   grid.codes.assign(brick_cell.size() * MPU_BRICK_VOXELS, 0);
   grid.valid.assign(brick_cell.size() * MPU_BRICK_MASK_BYTES, 0);
 
   // 3 + 4. Distances and validity, one brick per iteration.
   const KdTree tree(samples);
+  const double box_mm = (MPU_BRICK_DIM - 1) * h;
   const double r = settings.validity_radius_mm;
   const float query_r = static_cast<float>(0.5 * box_mm * std::sqrt(3.0) + r + 1e-3);
-  const double band = settings.band_mm;
   const double tolerance = 0.25 * grid.scale_mm;
   const Eigen::Vector3d origin = grid.origin.cast<double>();
   const std::int64_t bricks_total = static_cast<std::int64_t>(brick_cell.size());
-
 #pragma omp parallel
   {
     std::vector<std::uint32_t> hits;
@@ -179,47 +248,8 @@ TemplateGrid bake(const Implicit& f, const std::vector<Eigen::Vector3f>& samples
                                   (cell / (n[0] * n[1])) * MPU_BRICK_DIM};
       std::int8_t* codes = grid.codes.data() + id * MPU_BRICK_VOXELS;
       std::uint8_t* valid = grid.valid.data() + id * MPU_BRICK_MASK_BYTES;
-
-      // Validity: splat the balls of the samples near this brick.
-      Eigen::Vector3f center;
-      for (int a = 0; a < 3; ++a) {
-        center[a] = static_cast<float>(origin[a] + (g0[a] + 0.5 * (MPU_BRICK_DIM - 1)) * h);
-      }
-      tree.radius(center, query_r, hits);
-      for (std::uint32_t hit : hits) {
-        const Eigen::Vector3d q = (samples[hit].cast<double>() - origin) / h;
-        const double rv = r / h;
-        int lo_v[3], hi_v[3];
-        for (int a = 0; a < 3; ++a) {
-          lo_v[a] = static_cast<int>(std::max<double>(0, std::ceil(q[a] - rv - g0[a])));
-          hi_v[a] =
-              static_cast<int>(std::min<double>(MPU_BRICK_DIM - 1, std::floor(q[a] + rv - g0[a])));
-        }
-        for (int z = lo_v[2]; z <= hi_v[2]; ++z) {
-          for (int y = lo_v[1]; y <= hi_v[1]; ++y) {
-            for (int x = lo_v[0]; x <= hi_v[0]; ++x) {
-              const Eigen::Vector3d d(g0[0] + x - q[0], g0[1] + y - q[1], g0[2] + z - q[2]);
-              if (d.squaredNorm() * h * h > r * r) continue;
-              const int v = x + MPU_BRICK_DIM * (y + MPU_BRICK_DIM * z);
-              valid[v >> 3] = static_cast<std::uint8_t>(valid[v >> 3] | (1u << (v & 7)));
-            }
-          }
-        }
-      }
-
-      // Distances.
-      for (int v = 0; v < MPU_BRICK_VOXELS; ++v) {
-        const int x = v & (MPU_BRICK_DIM - 1);
-        const int y = (v >> MPU_BRICK_LOG2) & (MPU_BRICK_DIM - 1);
-        const int z = v >> (2 * MPU_BRICK_LOG2);
-        const Eigen::Vector3d pos = origin + h * Eigen::Vector3d(static_cast<double>(g0[0] + x),
-                                                                 static_cast<double>(g0[1] + y),
-                                                                 static_cast<double>(g0[2] + z));
-        const auto [d, covered] = distance_at(f, pos, settings.newton_steps, band, tolerance);
-        const long code = std::lround(d / grid.scale_mm);
-        codes[v] = static_cast<std::int8_t>(std::clamp<long>(code, -MPU_CODE_MAX, MPU_CODE_MAX));
-        if (!covered) valid[v >> 3] = static_cast<std::uint8_t>(valid[v >> 3] & ~(1u << (v & 7)));
-      }
+      splat_validity(tree, samples, origin, h, r, query_r, g0, hits, valid);
+      brick_distances(f, grid, settings, origin, g0, tolerance, codes, valid);
     }
   }
   return grid;
