@@ -22,17 +22,48 @@ std::vector<std::string> split_list(const std::string& text) {
   return out;
 }
 
+namespace {
+
+struct BenchOptions {
+  std::string dataset, matchers, probes, normal = "gradient";
+  std::size_t gallery_size = 0;
+  int threads = 2;
+  bool json = false, basin = false;
+  BenchRun run;
+};
+
+int run_bench(const BenchOptions& o, const GlobalOptions& global) {
+  BenchRun run = o.run;
+  run.dataset = o.dataset;
+  run.side.matchers = split_list(o.matchers);
+  if (!o.probes.empty()) run.probe_categories = split_list(o.probes);
+  if (run.probe_categories.empty()) throw Error(ErrorKind::kUsage, "bench: --probes is empty");
+  run.side.gallery_size = o.gallery_size;
+  run.side.normal = o.normal == "both"    ? NormalChoice::kBoth
+                    : o.normal == "probe" ? NormalChoice::kProbe
+                                          : NormalChoice::kGradient;
+  run.side.threads = o.threads;
+  run.side.device = global.device;
+  run.side.basin = o.basin;
+  StageProgress progress;
+  // Qualified: the library's harness (side_by_side.hpp), not this command's run_bench.
+  const SideBySideReport report =
+      mpuface::run_bench(run, [&progress](const std::string& stage, std::size_t done,
+                                          std::size_t total) { progress(stage, done, total); });
+  if (o.json) {
+    std::printf("%s\n", bench_json(report).c_str());
+  } else {
+    std::printf("%s", bench_table(report).c_str());
+  }
+  return 0;
+}
+
+}  // namespace
+
 void add_bench_command(CLI::App& app, const GlobalOptions& global, Handler& handler) {
   auto* cmd = app.add_subcommand("bench",
                                  "Side-by-side matcher harness: ms/match, ratio to kdtree, rank-1");
-  struct Options {
-    std::string dataset, matchers, probes, normal = "gradient";
-    std::size_t gallery_size = 0;
-    int threads = 2;
-    bool json = false, basin = false;
-    BenchRun run;
-  };
-  auto o = std::make_shared<Options>();
+  auto o = std::make_shared<BenchOptions>();
   cmd->add_option("--dataset", o->dataset, "A `mpuface synth` dataset (manifest.csv)")->required();
   cmd->add_option("--matchers", o->matchers,
                   "Comma-separated matcher names (adaptive, adaptive-cpu, kdtree, embree-closest, "
@@ -71,32 +102,8 @@ void add_bench_command(CLI::App& app, const GlobalOptions& global, Handler& hand
       ->check(CLI::Range(1, 256))
       ->capture_default_str();
   cmd->add_flag("--json", o->json, "Machine-readable report on stdout");
-  cmd->callback([&handler, &global, o] {
-    handler = [&global, o] {
-      BenchRun run = o->run;
-      run.dataset = o->dataset;
-      run.side.matchers = split_list(o->matchers);
-      if (!o->probes.empty()) run.probe_categories = split_list(o->probes);
-      if (run.probe_categories.empty()) throw Error(ErrorKind::kUsage, "bench: --probes is empty");
-      run.side.gallery_size = o->gallery_size;
-      run.side.normal = o->normal == "both"    ? NormalChoice::kBoth
-                        : o->normal == "probe" ? NormalChoice::kProbe
-                                               : NormalChoice::kGradient;
-      run.side.threads = o->threads;
-      run.side.device = global.device;
-      run.side.basin = o->basin;
-      StageProgress progress;
-      const SideBySideReport report =
-          run_bench(run, [&progress](const std::string& stage, std::size_t done,
-                                     std::size_t total) { progress(stage, done, total); });
-      if (o->json) {
-        std::printf("%s\n", bench_json(report).c_str());
-      } else {
-        std::printf("%s", bench_table(report).c_str());
-      }
-      return 0;
-    };
-  });
+  cmd->callback(
+      [&global, &handler, o] { handler = [&global, o] { return run_bench(*o, global); }; });
 }
 
 }  // namespace mpuface::cli

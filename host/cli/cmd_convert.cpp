@@ -7,27 +7,34 @@
 
 namespace mpuface::cli {
 
+namespace {
+
+struct ConvertOptions {
+  std::string in, out;
+  bool ascii = false;
+};
+
+int run_convert(const ConvertOptions& o) {
+  const ScanFormat format = format_from_extension(o.out);
+  if (format != ScanFormat::kPly && format != ScanFormat::kVrml) {
+    throw Error(ErrorKind::kUsage, o.out + ": can only write .ply or .wrl files");
+  }
+  const Scan scan = read_scan(o.in);
+  write_scan(scan, o.out, WriteOptions{.binary = !o.ascii});
+  std::printf("%s -> %s: %zu points, %zu triangles%s\n", o.in.c_str(), o.out.c_str(),
+              scan.points.size(), scan.triangles.size(), scan.has_normals() ? ", normals" : "");
+  return 0;
+}
+
+}  // namespace
+
 void add_convert_command(CLI::App& app, const GlobalOptions&, Handler& handler) {
   auto* cmd = app.add_subcommand("convert", "Convert a scan between formats (by extension)");
-  auto in = std::make_shared<std::string>();
-  auto out = std::make_shared<std::string>();
-  auto ascii = std::make_shared<bool>(false);
-  cmd->add_option("IN", *in, "Input scan (.ply .obj .off .wrl .abs .xyz)")->required();
-  cmd->add_option("OUT", *out, "Output scan (.ply or .wrl)")->required();
-  cmd->add_flag("--ascii", *ascii, "Write ascii PLY instead of binary little-endian");
-  cmd->callback([&handler, in, out, ascii] {
-    handler = [in, out, ascii] {
-      const ScanFormat format = format_from_extension(*out);
-      if (format != ScanFormat::kPly && format != ScanFormat::kVrml) {
-        throw Error(ErrorKind::kUsage, *out + ": can only write .ply or .wrl files");
-      }
-      const Scan scan = read_scan(*in);
-      write_scan(scan, *out, WriteOptions{.binary = !*ascii});
-      std::printf("%s -> %s: %zu points, %zu triangles%s\n", in->c_str(), out->c_str(),
-                  scan.points.size(), scan.triangles.size(), scan.has_normals() ? ", normals" : "");
-      return 0;
-    };
-  });
+  auto o = std::make_shared<ConvertOptions>();
+  cmd->add_option("IN", o->in, "Input scan (.ply .obj .off .wrl .abs .xyz)")->required();
+  cmd->add_option("OUT", o->out, "Output scan (.ply or .wrl)")->required();
+  cmd->add_flag("--ascii", o->ascii, "Write ascii PLY instead of binary little-endian");
+  cmd->callback([&handler, o] { handler = [o] { return run_convert(*o); }; });
 }
 
 }  // namespace mpuface::cli

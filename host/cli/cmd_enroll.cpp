@@ -12,15 +12,83 @@
 
 namespace mpuface::cli {
 
+namespace {
+
+struct EnrollOptions {
+  std::string gallery, subject, manifest, role = "gallery";
+  std::vector<std::string> scans;
+  EnrollSettings settings;
+  bool json = false;
+};
+
+// The scans to enroll: the manifest's rows of --role, else the SCAN files of --subject.
+std::vector<EnrollJob> enroll_jobs(const EnrollOptions& o) {
+  std::vector<EnrollJob> jobs;
+  if (!o.manifest.empty()) {
+    if (!o.scans.empty()) throw Error(ErrorKind::kUsage, "give either --manifest or SCAN files");
+    jobs = manifest_jobs(o.manifest, o.role);
+  } else {
+    if (o.subject.empty() || o.scans.empty()) {
+      throw Error(ErrorKind::kUsage, "enroll needs --subject ID SCAN... or --manifest FILE");
+    }
+    for (const std::string& s : o.scans) jobs.push_back({o.subject, s});
+  }
+  return jobs;
+}
+
+// The summary on stdout: JSON with every template and rejection, else two lines of totals.
+void enroll_print_summary(const EnrollOptions& o, std::size_t scans, const EnrollBatchReport& r) {
+  const std::size_t n = r.enrolled.size();
+  std::size_t bytes = 0;
+  for (const EnrolledTemplate& t : r.enrolled) bytes += t.bytes;
+  const double per = n ? 1.0 / static_cast<double>(n) : 0.0;
+  if (o.json) {
+    nlohmann::json out = {{"enrolled", n},
+                          {"seconds", r.seconds},
+                          {"rejected", nlohmann::json::array()},
+                          {"templates", nlohmann::json::array()}};
+    for (const auto& [job, reason] : r.rejected) {
+      out["rejected"].push_back({{"path", job.path.string()}, {"reason", reason}});
+    }
+    for (const EnrolledTemplate& t : r.enrolled) {
+      out["templates"].push_back({{"id", t.id},
+                                  {"subject", t.job.subject},
+                                  {"path", t.job.path.string()},
+                                  {"bytes", t.bytes},
+                                  {"bricks", t.bricks},
+                                  {"fit_ms", t.timings.fit_ms},
+                                  {"bake_ms", t.timings.bake_ms}});
+    }
+    std::printf("%s\n", out.dump(2).c_str());
+  } else {
+    std::printf("enrolled %zu of %zu scans into %s in %.1f s (%zu rejected)\n", n, scans,
+                o.gallery.c_str(), r.seconds, r.rejected.size());
+    std::printf(
+        "per template: %.0f bytes; preprocess %.0f ms, MPU fit %.0f ms, bake %.0f ms "
+        "(one core each)\n",
+        static_cast<double>(bytes) * per, r.total.preprocess_ms * per, r.total.fit_ms * per,
+        r.total.bake_ms * per);
+  }
+}
+
+int run_enroll(const EnrollOptions& o) {
+  const std::vector<EnrollJob> jobs = enroll_jobs(o);
+  GalleryStore store = GalleryStore::open(o.gallery, true);
+  ProgressBar bar("enroll", jobs.size());
+  const EnrollBatchReport r =
+      enroll_batch(store, jobs, o.settings, [&bar](std::size_t done) { bar.update(done); });
+  bar.finish();
+  for (const auto& [job, reason] : r.rejected)
+    std::fprintf(stderr, "rejected: %s\n", reason.c_str());
+  enroll_print_summary(o, jobs.size(), r);
+  return r.rejected.empty() ? 0 : exit_code(ErrorKind::kParse);
+}
+
+}  // namespace
+
 void add_enroll_command(CLI::App& app, const GlobalOptions&, Handler& handler) {
   auto* cmd = app.add_subcommand("enroll", "Build templates from gallery scans into a gallery");
-  struct Options {
-    std::string gallery, subject, manifest, role = "gallery";
-    std::vector<std::string> scans;
-    EnrollSettings settings;
-    bool json = false;
-  };
-  auto o = std::make_shared<Options>();
+  auto o = std::make_shared<EnrollOptions>();
   cmd->add_option("--gallery", o->gallery, "Gallery database (created if missing)")->required();
   auto* subject = cmd->add_option("--subject", o->subject, "Subject id for the SCAN files");
   auto* manifest = cmd->add_option("--manifest", o->manifest, "A dataset's manifest.csv");
@@ -41,60 +109,7 @@ void add_enroll_command(CLI::App& app, const GlobalOptions&, Handler& handler) {
       ->check(CLI::Range(2, 16))
       ->capture_default_str();
   cmd->add_flag("--json", o->json, "Machine-readable summary");
-  cmd->callback([&handler, o] {
-    handler = [o] {
-      std::vector<EnrollJob> jobs;
-      if (!o->manifest.empty()) {
-        if (!o->scans.empty())
-          throw Error(ErrorKind::kUsage, "give either --manifest or SCAN files");
-        jobs = manifest_jobs(o->manifest, o->role);
-      } else {
-        if (o->subject.empty() || o->scans.empty()) {
-          throw Error(ErrorKind::kUsage, "enroll needs --subject ID SCAN... or --manifest FILE");
-        }
-        for (const std::string& s : o->scans) jobs.push_back({o->subject, s});
-      }
-      GalleryStore store = GalleryStore::open(o->gallery, true);
-      ProgressBar bar("enroll", jobs.size());
-      const EnrollBatchReport r =
-          enroll_batch(store, jobs, o->settings, [&bar](std::size_t done) { bar.update(done); });
-      bar.finish();
-      for (const auto& [job, reason] : r.rejected)
-        std::fprintf(stderr, "rejected: %s\n", reason.c_str());
-      const std::size_t n = r.enrolled.size();
-      std::size_t bytes = 0;
-      for (const EnrolledTemplate& t : r.enrolled) bytes += t.bytes;
-      const double per = n ? 1.0 / static_cast<double>(n) : 0.0;
-      if (o->json) {
-        nlohmann::json out = {{"enrolled", n},
-                              {"seconds", r.seconds},
-                              {"rejected", nlohmann::json::array()},
-                              {"templates", nlohmann::json::array()}};
-        for (const auto& [job, reason] : r.rejected) {
-          out["rejected"].push_back({{"path", job.path.string()}, {"reason", reason}});
-        }
-        for (const EnrolledTemplate& t : r.enrolled) {
-          out["templates"].push_back({{"id", t.id},
-                                      {"subject", t.job.subject},
-                                      {"path", t.job.path.string()},
-                                      {"bytes", t.bytes},
-                                      {"bricks", t.bricks},
-                                      {"fit_ms", t.timings.fit_ms},
-                                      {"bake_ms", t.timings.bake_ms}});
-        }
-        std::printf("%s\n", out.dump(2).c_str());
-      } else {
-        std::printf("enrolled %zu of %zu scans into %s in %.1f s (%zu rejected)\n", n, jobs.size(),
-                    o->gallery.c_str(), r.seconds, r.rejected.size());
-        std::printf(
-            "per template: %.0f bytes; preprocess %.0f ms, MPU fit %.0f ms, bake %.0f ms "
-            "(one core each)\n",
-            static_cast<double>(bytes) * per, r.total.preprocess_ms * per, r.total.fit_ms * per,
-            r.total.bake_ms * per);
-      }
-      return r.rejected.empty() ? 0 : exit_code(ErrorKind::kParse);
-    };
-  });
+  cmd->callback([&handler, o] { handler = [o] { return run_enroll(*o); }; });
 }
 
 }  // namespace mpuface::cli

@@ -12,17 +12,84 @@
 
 namespace mpuface::cli {
 
+namespace {
+
+struct EvalOptions {
+  std::string dataset, matchers = "adaptive,kdtree", probes, gallery_category, sizes;
+  std::filesystem::path out;
+  int threads = 2;
+  bool json = false, no_plots = false;
+  eval::EvalSettings settings;
+};
+
+// The evaluation's settings: the options bound to them directly, plus the parsed lists.
+eval::EvalSettings eval_settings(const EvalOptions& o, const GlobalOptions& global) {
+  eval::EvalSettings s = o.settings;
+  s.dataset = o.dataset;
+  s.matchers = split_list(o.matchers);
+  if (!o.gallery_category.empty()) {
+    s.gallery_category = o.gallery_category;
+    s.use_manifest_roles = false;
+  }
+  if (!o.probes.empty()) s.probe_categories = split_list(o.probes);
+  for (const std::string& n : split_list(o.sizes)) {
+    try {
+      s.gallery_sizes.push_back(static_cast<std::size_t>(std::stoul(n)));
+    } catch (const std::exception&) {
+      throw Error(ErrorKind::kUsage, "eval: --gallery-sizes: '" + n + "' is not a count");
+    }
+  }
+  s.threads = o.threads;
+  s.device = global.device;
+  s.cache_dir = o.out / "cache";
+  return s;
+}
+
+// stdout: report.json, else the rank-1 table and each matcher's verification line; stderr: where
+// the report went, and every matcher that failed. True when none did.
+bool eval_print_summary(const EvalOptions& o, const eval::EvalReport& report,
+                        const eval::WrittenReport& written) {
+  if (o.json) {
+    std::printf("%s\n", eval::report_json(report).c_str());
+  } else {
+    std::printf("%s\n", eval::rank1_table(report).c_str());
+    for (const eval::MatcherEval& m : report.matchers) {
+      if (!m.error.empty()) continue;
+      std::printf("%-16s EER %.2f %%, FNMR at FMR 0.1 %% %.2f %%, %.3f ms a match\n",
+                  m.name.c_str(), 100 * m.verify.eer, 100 * m.verify.fnmr_at_fmr_1e3,
+                  m.ms_per_match);
+    }
+  }
+  std::fprintf(stderr, "report: %s (%zu files%s%s)\n", (o.out / "report.md").string().c_str(),
+               written.files.size(), written.plot_error.empty() ? "" : "; ",
+               written.plot_error.c_str());
+  bool ok = true;
+  for (const eval::MatcherEval& m : report.matchers) {
+    if (!m.error.empty()) {
+      std::fprintf(stderr, "eval: matcher %s failed: %s\n", m.name.c_str(), m.error.c_str());
+      ok = false;
+    }
+  }
+  return ok;
+}
+
+int run_eval(const EvalOptions& o, const GlobalOptions& global) {
+  const eval::EvalSettings s = eval_settings(o, global);
+  StageProgress progress;
+  const eval::EvalReport report =
+      eval::run_eval(s, [&progress](const std::string& stage, std::size_t done, std::size_t total) {
+        progress(stage, done, total);
+      });
+  const eval::WrittenReport written = eval::write_report(report, o.out, !o.no_plots);
+  return eval_print_summary(o, report, written) ? 0 : 1;
+}
+
+}  // namespace
+
 void add_eval_command(CLI::App& app, const GlobalOptions& global, Handler& handler) {
   auto* cmd = app.add_subcommand(
       "eval", "Evaluate matchers on a dataset: rank-1/CMC, ROC/DET/EER, score files, plots");
-  struct Options {
-    std::string dataset, matchers = "adaptive,kdtree", probes, gallery_category, sizes;
-    std::filesystem::path out;
-    int threads = 2;
-    bool json = false, no_plots = false;
-    eval::EvalSettings settings;
-  };
-  auto o = std::make_shared<Options>();
+  auto o = std::make_shared<EvalOptions>();
   cmd->add_option("--dataset", o->dataset,
                   "A folder with manifest.csv (mpuface synth) or GavabDB-named scans "
                   "(cara<N>_<category>.wrl)")
@@ -59,55 +126,8 @@ void add_eval_command(CLI::App& app, const GlobalOptions& global, Handler& handl
       ->capture_default_str();
   cmd->add_flag("--no-plots", o->no_plots, "Skip the PNG plots (matplotlib)");
   cmd->add_flag("--json", o->json, "Print report.json on stdout too");
-  cmd->callback([&handler, &global, o] {
-    handler = [&global, o] {
-      eval::EvalSettings s = o->settings;
-      s.dataset = o->dataset;
-      s.matchers = split_list(o->matchers);
-      if (!o->gallery_category.empty()) {
-        s.gallery_category = o->gallery_category;
-        s.use_manifest_roles = false;
-      }
-      if (!o->probes.empty()) s.probe_categories = split_list(o->probes);
-      for (const std::string& n : split_list(o->sizes)) {
-        try {
-          s.gallery_sizes.push_back(static_cast<std::size_t>(std::stoul(n)));
-        } catch (const std::exception&) {
-          throw Error(ErrorKind::kUsage, "eval: --gallery-sizes: '" + n + "' is not a count");
-        }
-      }
-      s.threads = o->threads;
-      s.device = global.device;
-      s.cache_dir = o->out / "cache";
-      StageProgress progress;
-      const eval::EvalReport report =
-          eval::run_eval(s, [&progress](const std::string& stage, std::size_t done,
-                                        std::size_t total) { progress(stage, done, total); });
-      const eval::WrittenReport written = eval::write_report(report, o->out, !o->no_plots);
-      if (o->json) {
-        std::printf("%s\n", eval::report_json(report).c_str());
-      } else {
-        std::printf("%s\n", eval::rank1_table(report).c_str());
-        for (const eval::MatcherEval& m : report.matchers) {
-          if (!m.error.empty()) continue;
-          std::printf("%-16s EER %.2f %%, FNMR at FMR 0.1 %% %.2f %%, %.3f ms a match\n",
-                      m.name.c_str(), 100 * m.verify.eer, 100 * m.verify.fnmr_at_fmr_1e3,
-                      m.ms_per_match);
-        }
-      }
-      std::fprintf(stderr, "report: %s (%zu files%s%s)\n", (o->out / "report.md").string().c_str(),
-                   written.files.size(), written.plot_error.empty() ? "" : "; ",
-                   written.plot_error.c_str());
-      bool ok = true;
-      for (const eval::MatcherEval& m : report.matchers) {
-        if (!m.error.empty()) {
-          std::fprintf(stderr, "eval: matcher %s failed: %s\n", m.name.c_str(), m.error.c_str());
-          ok = false;
-        }
-      }
-      return ok ? 0 : 1;
-    };
-  });
+  cmd->callback(
+      [&global, &handler, o] { handler = [&global, o] { return run_eval(*o, global); }; });
 }
 
 }  // namespace mpuface::cli

@@ -35,6 +35,13 @@ constexpr Rgb kDetectedNose{255, 40, 40};  // --landmarks: red nose tip
 constexpr Rgb kDetectedEye{40, 200, 60};   // --landmarks: green inner eye corners
 constexpr float kTruthRadiusPx = 3.0f;     // smaller than the detected markers (5 px)
 
+struct RenderOptions {
+  std::string path, out;
+  bool landmarks = false, truth = false, curvature = false;
+  int level = LandmarkSettings{}.fine_level;
+  synth::RenderSettings settings;
+};
+
 const char* colour_name(HkClass c) {
   switch (c) {
     case HkClass::kHyperbolic:
@@ -134,17 +141,98 @@ void print_landmark(const char* name, const DetectedLandmark& l,
   markers.push_back({p, colour, name});
 }
 
+// --curvature or --landmarks: the cleaned scan and its coarse MPU fit, with their timings.
+void render_fit(const Scan& scan, const RenderOptions& o, const LandmarkSettings& ls,
+                std::optional<Scan>& clean, std::optional<MpuImplicit>& mpu) {
+  auto t0 = Clock::now();
+  clean = clean_scan(scan, o.path, FaceSettings{});
+  const double clean_ms = ms_since(t0);
+  MpuSettings coarse = face_mpu_settings();
+  // The levels the detector uses (as locate_landmarks fits them), and --level.
+  coarse.max_level = std::max({ls.fine_level, ls.eye_level, o.level});
+  t0 = Clock::now();
+  mpu = MpuImplicit::fit(clean->points, clean->normals, coarse);
+  std::printf("cleaned %zu of %zu points (%.0f ms); coarse MPU to level %d: %zu cells (%.0f ms)\n",
+              clean->points.size(), scan.points.size(), clean_ms, coarse.max_level,
+              mpu->stats().cells, ms_since(t0));
+}
+
+// --landmarks: detects and prints them, adding the found ones to `markers`.
+void render_detected_landmarks(const MpuImplicit& mpu, const Scan& clean,
+                               const LandmarkSettings& ls, const Implicit* level_ptr,
+                               const HkThresholds& hk, std::vector<synth::RenderMarker>& markers) {
+  // A failed detection still gives the picture: the reason is printed, the exit is 0.
+  LandmarkResult r;
+  try {
+    r = detect_landmarks(mpu, clean, ls);
+  } catch (const Error& e) {
+    r = LandmarkResult{};
+    r.reason = e.what();
+  }
+  if (r.ok()) {
+    std::printf("landmarks: method %s, confidence %.2f (%.0f ms)\n", landmark_method_name(r.method),
+                r.confidence, r.ms);
+    if (!r.reason.empty()) std::printf("  note: %s\n", r.reason.c_str());
+    print_landmark("nose_tip", r.nose_tip, markers, kDetectedNose, level_ptr, hk);
+    print_landmark("right_eye_inner", r.right_eye_inner, markers, kDetectedEye, level_ptr, hk);
+    print_landmark("left_eye_inner", r.left_eye_inner, markers, kDetectedEye, level_ptr, hk);
+  } else {
+    std::printf("landmarks: not detected: %s\n",
+                r.reason.empty() ? "no reason given" : r.reason.c_str());
+  }
+}
+
+// --truth: prints the true key landmarks (with their HK class under --curvature).
+void render_print_truth(const std::vector<synth::RenderMarker>& truth, const Implicit* level_ptr,
+                        const HkThresholds& hk) {
+  std::printf("truth (manifest):\n");
+  for (const synth::RenderMarker& m : truth) {
+    if (!is_key_landmark(m.label)) continue;
+    std::printf("  %-16s (%.2f, %.2f, %.2f) mm", m.label.c_str(), m.position.x(), m.position.y(),
+                m.position.z());
+    if (level_ptr != nullptr) std::printf(", %s", hk_at(*level_ptr, m.position, hk).c_str());
+    std::printf("\n");
+  }
+}
+
+int run_render(const RenderOptions& o) {
+  const Scan scan = read_scan(o.path);
+  // The manifest is read first: a missing one fails before the (slow) fit.
+  std::vector<synth::RenderMarker> truth;
+  if (o.truth) truth = truth_markers(o.path);
+
+  const LandmarkSettings ls;
+  const HkThresholds& hk = o.level <= ls.coarse_level ? ls.coarse_hk : ls.fine_hk;
+  std::optional<Scan> clean;
+  std::optional<MpuImplicit> mpu;
+  if (o.curvature || o.landmarks) render_fit(scan, o, ls, clean, mpu);
+  std::optional<MpuLevel> level;
+  if (o.curvature) {
+    level.emplace(*mpu, o.level);
+    colour_by_hk(*clean, *level, o.level, hk);
+  }
+  const Implicit* level_ptr = level ? &*level : nullptr;
+
+  std::vector<synth::RenderMarker> markers;
+  if (o.landmarks) render_detected_landmarks(*mpu, *clean, ls, level_ptr, hk, markers);
+  if (o.truth) render_print_truth(truth, level_ptr, hk);
+
+  // The smaller true markers go over the detected ones, so both show where they coincide.
+  markers.insert(markers.end(), truth.begin(), truth.end());
+  // --curvature draws the cleaned scan (with its triangles) in the HK colours.
+  const Scan& drawn = o.curvature ? *clean : scan;
+  const synth::Image image = synth::render_scan(drawn, markers, o.settings);
+  synth::write_png(image, o.out);
+  std::printf("%s: %d x %d, %zu landmarks marked\n", o.out.c_str(), image.width, image.height,
+              markers.size());
+  return 0;
+}
+
 }  // namespace
 
 void add_render_command(CLI::App& app, const GlobalOptions&, Handler& handler) {
   auto* cmd = app.add_subcommand("render", "Draw a shaded PNG of a scan or mesh");
-  struct Options {
-    std::string path, out;
-    bool landmarks = false, truth = false, curvature = false;
-    int level = LandmarkSettings{}.fine_level;
-    synth::RenderSettings settings;
-  };
-  auto o = std::make_shared<Options>();
+  auto o = std::make_shared<RenderOptions>();
   cmd->add_option("SCAN", o->path, "Scan file")->required();
   cmd->add_option("--out", o->out, "PNG to write")->required();
   cmd->add_flag("--curvature", o->curvature,
@@ -162,83 +250,7 @@ void add_render_command(CLI::App& app, const GlobalOptions&, Handler& handler) {
   cmd->add_option("--width", o->settings.width, "Image width in pixels")
       ->check(CLI::Range(16, 8192))
       ->capture_default_str();
-  cmd->callback([&handler, o] {
-    handler = [o] {
-      const Scan scan = read_scan(o->path);
-      // The manifest is read first: a missing one fails before the (slow) fit.
-      std::vector<synth::RenderMarker> truth;
-      if (o->truth) truth = truth_markers(o->path);
-
-      const LandmarkSettings ls;
-      const HkThresholds& hk = o->level <= ls.coarse_level ? ls.coarse_hk : ls.fine_hk;
-      std::optional<Scan> clean;
-      std::optional<MpuImplicit> mpu;
-      if (o->curvature || o->landmarks) {
-        auto t0 = Clock::now();
-        clean = clean_scan(scan, o->path, FaceSettings{});
-        const double clean_ms = ms_since(t0);
-        MpuSettings coarse = face_mpu_settings();
-        // The levels the detector uses (as locate_landmarks fits them), and --level.
-        coarse.max_level = std::max({ls.fine_level, ls.eye_level, o->level});
-        t0 = Clock::now();
-        mpu = MpuImplicit::fit(clean->points, clean->normals, coarse);
-        std::printf(
-            "cleaned %zu of %zu points (%.0f ms); coarse MPU to level %d: %zu cells (%.0f ms)\n",
-            clean->points.size(), scan.points.size(), clean_ms, coarse.max_level,
-            mpu->stats().cells, ms_since(t0));
-      }
-      std::optional<MpuLevel> level;
-      if (o->curvature) {
-        level.emplace(*mpu, o->level);
-        colour_by_hk(*clean, *level, o->level, hk);
-      }
-      const Implicit* level_ptr = level ? &*level : nullptr;
-
-      std::vector<synth::RenderMarker> markers;
-      if (o->landmarks) {
-        // A failed detection still gives the picture: the reason is printed, the exit is 0.
-        LandmarkResult r;
-        try {
-          r = detect_landmarks(*mpu, *clean, ls);
-        } catch (const Error& e) {
-          r = LandmarkResult{};
-          r.reason = e.what();
-        }
-        if (r.ok()) {
-          std::printf("landmarks: method %s, confidence %.2f (%.0f ms)\n",
-                      landmark_method_name(r.method), r.confidence, r.ms);
-          if (!r.reason.empty()) std::printf("  note: %s\n", r.reason.c_str());
-          print_landmark("nose_tip", r.nose_tip, markers, kDetectedNose, level_ptr, hk);
-          print_landmark("right_eye_inner", r.right_eye_inner, markers, kDetectedEye, level_ptr,
-                         hk);
-          print_landmark("left_eye_inner", r.left_eye_inner, markers, kDetectedEye, level_ptr, hk);
-        } else {
-          std::printf("landmarks: not detected: %s\n",
-                      r.reason.empty() ? "no reason given" : r.reason.c_str());
-        }
-      }
-      if (o->truth) {
-        std::printf("truth (manifest):\n");
-        for (const synth::RenderMarker& m : truth) {
-          if (!is_key_landmark(m.label)) continue;
-          std::printf("  %-16s (%.2f, %.2f, %.2f) mm", m.label.c_str(), m.position.x(),
-                      m.position.y(), m.position.z());
-          if (level_ptr != nullptr) std::printf(", %s", hk_at(*level_ptr, m.position, hk).c_str());
-          std::printf("\n");
-        }
-      }
-
-      // The smaller true markers go over the detected ones, so both show where they coincide.
-      markers.insert(markers.end(), truth.begin(), truth.end());
-      // --curvature draws the cleaned scan (with its triangles) in the HK colours.
-      const Scan& drawn = o->curvature ? *clean : scan;
-      const synth::Image image = synth::render_scan(drawn, markers, o->settings);
-      synth::write_png(image, o->out);
-      std::printf("%s: %d x %d, %zu landmarks marked\n", o->out.c_str(), image.width, image.height,
-                  markers.size());
-      return 0;
-    };
-  });
+  cmd->callback([&handler, o] { handler = [o] { return run_render(*o); }; });
 }
 
 }  // namespace mpuface::cli

@@ -8,50 +8,60 @@
 
 namespace mpuface::cli {
 
+namespace {
+
+struct SynthOptions {
+  synth::SynthSettings settings;
+  std::string categories;  // comma-separated; added to settings.categories
+};
+
+int run_synth(const SynthOptions& o) {
+  synth::SynthSettings s = o.settings;
+  std::stringstream list(o.categories);
+  for (std::string c; std::getline(list, c, ',');) {
+    if (!c.empty()) s.categories.push_back(c);
+  }
+  const std::size_t per_subject = s.categories.empty() ? 9 : s.categories.size();
+  ProgressBar bar("synth", static_cast<std::size_t>(s.subjects) * per_subject);
+  const synth::SynthReport r =
+      synth::generate_dataset(s, [&bar](std::size_t done, std::size_t) { bar.update(done); });
+  bar.finish();
+  std::printf("wrote %zu scans of %d subjects to %s (manifest.csv, dataset.json)\n", r.scans,
+              s.subjects, s.out.string().c_str());
+  std::printf("points per scan: min %zu, mean %zu, max %zu\n", r.min_points,
+              r.scans ? r.points / r.scans : 0, r.max_points);
+  std::printf("model load + subdivision %.2f s; scanning %.2f s (%.1f ms a scan)\n",
+              r.model_seconds, r.scan_seconds,
+              r.scans ? 1000.0 * r.scan_seconds / static_cast<double>(r.scans) : 0.0);
+  return 0;
+}
+
+}  // namespace
+
 void add_synth_command(CLI::App& app, const GlobalOptions&, Handler& handler) {
   auto* cmd = app.add_subcommand("synth", "Generate synthetic face scans (GavabDB layout)");
-  auto s = std::make_shared<synth::SynthSettings>();
-  auto categories = std::make_shared<std::string>();
-  cmd->add_option("--model", s->model, "'builtin' or an fmm-1 model directory")
+  auto o = std::make_shared<SynthOptions>();
+  synth::SynthSettings& s = o->settings;
+  cmd->add_option("--model", s.model, "'builtin' or an fmm-1 model directory")
       ->capture_default_str();
-  cmd->add_option("--subjects", s->subjects, "Number of subjects")->capture_default_str();
-  cmd->add_option("--seed", s->seed, "Random seed")->capture_default_str();
-  cmd->add_option("--preset", s->preset, "gavabdb, kinect or clean")
+  cmd->add_option("--subjects", s.subjects, "Number of subjects")->capture_default_str();
+  cmd->add_option("--seed", s.seed, "Random seed")->capture_default_str();
+  cmd->add_option("--preset", s.preset, "gavabdb, kinect or clean")
       ->check(CLI::IsMember({"gavabdb", "kinect", "clean"}))
       ->capture_default_str();
-  cmd->add_option("--format", s->format, "wrl or ply")
+  cmd->add_option("--format", s.format, "wrl or ply")
       ->check(CLI::IsMember({"wrl", "ply"}))
       ->capture_default_str();
-  cmd->add_option("--categories", *categories,
+  cmd->add_option("--categories", o->categories,
                   "Comma-separated subset of frontal1,frontal2,arriba,abajo,sonrisa,risa,gesto,"
                   "izquierda,derecha (default: all)");
-  cmd->add_option("--gallery-category", s->gallery_category, "Category with role 'gallery'")
+  cmd->add_option("--gallery-category", s.gallery_category, "Category with role 'gallery'")
       ->capture_default_str();
-  cmd->add_option("--set", s->preset_overrides,
+  cmd->add_option("--set", s.preset_overrides,
                   "Override a preset number, key=value (repeatable; keys as in dataset.json's "
                   "preset, e.g. expression_strength=0.6)");
-  cmd->add_option("--out", s->out, "Output folder")->required();
-  cmd->callback([&handler, s, categories] {
-    handler = [s, categories] {
-      std::stringstream list(*categories);
-      for (std::string c; std::getline(list, c, ',');) {
-        if (!c.empty()) s->categories.push_back(c);
-      }
-      const std::size_t per_subject = s->categories.empty() ? 9 : s->categories.size();
-      ProgressBar bar("synth", static_cast<std::size_t>(s->subjects) * per_subject);
-      const synth::SynthReport r =
-          synth::generate_dataset(*s, [&bar](std::size_t done, std::size_t) { bar.update(done); });
-      bar.finish();
-      std::printf("wrote %zu scans of %d subjects to %s (manifest.csv, dataset.json)\n", r.scans,
-                  s->subjects, s->out.string().c_str());
-      std::printf("points per scan: min %zu, mean %zu, max %zu\n", r.min_points,
-                  r.scans ? r.points / r.scans : 0, r.max_points);
-      std::printf("model load + subdivision %.2f s; scanning %.2f s (%.1f ms a scan)\n",
-                  r.model_seconds, r.scan_seconds,
-                  r.scans ? 1000.0 * r.scan_seconds / static_cast<double>(r.scans) : 0.0);
-      return 0;
-    };
-  });
+  cmd->add_option("--out", s.out, "Output folder")->required();
+  cmd->callback([&handler, o] { handler = [o] { return run_synth(*o); }; });
 }
 
 }  // namespace mpuface::cli
