@@ -1,29 +1,29 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# io_*_test.cpp cover the I/O core alone (mpuface_io); the rest link the whole library.
-file(GLOB MPUFACE_IO_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/io_*_test.cpp)
-file(GLOB MPUFACE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
-list(REMOVE_ITEM MPUFACE_TEST_SOURCES ${MPUFACE_IO_TEST_SOURCES})
-
 # Suites whose tests share one expensive fixture built once a process (a synthetic dataset and
 # its evaluation, an enrolled gallery, compiled kernels) run as one CTest test each, named after
 # the suite: one test a process would build the fixture once a test. EvalRun's 7 tests took 183 s
 # of the 2 cores as 7 processes and take 14 s as one. The others are discovered one test each.
-set(MPUFACE_GROUPED_SUITES EvalRun ApiEngine ApiCGallery MatchSideBySide MatchAdaptiveOcl
-                           MatchAdaptiveCpu LandmarksFrameRefine GalleryMpu)
+# (per module below: MPUFACE_GROUPED_<module>)
+set(MPUFACE_GROUPED_eval EvalRun MatchSideBySide)
+set(MPUFACE_GROUPED_api ApiEngine ApiCGallery)
+set(MPUFACE_GROUPED_match MatchAdaptiveOcl MatchAdaptiveCpu)
+set(MPUFACE_GROUPED_face LandmarksFrameRefine)
+set(MPUFACE_GROUPED_mpu GalleryMpu)
 
 function(mpuface_test_binary target library)
   cmake_parse_arguments(PARSE_ARGV 2 arg "UNITY" "" "GROUPED")
   set(sources ${arg_UNPARSED_ARGUMENTS})
   add_executable(${target} ${sources})
   # UNITY: batches of 8 files, so that GoogleTest and Eigen are compiled once a batch, not once a
-  # file (mpuface_tests: 222 s of CPU instead of ~350 s). Helpers in a file's anonymous namespace
-  # then need names of their own within the batch: the compiler says which when they clash.
+  # file (the one test binary before the split by module: 222 s of CPU instead of ~350 s).
+  # Helpers in a file's anonymous namespace then need names of their own within the batch: the
+  # compiler says which when they clash.
   if(arg_UNITY)
     set_target_properties(${target} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
   endif()
-  target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/common)
   target_link_libraries(${target} PRIVATE ${library} GTest::gtest GTest::gtest_main)
   target_compile_options(${target} PRIVATE ${MPUFACE_WARNINGS})
   target_compile_definitions(
@@ -45,18 +45,33 @@ function(mpuface_test_binary target library)
                        PROPERTIES TIMEOUT 300)
 endfunction()
 
-mpuface_test_binary(mpuface_io_tests mpuface_io ${MPUFACE_IO_TEST_SOURCES})
-if(MPUFACE_TEST_SOURCES)
-  mpuface_test_binary(mpuface_tests mpuface_all ${MPUFACE_TEST_SOURCES} UNITY
-                      GROUPED ${MPUFACE_GROUPED_SUITES})
-endif()
+# One folder and one test binary a module (mpuface_<module>_tests), in the modules' order; the
+# shared test helpers are in common/. The io tests link the I/O core alone (what the fuzzers
+# build); the others link every module, since most of them make their inputs with the synthetic
+# scanner and enroll them. A module's folder may hold several batches: see UNITY above.
+set(MPUFACE_TEST_MODULES io geometry mpu registration cl embree face bake match identify store
+                         enroll api service synth eval)
+foreach(module IN LISTS MPUFACE_TEST_MODULES)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*_test.cpp)
+  if(NOT sources)
+    message(FATAL_ERROR "tests/${module}/ has no *_test.cpp")
+  endif()
+  # The io tests (small, and compiled as separate files before the split) stay out of unity
+  # batches; their helpers share names across files.
+  if(module STREQUAL "io")
+    mpuface_test_binary(mpuface_io_tests mpuface_io ${sources})
+  else()
+    mpuface_test_binary(mpuface_${module}_tests mpuface_all ${sources} UNITY
+                        GROUPED ${MPUFACE_GROUPED_${module}})
+  endif()
+endforeach()
 
 # Command-line tests: each runs the real binary and checks its exit status and output.
-include(${CMAKE_CURRENT_SOURCE_DIR}/cli_tests.cmake)
-include(${CMAKE_CURRENT_SOURCE_DIR}/cli_bench_tests.cmake)
-include(${CMAKE_CURRENT_SOURCE_DIR}/cli_eval_tests.cmake)
-include(${CMAKE_CURRENT_SOURCE_DIR}/cli_service_tests.cmake)
-include(${CMAKE_CURRENT_SOURCE_DIR}/cli_package_tests.cmake)
+include(${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_tests.cmake)
+include(${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_bench_tests.cmake)
+include(${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_eval_tests.cmake)
+include(${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_service_tests.cmake)
+include(${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_package_tests.cmake)
 
 # The include graph against the module table (cmake/modules.cmake), and the checker itself on a
 # tree with planted violations.

@@ -16,12 +16,12 @@
 
 #include "embree/embree_mesh.hpp"
 #include "enroll/enroll.hpp"
+#include "enrolled_face.hpp"
 #include "test_util.hpp"
 
 namespace mpuface {
 
 // The enrolled built-in face, built once for both Embree test files (match_embree_test.cpp).
-const EnrollResult& embree_test_face();
 
 namespace {
 
@@ -244,7 +244,7 @@ TEST(MatchEmbreeOracle, TessellatedSphere) {
 }
 
 TEST(MatchEmbreeOracle, RegisteredFaceScan) {
-  const Scan& m = embree_test_face().registered;
+  const Scan& m = testing::enrolled_face(9, 1, "frontal1").registered;
   ASSERT_GT(m.triangles.size(), 10000u);
   expect_mesh_oracles(m, 10, 12, 200, 6);
   Scan bare = m;  // face normals

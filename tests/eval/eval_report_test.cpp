@@ -22,7 +22,7 @@ using nlohmann::json;
 using testing::expect_error;
 using testing::read_text;
 using testing::temp_dir;
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kReportNaN = std::numeric_limits<double>::quiet_NaN();
 
 // Scores (rows = probes, cols = s1_frontal1, s2_frontal1) and the ranks they give by hand:
 //   s1_frontal2 [0.9, 0.2]  mate best 0.9 > 0.2        -> rank 1
@@ -40,8 +40,11 @@ MatcherEval adaptive() {
   m.scores.probe_subjects = {"s1", "s2", "s1", "s2"};
   m.scores.gallery_labels = {"s1_frontal1", "s2_frontal1"};
   m.scores.gallery_subjects = {"s1", "s2"};
-  m.scores.scores = {0.9, 0.2, 0.6, 0.5, 0.7, 0.7, kNaN, kNaN};
-  m.ranks = {{1, 0.9, 0.2, "s2"}, {2, 0.5, 0.6, "s1"}, {2, 0.7, 0.7, "s2"}, {0, kNaN, kNaN, ""}};
+  m.scores.scores = {0.9, 0.2, 0.6, 0.5, 0.7, 0.7, kReportNaN, kReportNaN};
+  m.ranks = {{1, 0.9, 0.2, "s2"},
+             {2, 0.5, 0.6, "s1"},
+             {2, 0.7, 0.7, "s2"},
+             {0, kReportNaN, kReportNaN, ""}};
   // 1 hit of 4; Clopper-Pearson 95 %: lo = 1 - 0.975^(1/4), hi from (1-p)^4 + 4p(1-p)^3 = 0.025.
   m.all = {4, 1, 0.25, {0.0063, 0.8059}, {0.25, 0.75, 0.75}};
   m.categories["frontal2"] = {2, 1, 0.5, {0.0126, 0.9874}, {0.5, 1.0, 1.0}};
@@ -234,7 +237,7 @@ TEST(EvalReport, WriteReportWritesEveryFileAndTheScoresReRead) {
   // bob 4-column, probe-major: claimed_id = template subject, real_id = probe subject.
   const std::vector<Bob4Row> rows = read_bob4(dir / "scores_adapt_ive_2.bob4");
   ASSERT_EQ(rows.size(), 8u);
-  const double expect[] = {0.9, 0.2, 0.6, 0.5, 0.7, 0.7, kNaN, kNaN};
+  const double expect[] = {0.9, 0.2, 0.6, 0.5, 0.7, 0.7, kReportNaN, kReportNaN};
   const char* claimed[] = {"s1", "s2"};
   const char* real[] = {"s1", "s2", "s1", "s2"};
   const char* label[] = {"s1_frontal2", "s2_frontal2", "s1_gesto", "s2_gesto"};

@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "enroll/enroll.hpp"
+#include "enrolled_face.hpp"
 #include "eval/basin.hpp"
 #include "face/crop.hpp"
 #include "geometry/preprocess.hpp"
@@ -20,13 +21,7 @@ namespace mpuface {
 namespace {
 
 const EnrollResult& face_template() {
-  static const EnrollResult e = [] {
-    const synth::FaceModel model = synth::subdivide(synth::builtin_face_model());
-    const Scan scan =
-        synth::capture_scan(model, synth::make_preset("gavabdb"), 9, 1, "frontal1").scan;
-    return build_template(scan, "frontal1.ply", 0);
-  }();
-  return e;
+  return testing::enrolled_face(9, 1, "frontal1");
 }
 
 // The basin probe: the registered scan at the probes' 2 mm spacing (as the harness makes it).

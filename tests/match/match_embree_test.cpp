@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 
 #include "enroll/enroll.hpp"
+#include "enrolled_face.hpp"
 #include "match/matchers.hpp"
 #include "match_test_util.hpp"
 #include "synth/capture.hpp"
@@ -20,22 +21,12 @@
 namespace mpuface {
 
 // The built-in face (subject 1, frontal1) enrolled once, shared with match_embree_oracle_test.cpp.
-const EnrollResult& embree_test_face() {
-  static const EnrollResult r = [] {
-    const synth::FaceModel model = synth::subdivide(synth::builtin_face_model());
-    const Scan scan =
-        synth::capture_scan(model, synth::make_preset("gavabdb"), 9, 1, "frontal1").scan;
-    return build_template(scan, "cara1_frontal1.ply", 1);
-  }();
-  return r;
-}
-
 namespace {
 
 using mpuface::testing::expect_error;
 
 const EnrollResult& face() {
-  return embree_test_face();
+  return testing::enrolled_face(9, 1, "frontal1");
 }
 
 // Both matchers, prepared once on the face (item 0).

@@ -10,6 +10,7 @@
 #include <random>
 
 #include "enroll/enroll.hpp"
+#include "enrolled_face.hpp"
 #include "match/matchers.hpp"
 #include "match_test_util.hpp"
 #include "registration/kdtree_correspondence.hpp"
@@ -76,14 +77,8 @@ TEST(MatchKdtree, CorrespondenceMatchesBruteForce) {
       (KdTreeCorrespondence{&empty, &none, true, false}(Eigen::Vector3d::Zero(), {})).valid);
 }
 
-const EnrollResult& face() {
-  static const EnrollResult r = [] {
-    const synth::FaceModel model = synth::subdivide(synth::builtin_face_model());
-    const Scan scan =
-        synth::capture_scan(model, synth::make_preset("gavabdb"), 9, 1, "frontal1").scan;
-    return build_template(scan, "cara1_frontal1.ply", 1);
-  }();
-  return r;
+const EnrollResult& kdtree_face() {
+  return testing::enrolled_face(9, 1, "frontal1");
 }
 
 using testing::probe_of;
@@ -96,7 +91,8 @@ Eigen::Isometry3d motion(double deg, double mm) {
 }
 
 // RMS over the probe points of |pose q - truth q|.
-double pose_rms(const Scan& probe, const Eigen::Isometry3d& pose, const Eigen::Isometry3d& truth) {
+double kdtree_pose_rms(const Scan& probe, const Eigen::Isometry3d& pose,
+                       const Eigen::Isometry3d& truth) {
   double sum = 0;
   for (const Eigen::Vector3f& q : probe.points) {
     sum += (pose * q.cast<double>() - truth * q.cast<double>()).squaredNorm();
@@ -106,7 +102,7 @@ double pose_rms(const Scan& probe, const Eigen::Isometry3d& pose, const Eigen::I
 
 // Recovers the motion from the identity, on exact and on noisy (0.1 mm) probe points.
 void expect_recovers(bool point_to_plane, double max_rms_mm, const IcpSettings& settings) {
-  const EnrollResult& f = face();
+  const EnrollResult& f = kdtree_face();
   const auto matcher = make_kdtree_matcher(point_to_plane);
   matcher->prepare({GalleryItem{&f.tmpl, &f.registered}});
   for (const float noise : {0.0f, 0.1f}) {
@@ -115,7 +111,7 @@ void expect_recovers(bool point_to_plane, double max_rms_mm, const IcpSettings& 
       const Scan probe = probe_of(f.registered, m, noise);
       ASSERT_GT(probe.points.size(), 2500u);
       const MatchResult r = matcher->match(probe, 0, Eigen::Isometry3d::Identity(), settings);
-      const double rms = pose_rms(probe, r.pose, m.inverse());
+      const double rms = kdtree_pose_rms(probe, r.pose, m.inverse());
       std::printf(
           "%s %.0f deg / %.0f mm, noise %.1f mm: pose RMS %.4f mm, %d iterations, "
           "RMS distance %.3f mm, inliers %.3f\n",
@@ -142,7 +138,7 @@ TEST(MatchKdtree, RecoversKnownPosePointToPoint) {
 }
 
 TEST(MatchKdtree, EmptyGalleryFarAndSinglePointProbes) {
-  const EnrollResult& f = face();
+  const EnrollResult& f = kdtree_face();
   const Scan empty;
   const auto matcher = make_kdtree_matcher();
   EXPECT_EQ(matcher->name(), "kdtree");
@@ -187,7 +183,7 @@ TEST(MatchKdtree, RejectsBadArguments) {
 // The numbers the issue asks for (ms per match, iterations, ns per NN query; not bounds), and
 // results that do not depend on the thread count (the correspondences are thread-safe).
 TEST(MatchKdtree, Timings) {
-  const EnrollResult& f = face();
+  const EnrollResult& f = kdtree_face();
   const Scan probe = probe_of(f.registered, motion(5, 5));
   const auto ms_since = [](Clock::time_point t0) {
     return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();

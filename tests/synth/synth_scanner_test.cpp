@@ -17,7 +17,7 @@ using mpuface::testing::expect_error;
 using mpuface::testing::icosphere;
 using mpuface::testing::plane;
 
-constexpr float kRadius = 50.0f;
+constexpr float kScannerSphereRadius = 50.0f;
 
 // Closest hit in double over every triangle (Moller-Trumbore): the triangle index.
 std::optional<std::size_t> reference_hit(const SceneMesh& mesh, const Eigen::Vector3d& o,
@@ -54,11 +54,12 @@ double plane_distance(const SceneMesh& mesh, std::size_t tri, const Eigen::Vecto
 // How far the tessellation lies inside the sphere at most.
 double sagitta(const SceneMesh& mesh) {
   const double e = mpuface::testing::max_edge(mesh);
-  return kRadius - std::sqrt(kRadius * kRadius - e * e / 3.0 * 1.2);
+  return kScannerSphereRadius -
+         std::sqrt(kScannerSphereRadius * kScannerSphereRadius - e * e / 3.0 * 1.2);
 }
 
 TEST(SynthScanner, OrthographicSphereIsExact) {
-  const SceneMesh mesh = icosphere(kRadius, 5);
+  const SceneMesh mesh = icosphere(kScannerSphereRadius, 5);
   const RangeImage image = cast_range_image(mesh, CameraSettings{});
   float lo = 0, hi = 0;
   for (const Eigen::Vector3f& v : mesh.vertices) lo = std::min(lo, v.x()), hi = std::max(hi, v.x());
@@ -71,18 +72,18 @@ TEST(SynthScanner, OrthographicSphereIsExact) {
     const Eigen::Vector3f o = image.origin[i];
     EXPECT_FLOAT_EQ(image.direction[i].z(), -1.0f);
     const double r_xy = o.head<2>().norm();
-    if (r_xy < kRadius - 1.0) {
+    if (r_xy < kScannerSphereRadius - 1.0) {
       ASSERT_TRUE(image.valid[i]) << i;
     }
-    if (r_xy > kRadius + 0.1) {
+    if (r_xy > kScannerSphereRadius + 0.1) {
       ASSERT_FALSE(image.valid[i]) << i;
     }
     if (!image.valid[i]) continue;
     ++valid;
     const Eigen::Vector3f p = image.point(i);
     ASSERT_GT(p.z(), -1e-3f) << "hit the far side";
-    EXPECT_LE(p.norm(), kRadius + 1e-4);
-    EXPECT_GE(p.norm(), kRadius - inside - 1e-4);
+    EXPECT_LE(p.norm(), kScannerSphereRadius + 1e-4);
+    EXPECT_GE(p.norm(), kScannerSphereRadius - inside - 1e-4);
     EXPECT_NEAR(image.normal[i].norm(), 1.0f, 1e-5f);
     EXPECT_LT(image.normal[i].dot(image.direction[i]), 0.0f);
     EXPECT_EQ(image.surface[i], Surface::kSkin);
@@ -92,7 +93,8 @@ TEST(SynthScanner, OrthographicSphereIsExact) {
     EXPECT_LT(plane_distance(mesh, *tri, p), 1e-4) << i;
     ++checked;
   }
-  EXPECT_NEAR(valid * 0.8 * 0.8, M_PI * kRadius * kRadius, 0.02 * M_PI * kRadius * kRadius);
+  EXPECT_NEAR(valid * 0.8 * 0.8, M_PI * kScannerSphereRadius * kScannerSphereRadius,
+              0.02 * M_PI * kScannerSphereRadius * kScannerSphereRadius);
   EXPECT_GT(checked, 1000);
 }
 
@@ -115,7 +117,7 @@ TEST(SynthScanner, OrthographicGridLayout) {
 }
 
 TEST(SynthScanner, PerspectiveHitsSphere) {
-  const SceneMesh mesh = icosphere(kRadius, 5);
+  const SceneMesh mesh = icosphere(kScannerSphereRadius, 5);
   CameraSettings camera;
   camera.perspective = true;
   camera.position = Eigen::Vector3f(0, 0, 400);
@@ -129,12 +131,12 @@ TEST(SynthScanner, PerspectiveHitsSphere) {
     if (!image.valid[i]) continue;
     ++valid;
     const Eigen::Vector3f p = image.point(i);
-    EXPECT_LE(p.norm(), kRadius + 1e-4);
-    EXPECT_GE(p.norm(), kRadius - inside - 1e-4);
+    EXPECT_LE(p.norm(), kScannerSphereRadius + 1e-4);
+    EXPECT_GE(p.norm(), kScannerSphereRadius - inside - 1e-4);
     EXPECT_GT(p.z(), 0.0f);
   }
   // The silhouette's angular radius: asin(R / 400).
-  const double rpx = 575.8 * std::tan(std::asin(kRadius / 400.0));
+  const double rpx = 575.8 * std::tan(std::asin(kScannerSphereRadius / 400.0));
   EXPECT_NEAR(valid, M_PI * rpx * rpx, 0.03 * M_PI * rpx * rpx);
   // Pixel (u, v) looks along ((u - cx) / fx, -(v - cy) / fy, -1): up is row 0.
   const int top = 20 * image.width + 160, centre = 120 * image.width + 160;
@@ -144,7 +146,7 @@ TEST(SynthScanner, PerspectiveHitsSphere) {
 }
 
 TEST(SynthScanner, SurfaceTags) {
-  SceneMesh mesh = icosphere(kRadius, 4);
+  SceneMesh mesh = icosphere(kScannerSphereRadius, 4);
   for (const Triangle& t : mesh.triangles) {
     const float x = (mesh.vertices[t[0]] + mesh.vertices[t[1]] + mesh.vertices[t[2]]).x();
     mesh.surface.push_back(x > 0 ? Surface::kEye : Surface::kSkin);
@@ -162,7 +164,7 @@ TEST(SynthScanner, SurfaceTags) {
 }
 
 TEST(SynthScanner, SameForAnyThreadCount) {
-  const SceneMesh mesh = icosphere(kRadius, 4);
+  const SceneMesh mesh = icosphere(kScannerSphereRadius, 4);
   const int threads = omp_get_max_threads();
   omp_set_num_threads(1);
   const RangeImage one = cast_range_image(mesh, CameraSettings{});
@@ -191,7 +193,7 @@ TEST(SynthScanner, RejectsBadInput) {
 }
 
 TEST(SynthRangeMesh, SphereWindingEdgesAndNormals) {
-  const RangeImage image = cast_range_image(icosphere(kRadius, 5), CameraSettings{});
+  const RangeImage image = cast_range_image(icosphere(kScannerSphereRadius, 5), CameraSettings{});
   std::vector<std::int32_t> pixel_to_point;
   const float max_edge = 2.0f;
   const Scan scan = range_image_to_scan(image, max_edge, pixel_to_point);
