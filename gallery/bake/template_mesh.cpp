@@ -34,62 +34,43 @@ constexpr int kCorner[8][3] = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 1, 0},
 constexpr int kEdge[12][2] = {{0, 1}, {2, 3}, {4, 5}, {6, 7}, {0, 2}, {1, 3},
                               {4, 6}, {5, 7}, {0, 4}, {1, 5}, {2, 6}, {3, 7}};
 
-}  // namespace
+using Cell = std::pair<std::array<std::int64_t, 3>, std::array<float, 8>>;
 
-Scan template_mesh(const TemplateGrid& grid, bool valid_only) {
-  const GridAccess access{grid};
-  const std::int64_t nx = std::int64_t{grid.bricks[0]} * MPU_BRICK_DIM;
-  const std::int64_t ny = std::int64_t{grid.bricks[1]} * MPU_BRICK_DIM;
-  const auto key = [&](std::int64_t x, std::int64_t y, std::int64_t z) {
-    return x + nx * (y + ny * z);
-  };
-  Scan mesh;
-  std::unordered_map<std::int64_t, std::uint32_t> vertex_of;
-  // Cell corner values, cached per cell while placing vertices.
-  std::vector<std::pair<std::array<std::int64_t, 3>, std::array<float, 8>>> cells;
-  for (std::int64_t bz = 0; bz < grid.bricks[2]; ++bz) {
-    for (std::int64_t by = 0; by < grid.bricks[1]; ++by) {
-      for (std::int64_t bx = 0; bx < grid.bricks[0]; ++bx) {
-        if (grid.brick_index[static_cast<std::size_t>(
-                bx + grid.bricks[0] * (by + grid.bricks[1] * bz))] == MPU_EMPTY_BRICK) {
-          continue;
-        }
-        for (int i = 0; i < MPU_BRICK_VOXELS; ++i) {
-          const std::int64_t x = bx * MPU_BRICK_DIM + (i & 7),
-                             y = by * MPU_BRICK_DIM + ((i >> 3) & 7),
-                             z = bz * MPU_BRICK_DIM + (i >> 6);
-          std::array<float, 8> v{};
-          bool ok = true, neg = false, pos = false;
-          for (int c = 0; c < 8 && ok; ++c) {
-            bool valid = false;
-            ok = access.at(x + kCorner[c][0], y + kCorner[c][1], z + kCorner[c][2], v[c], valid) &&
-                 (valid || !valid_only) && std::abs(v[c]) < grid.band_mm;
-            (v[c] < 0 ? neg : pos) = true;
-          }
-          if (!ok || !neg || !pos) continue;
-          Eigen::Vector3f sum = Eigen::Vector3f::Zero();
-          int crossings = 0;
-          for (const auto& e : kEdge) {
-            const float a = v[e[0]], b = v[e[1]];
-            if ((a < 0) == (b < 0)) continue;
-            const float t = a / (a - b);
-            for (int d = 0; d < 3; ++d) {
-              sum[d] += kCorner[e[0]][d] + t * (kCorner[e[1]][d] - kCorner[e[0]][d]);
-            }
-            ++crossings;
-          }
-          const Eigen::Vector3f local = sum / static_cast<float>(crossings);
-          const Eigen::Vector3f p =
-              grid.origin + grid.voxel_mm * (Eigen::Vector3f(float(x), float(y), float(z)) + local);
-          vertex_of[key(x, y, z)] = static_cast<std::uint32_t>(mesh.points.size());
-          mesh.points.push_back(p);
-          cells.push_back({{x, y, z}, v});
-        }
-      }
-    }
+// The vertex of cell (x, y, z): the mean of its sign-changing edges' crossings, in mm; false when
+// the cell has a corner outside the band (or, with valid_only, an invalid one) or no sign change.
+bool cell_vertex(const GridAccess& access, const TemplateGrid& grid, bool valid_only,
+                 std::int64_t x, std::int64_t y, std::int64_t z, std::array<float, 8>& v,
+                 Eigen::Vector3f& p) {
+  bool ok = true, neg = false, pos = false;
+  for (int c = 0; c < 8 && ok; ++c) {
+    bool valid = false;
+    ok = access.at(x + kCorner[c][0], y + kCorner[c][1], z + kCorner[c][2], v[c], valid) &&
+         (valid || !valid_only) && std::abs(v[c]) < grid.band_mm;
+    (v[c] < 0 ? neg : pos) = true;
   }
-  // Each sign-changing edge leaving a cell's first corner along +x, +y, +z is shared by four
-  // cells; their vertices make a quad, wound so that it faces the positive side.
+  if (!ok || !neg || !pos) return false;
+  Eigen::Vector3f sum = Eigen::Vector3f::Zero();
+  int crossings = 0;
+  for (const auto& e : kEdge) {
+    const float a = v[e[0]], b = v[e[1]];
+    if ((a < 0) == (b < 0)) continue;
+    const float t = a / (a - b);
+    for (int d = 0; d < 3; ++d) {
+      sum[d] += kCorner[e[0]][d] + t * (kCorner[e[1]][d] - kCorner[e[0]][d]);
+    }
+    ++crossings;
+  }
+  const Eigen::Vector3f local = sum / static_cast<float>(crossings);
+  p = grid.origin + grid.voxel_mm * (Eigen::Vector3f(float(x), float(y), float(z)) + local);
+  return true;
+}
+
+// Each sign-changing edge leaving a cell's first corner along +x, +y, +z is shared by four
+// cells; their vertices make a quad, wound so that it faces the positive side.
+template <class Key>
+void connect_quads(const std::vector<Cell>& cells,
+                   const std::unordered_map<std::int64_t, std::uint32_t>& vertex_of, const Key& key,
+                   Scan& mesh) {
   for (const auto& [c, v] : cells) {
     const auto [x, y, z] = c;
     const int ends[3] = {1, 2, 4};  // corner at +x, +y, +z
@@ -119,6 +100,42 @@ Scan template_mesh(const TemplateGrid& grid, bool valid_only) {
       }
     }
   }
+}
+
+}  // namespace
+
+Scan template_mesh(const TemplateGrid& grid, bool valid_only) {
+  const GridAccess access{grid};
+  const std::int64_t nx = std::int64_t{grid.bricks[0]} * MPU_BRICK_DIM;
+  const std::int64_t ny = std::int64_t{grid.bricks[1]} * MPU_BRICK_DIM;
+  const auto key = [&](std::int64_t x, std::int64_t y, std::int64_t z) {
+    return x + nx * (y + ny * z);
+  };
+  Scan mesh;
+  std::unordered_map<std::int64_t, std::uint32_t> vertex_of;
+  std::vector<Cell> cells;  // cell corner values, kept per cell that got a vertex
+  for (std::int64_t bz = 0; bz < grid.bricks[2]; ++bz) {
+    for (std::int64_t by = 0; by < grid.bricks[1]; ++by) {
+      for (std::int64_t bx = 0; bx < grid.bricks[0]; ++bx) {
+        if (grid.brick_index[static_cast<std::size_t>(
+                bx + grid.bricks[0] * (by + grid.bricks[1] * bz))] == MPU_EMPTY_BRICK) {
+          continue;
+        }
+        for (int i = 0; i < MPU_BRICK_VOXELS; ++i) {
+          const std::int64_t x = bx * MPU_BRICK_DIM + (i & 7),
+                             y = by * MPU_BRICK_DIM + ((i >> 3) & 7),
+                             z = bz * MPU_BRICK_DIM + (i >> 6);
+          std::array<float, 8> v{};
+          Eigen::Vector3f p;
+          if (!cell_vertex(access, grid, valid_only, x, y, z, v, p)) continue;
+          vertex_of[key(x, y, z)] = static_cast<std::uint32_t>(mesh.points.size());
+          mesh.points.push_back(p);
+          cells.push_back({{x, y, z}, v});
+        }
+      }
+    }
+  }
+  connect_quads(cells, vertex_of, key, mesh);
   mesh.normals.reserve(mesh.points.size());
   for (const Eigen::Vector3f& p : mesh.points) {
     const Eigen::Vector3f g = sample(grid, p).gradient;

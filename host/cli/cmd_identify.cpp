@@ -17,81 +17,67 @@ struct IdentifyOptions {
   MatchCliOptions match;
 };
 
-int run_identify(const IdentifyOptions& o, const GlobalOptions& global) {
-  const Clock::time_point t_total = Clock::now();
-  const std::unique_ptr<Matcher> matcher = make_cli_matcher(o.match, global);
-  const IcpSettings icp = icp_settings(o.match);
-  Clock::time_point t0 = Clock::now();
-  const LoadedGallery gallery = open_gallery(o.gallery, o.match.matcher);
-  const double load_ms = ms_since(t0);
+// What one identification measured, for its printing.
+struct IdentifyRun {
+  std::vector<Candidate> candidates;
+  std::size_t subjects = 0;
+  double load_ms = 0, prepare_ms = 0, match_ms = 0, ms = 0, total_ms = 0, per_s = 0;
+};
 
-  const Clock::time_point t_ident = Clock::now();
-  const CliProbe probe = load_probe(o.scan);
-  t0 = Clock::now();
-  matcher->prepare(gallery.items());
-  const double prepare_ms = ms_since(t0);
-  IdentifySettings settings;
-  settings.top_k = o.top_k;
-  settings.icp = icp;
-  t0 = Clock::now();
-  const std::vector<Candidate> cs = identify(*matcher, gallery, probe.prepared.scan, settings);
-  const double match_ms = ms_since(t0);
-  const double ms = ms_since(t_ident);
-  const double total_ms = ms_since(t_total);
-  const double per_s = match_ms > 0 ? 1000.0 * static_cast<double>(gallery.size()) / match_ms : 0;
-  const std::set<std::string> subjects(gallery.subjects.begin(), gallery.subjects.end());
-
-  if (o.match.json) {
-    // The shared vocabulary (docs/json.md): timings_ms and mse_mm2; "ms", "probe_ms",
-    // "prepare_ms", "match_ms", "load_ms", "total_ms" and a candidate's "mse" are the earlier
-    // names, kept as deprecated aliases.
-    nlohmann::json out = {{"candidates", nlohmann::json::array()},
-                          {"timings_ms",
-                           {{"total", total_ms},
-                            {"load", load_ms},
-                            {"prepare", probe.ms},
-                            {"matcher_setup", prepare_ms},
-                            {"match", match_ms},
-                            {"identify", ms}}},
-                          {"ms", ms},
-                          {"probe_ms", probe.ms},
-                          {"prepare_ms", prepare_ms},
-                          {"match_ms", match_ms},
-                          {"load_ms", load_ms},
-                          {"total_ms", total_ms},
-                          {"matches", gallery.size()},
-                          {"matches_per_s", per_s},
-                          {"matcher", matcher->name()},
-                          {"normal", normal_name(icp.normal)},
-                          {"probe_points", probe.prepared.scan.points.size()},
-                          {"gallery", o.gallery},
-                          {"templates", gallery.size()},
-                          {"subjects", subjects.size()}};
-    for (const Candidate& c : cs) {
-      out["candidates"].push_back({{"rank", c.rank},
-                                   {"subject", c.subject},
-                                   {"score", c.result.score},
-                                   {"mse_mm2", c.result.mse_mm2},
-                                   {"mse", c.result.mse_mm2},
-                                   {"inlier_fraction", c.result.inlier_fraction},
-                                   {"template_id", c.template_id},
-                                   {"iterations", c.result.iterations},
-                                   {"converged", c.result.converged}});
-    }
-    std::printf("%s\n", out.dump(2).c_str());
-    return 0;
+void print_identify_json(const IdentifyOptions& o, const IdentifyRun& run, const CliProbe& probe,
+                         const Matcher& matcher, const IcpSettings& icp, std::size_t templates) {
+  // The shared vocabulary (docs/json.md): timings_ms and mse_mm2; "ms", "probe_ms",
+  // "prepare_ms", "match_ms", "load_ms", "total_ms" and a candidate's "mse" are the earlier
+  // names, kept as deprecated aliases.
+  nlohmann::json out = {{"candidates", nlohmann::json::array()},
+                        {"timings_ms",
+                         {{"total", run.total_ms},
+                          {"load", run.load_ms},
+                          {"prepare", probe.ms},
+                          {"matcher_setup", run.prepare_ms},
+                          {"match", run.match_ms},
+                          {"identify", run.ms}}},
+                        {"ms", run.ms},
+                        {"probe_ms", probe.ms},
+                        {"prepare_ms", run.prepare_ms},
+                        {"match_ms", run.match_ms},
+                        {"load_ms", run.load_ms},
+                        {"total_ms", run.total_ms},
+                        {"matches", templates},
+                        {"matches_per_s", run.per_s},
+                        {"matcher", matcher.name()},
+                        {"normal", normal_name(icp.normal)},
+                        {"probe_points", probe.prepared.scan.points.size()},
+                        {"gallery", o.gallery},
+                        {"templates", templates},
+                        {"subjects", run.subjects}};
+  for (const Candidate& c : run.candidates) {
+    out["candidates"].push_back({{"rank", c.rank},
+                                 {"subject", c.subject},
+                                 {"score", c.result.score},
+                                 {"mse_mm2", c.result.mse_mm2},
+                                 {"mse", c.result.mse_mm2},
+                                 {"inlier_fraction", c.result.inlier_fraction},
+                                 {"template_id", c.template_id},
+                                 {"iterations", c.result.iterations},
+                                 {"converged", c.result.converged}});
   }
+  std::printf("%s\n", out.dump(2).c_str());
+}
+
+void print_identify_table(const IdentifyOptions& o, const IdentifyRun& run, const CliProbe& probe,
+                          const Matcher& matcher, std::size_t templates) {
   std::printf("gallery %s: %zu templates of %zu subjects (loaded in %.0f ms)\n", o.gallery.c_str(),
-              gallery.size(), subjects.size(), load_ms);
+              templates, run.subjects, run.load_ms);
   std::printf("probe %s: %zu upper-face points (landmarks %s, prepared in %.0f ms)\n",
               o.scan.c_str(), probe.prepared.scan.points.size(),
               landmark_method_name(probe.prepared.landmarks.method), probe.ms);
-  if (cs.empty()) {
+  if (run.candidates.empty()) {
     std::printf("no candidates: the gallery is empty\n");
   } else {
     std::printf("%4s  %-16s %8s %10s %8s %10s\n", "rank", "subject", "score", "mse mm^2", "inliers",
                 "iterations");
-    for (const Candidate& c : cs) {
+    for (const Candidate& c : run.candidates) {
       std::printf("%4zu  %-16s %8.4f %10.4f %8.3f %10d%s\n", c.rank, c.subject.c_str(),
                   c.result.score, c.result.mse_mm2, c.result.inlier_fraction, c.result.iterations,
                   c.result.converged ? "" : " (not converged)");
@@ -100,7 +86,38 @@ int run_identify(const IdentifyOptions& o, const GlobalOptions& global) {
   std::printf(
       "matcher %s: %zu matches in %.1f ms (%.0f matches/s, prepare %.0f ms); identification %.0f "
       "ms (probe + prepare + matching)\n",
-      matcher->name().c_str(), gallery.size(), match_ms, per_s, prepare_ms, ms);
+      matcher.name().c_str(), templates, run.match_ms, run.per_s, run.prepare_ms, run.ms);
+}
+
+int run_identify(const IdentifyOptions& o, const GlobalOptions& global) {
+  const Clock::time_point t_total = Clock::now();
+  const std::unique_ptr<Matcher> matcher = make_cli_matcher(o.match, global);
+  const IcpSettings icp = icp_settings(o.match);
+  IdentifyRun run;
+  Clock::time_point t0 = Clock::now();
+  const LoadedGallery gallery = open_gallery(o.gallery, o.match.matcher);
+  run.load_ms = ms_since(t0);
+
+  const Clock::time_point t_ident = Clock::now();
+  const CliProbe probe = load_probe(o.scan);
+  t0 = Clock::now();
+  matcher->prepare(gallery.items());
+  run.prepare_ms = ms_since(t0);
+  IdentifySettings settings;
+  settings.top_k = o.top_k;
+  settings.icp = icp;
+  t0 = Clock::now();
+  run.candidates = identify(*matcher, gallery, probe.prepared.scan, settings);
+  run.match_ms = ms_since(t0);
+  run.ms = ms_since(t_ident);
+  run.total_ms = ms_since(t_total);
+  run.per_s = run.match_ms > 0 ? 1000.0 * static_cast<double>(gallery.size()) / run.match_ms : 0;
+  run.subjects = std::set<std::string>(gallery.subjects.begin(), gallery.subjects.end()).size();
+  if (o.match.json) {
+    print_identify_json(o, run, probe, *matcher, icp, gallery.size());
+  } else {
+    print_identify_table(o, run, probe, *matcher, gallery.size());
+  }
   return 0;
 }
 

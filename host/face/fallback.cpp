@@ -15,11 +15,85 @@
 namespace mpuface::landmarks_detail {
 
 namespace {
+
 std::string fixed1(double v) {
   char buf[32];
   std::snprintf(buf, sizeof(buf), "%.1f", v);
   return buf;
 }
+
+// Vertical: the face's longest in-plane axis (PCA), signed to the scan's +y (scans are upright).
+// False when it is parallel to the view.
+bool face_vertical(const std::vector<Eigen::Vector3f>& pts, const Eigen::Vector3d& centroid,
+                   const Eigen::Vector3d& forward, Eigen::Vector3d& up) {
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const Eigen::Vector3f& p : pts) {
+    const Eigen::Vector3d d = p.cast<double>() - centroid;
+    cov += d * d.transpose();
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+  up = eig.eigenvectors().col(2);
+  up -= up.dot(forward) * forward;
+  if (up.norm() < 1e-6) return false;
+  up.normalize();
+  if (up.y() < 0) up = -up;
+  return true;
+}
+
+// Nose tip: the most protruding point within 60 mm of the centroid across the face.
+const Eigen::Vector3f* protruding_tip(const std::vector<Eigen::Vector3f>& pts,
+                                      const Eigen::Vector3d& centroid,
+                                      const Eigen::Vector3d& forward) {
+  const Eigen::Vector3f* tip = nullptr;
+  for (const Eigen::Vector3f& p : pts) {
+    Eigen::Vector3d d = p.cast<double>() - centroid;
+    d -= d.dot(forward) * forward;
+    if (d.norm() > 60.0) continue;
+    if (!tip || p.cast<double>().dot(forward) > tip->cast<double>().dot(forward)) tip = &p;
+  }
+  return tip;
+}
+
+// A nose stands out of the face: the tip's height over the ring 25-40 mm around it (a plane
+// gives 0, a head-sized sphere ~6 mm, a nose ~15-30 mm).
+double nose_protrusion(const std::vector<Eigen::Vector3f>& pts, const Eigen::Vector3d& nose,
+                       const Eigen::Vector3d& forward) {
+  double ring = 0;
+  std::size_t ring_n = 0;
+  for (const Eigen::Vector3f& p : pts) {
+    Eigen::Vector3d d = p.cast<double>() - nose;
+    const double along = d.dot(forward);
+    d -= along * forward;
+    if (d.norm() >= 25.0 && d.norm() <= 40.0) {
+      ring += along;
+      ++ring_n;
+    }
+  }
+  return ring_n ? -ring / static_cast<double>(ring_n) : 0.0;
+}
+
+// The fallback's result: x across the sagittal plane, y the vertical orthogonalised against it,
+// z = x cross y, the origin at the tip; the eye corners are not found, so they are reported
+// where a typical face has them, with confidence 0.
+void fallback_frame(const Eigen::Vector3d& nose, const Eigen::Vector3d& up,
+                    const Eigen::Vector3d& best_x, double best_cost, LandmarkResult& r) {
+  Eigen::Vector3d y = up - up.dot(best_x) * best_x;
+  y.normalize();
+  Eigen::Matrix3d rot;
+  rot.row(0) = best_x.transpose();
+  rot.row(1) = y.transpose();
+  rot.row(2) = best_x.cross(y).transpose();
+  r.method = LandmarkMethod::kFallback;
+  r.nose_tip = {nose, 0.3, true};
+  r.confidence = std::clamp(1.0 - std::sqrt(best_cost) / 5.0, 0.0, 1.0) * 0.3;
+  r.to_canonical.setIdentity();
+  r.to_canonical.linear() = rot;
+  r.to_canonical.translation() = -(rot * nose);
+  const Eigen::Isometry3d back = r.to_canonical.inverse();
+  r.right_eye_inner = {back * Eigen::Vector3d(-16.5, 30, -30), 0, false};
+  r.left_eye_inner = {back * Eigen::Vector3d(16.5, 30, -30), 0, false};
+}
+
 }  // namespace
 
 bool symmetry_fallback(const std::vector<SurfaceSample>& fine, const Eigen::Vector3d& forward,
@@ -35,44 +109,12 @@ bool symmetry_fallback(const std::vector<SurfaceSample>& fine, const Eigen::Vect
   }
   if (pts.size() < 50) return false;
   centroid /= static_cast<double>(pts.size());
-
-  // Vertical: the face's longest in-plane axis, signed to the scan's +y (scans are upright).
-  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-  for (const Eigen::Vector3f& p : pts) {
-    const Eigen::Vector3d d = p.cast<double>() - centroid;
-    cov += d * d.transpose();
-  }
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
-  Eigen::Vector3d up = eig.eigenvectors().col(2);
-  up -= up.dot(forward) * forward;
-  if (up.norm() < 1e-6) return false;
-  up.normalize();
-  if (up.y() < 0) up = -up;
-
-  // Nose tip: the most protruding point within 60 mm of the centroid across the face.
-  const Eigen::Vector3f* tip = nullptr;
-  for (const Eigen::Vector3f& p : pts) {
-    Eigen::Vector3d d = p.cast<double>() - centroid;
-    d -= d.dot(forward) * forward;
-    if (d.norm() > 60.0) continue;
-    if (!tip || p.cast<double>().dot(forward) > tip->cast<double>().dot(forward)) tip = &p;
-  }
+  Eigen::Vector3d up;
+  if (!face_vertical(pts, centroid, forward, up)) return false;
+  const Eigen::Vector3f* tip = protruding_tip(pts, centroid, forward);
   if (!tip) return false;
   const Eigen::Vector3d nose = tip->cast<double>();
-  // A nose stands out of the face: compare the tip with the ring 25-40 mm around it (a plane
-  // gives 0, a head-sized sphere ~6 mm, a nose ~15-30 mm).
-  double ring = 0;
-  std::size_t ring_n = 0;
-  for (const Eigen::Vector3f& p : pts) {
-    Eigen::Vector3d d = p.cast<double>() - nose;
-    const double along = d.dot(forward);
-    d -= along * forward;
-    if (d.norm() >= 25.0 && d.norm() <= 40.0) {
-      ring += along;
-      ++ring_n;
-    }
-  }
-  const double protrusion = ring_n ? -ring / static_cast<double>(ring_n) : 0.0;
+  const double protrusion = nose_protrusion(pts, nose, forward);
   if (protrusion < s.fallback_min_protrusion_mm) {
     why = "nothing stands out like a nose (the most protruding point is " + fixed1(protrusion) +
           " mm above the surface 25-40 mm around it; a nose is >= " +
@@ -99,23 +141,7 @@ bool symmetry_fallback(const std::vector<SurfaceSample>& fine, const Eigen::Vect
           " mm)";
     return false;
   }
-  // Frame: x across the sagittal plane, y the vertical orthogonalised against it, z = x cross y.
-  Eigen::Vector3d y = up - up.dot(best_x) * best_x;
-  y.normalize();
-  Eigen::Matrix3d rot;
-  rot.row(0) = best_x.transpose();
-  rot.row(1) = y.transpose();
-  rot.row(2) = best_x.cross(y).transpose();
-  r.method = LandmarkMethod::kFallback;
-  r.nose_tip = {nose, 0.3, true};
-  r.confidence = std::clamp(1.0 - std::sqrt(best_cost) / 5.0, 0.0, 1.0) * 0.3;
-  r.to_canonical.setIdentity();
-  r.to_canonical.linear() = rot;
-  r.to_canonical.translation() = -(rot * nose);
-  // The eye corners are not found; report where a typical face has them, confidence 0.
-  const Eigen::Isometry3d back = r.to_canonical.inverse();
-  r.right_eye_inner = {back * Eigen::Vector3d(-16.5, 30, -30), 0, false};
-  r.left_eye_inner = {back * Eigen::Vector3d(16.5, 30, -30), 0, false};
+  fallback_frame(nose, up, best_x, best_cost, r);
   return true;
 }
 

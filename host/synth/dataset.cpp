@@ -50,9 +50,8 @@ nlohmann::json preset_json(const Preset& p) {
           {"max_edge_mm", p.max_edge_mm}};
 }
 
-}  // namespace
-
-SynthReport generate_dataset(const SynthSettings& settings, const Progress& progress) {
+// The asked categories (all when none), each checked against the known ones.
+std::vector<std::string> checked_categories(const SynthSettings& settings) {
   if (settings.subjects < 1 || settings.subjects > 100000) {
     throw Error(ErrorKind::kUsage, "--subjects must be between 1 and 100000");
   }
@@ -66,17 +65,14 @@ SynthReport generate_dataset(const SynthSettings& settings, const Progress& prog
       throw Error(ErrorKind::kUsage, "unknown category '" + c + "'");
     }
   }
-  Preset preset = make_preset(settings.preset);
-  for (const std::string& o : settings.preset_overrides) apply_preset_override(preset, o);
-  std::error_code ec;
-  std::filesystem::create_directories(settings.out, ec);
-  if (ec) throw Error(ErrorKind::kIo, settings.out.string() + ": cannot create: " + ec.message());
+  return categories;
+}
 
-  SynthReport report;
-  const auto t_model = Clock::now();
-  const FaceModel model = subdivide(load_face_model(settings.model));
-  report.model_seconds = seconds_since(t_model);
-
+// Every (subject, category) captured and written, in parallel; the manifest rows in job order.
+std::vector<ManifestEntry> capture_all(const SynthSettings& settings, const FaceModel& model,
+                                       const Preset& preset,
+                                       const std::vector<std::string>& categories,
+                                       const Progress& progress) {
   struct Job {
     int subject;
     int category;
@@ -88,7 +84,6 @@ SynthReport generate_dataset(const SynthSettings& settings, const Progress& prog
   std::vector<ManifestEntry> rows(jobs.size());
   std::vector<std::string> errors(jobs.size());
   std::size_t done = 0;
-  const auto t_scan = Clock::now();
 #pragma omp parallel for schedule(dynamic, 1)
   for (std::size_t j = 0; j < jobs.size(); ++j) {
     try {
@@ -112,21 +107,16 @@ SynthReport generate_dataset(const SynthSettings& settings, const Progress& prog
       if (progress) progress(done, jobs.size());
     }
   }
-  report.scan_seconds = seconds_since(t_scan);
   for (const std::string& e : errors) {
     if (!e.empty()) throw Error(ErrorKind::kInternal, "synthesis failed: " + e);
   }
+  return rows;
+}
 
-  report.manifest.expression_names = model.expression_names;
-  report.manifest.landmark_names.assign(std::begin(kLandmarkNames), std::end(kLandmarkNames));
-  report.manifest.entries = std::move(rows);
-  report.scans = report.manifest.entries.size();
-  report.min_points = report.scans ? SIZE_MAX : 0;
-  for (const ManifestEntry& e : report.manifest.entries) {
-    report.points += e.points;
-    report.min_points = std::min(report.min_points, e.points);
-    report.max_points = std::max(report.max_points, e.points);
-  }
+// manifest.csv and dataset.json (what made the dataset: model, seed, preset, counts).
+void write_dataset_files(const SynthSettings& settings, const FaceModel& model,
+                         const Preset& preset, const std::vector<std::string>& categories,
+                         const SynthReport& report) {
   write_manifest(report.manifest, settings.out / "manifest.csv");
   const nlohmann::json meta = {{"generator", "mpuface synth"},
                                {"model", settings.model},
@@ -142,6 +132,37 @@ SynthReport generate_dataset(const SynthSettings& settings, const Progress& prog
                                {"points_max", report.max_points},
                                {"preset", preset_json(preset)}};
   write_file_bytes(settings.out / "dataset.json", meta.dump(2) + "\n");
+}
+
+}  // namespace
+
+SynthReport generate_dataset(const SynthSettings& settings, const Progress& progress) {
+  const std::vector<std::string> categories = checked_categories(settings);
+  Preset preset = make_preset(settings.preset);
+  for (const std::string& o : settings.preset_overrides) apply_preset_override(preset, o);
+  std::error_code ec;
+  std::filesystem::create_directories(settings.out, ec);
+  if (ec) throw Error(ErrorKind::kIo, settings.out.string() + ": cannot create: " + ec.message());
+
+  SynthReport report;
+  const auto t_model = Clock::now();
+  const FaceModel model = subdivide(load_face_model(settings.model));
+  report.model_seconds = seconds_since(t_model);
+  const auto t_scan = Clock::now();
+  std::vector<ManifestEntry> rows = capture_all(settings, model, preset, categories, progress);
+  report.scan_seconds = seconds_since(t_scan);
+
+  report.manifest.expression_names = model.expression_names;
+  report.manifest.landmark_names.assign(std::begin(kLandmarkNames), std::end(kLandmarkNames));
+  report.manifest.entries = std::move(rows);
+  report.scans = report.manifest.entries.size();
+  report.min_points = report.scans ? SIZE_MAX : 0;
+  for (const ManifestEntry& e : report.manifest.entries) {
+    report.points += e.points;
+    report.min_points = std::min(report.min_points, e.points);
+    report.max_points = std::max(report.max_points, e.points);
+  }
+  write_dataset_files(settings, model, preset, categories, report);
   return report;
 }
 
