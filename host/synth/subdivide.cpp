@@ -35,7 +35,8 @@ struct LoopLevel {
   void end_row() { offsets.push_back(static_cast<std::uint32_t>(columns.size())); }
 };
 
-LoopLevel build_level(std::size_t vertex_count, const std::vector<Triangle>& triangles) {
+// The mesh as OpenMesh's half-edge structure (positions are not needed: the level is weights).
+Mesh half_edge_mesh(std::size_t vertex_count, const std::vector<Triangle>& triangles) {
   Mesh mesh;
   mesh.reserve(vertex_count, 3 * triangles.size(), triangles.size());
   for (std::size_t i = 0; i < vertex_count; ++i) mesh.add_vertex(Mesh::Point(0, 0, 0));
@@ -48,9 +49,12 @@ LoopLevel build_level(std::size_t vertex_count, const std::vector<Triangle>& tri
       throw Error(ErrorKind::kParse,
                   "subdivide: triangle " + std::to_string(t) + " makes the mesh non-manifold");
   }
+  return mesh;
+}
 
-  LoopLevel level;
-  level.old_count = vertex_count;
+// Loop's vertex rule (Loop 1987): a boundary vertex 3/4 itself and 1/8 each boundary neighbour,
+// an interior one 1 - alpha itself and alpha / valence each neighbour.
+void vertex_rows(const Mesh& mesh, LoopLevel& level) {
   for (const auto vh : mesh.vertices()) {
     const auto self = static_cast<std::uint32_t>(vh.idx());
     if (mesh.is_boundary(vh)) {
@@ -78,6 +82,11 @@ LoopLevel build_level(std::size_t vertex_count, const std::vector<Triangle>& tri
     }
     level.end_row();
   }
+}
+
+// Loop's edge rule: a boundary edge's midpoint, an interior edge 3/8 each end and 1/8 each
+// opposite vertex.
+void edge_rows(const Mesh& mesh, LoopLevel& level) {
   for (const auto eh : mesh.edges()) {
     const auto h0 = mesh.halfedge_handle(eh, 0);
     const auto h1 = mesh.halfedge_handle(eh, 1);
@@ -98,6 +107,14 @@ LoopLevel build_level(std::size_t vertex_count, const std::vector<Triangle>& tri
     }
     level.end_row();
   }
+}
+
+LoopLevel build_level(std::size_t vertex_count, const std::vector<Triangle>& triangles) {
+  const Mesh mesh = half_edge_mesh(vertex_count, triangles);
+  LoopLevel level;
+  level.old_count = vertex_count;
+  vertex_rows(mesh, level);
+  edge_rows(mesh, level);
 
   // Each triangle (a, b, c) becomes four, keeping its orientation.
   const auto mid = [&](std::uint32_t a, std::uint32_t b) {
