@@ -58,20 +58,25 @@ Rgb read_color(std::span<const std::string_view> c, const LineReader& lines) {
   return rgb;
 }
 
-}  // namespace
+// What the header declares: colours and normals (from the magic word) and the counts.
+struct OffHeader {
+  bool colors = false;
+  bool normals = false;
+  std::uint64_t vertices = 0;  // at least 1
+  std::uint64_t faces = 0;
+};
 
-Scan read_off(std::string_view bytes, const std::string& name) {
-  refuse_binary(bytes, name);
-  TextCursor cursor(bytes, name);
-  cursor.require_text();
-  LineReader lines(cursor);
+// The magic word, then the counts `nv nf [ne]` on the same line or the next one. The counts must
+// fit into the bytes left.
+OffHeader read_header(LineReader& lines, const TextCursor& cursor) {
   std::vector<std::string_view> f;
-  if (!lines.next(f)) throw_parse(name, "empty file, expected an OFF header");
+  if (!lines.next(f)) throw_parse(cursor.name(), "empty file, expected an OFF header");
 
   const std::string_view magic = f[0];
-  const bool colors = magic == "COFF" || magic == "CNOFF";
-  const bool normals = magic == "NOFF" || magic == "CNOFF";
-  if (!colors && !normals && magic != "OFF") {
+  OffHeader header;
+  header.colors = magic == "COFF" || magic == "CNOFF";
+  header.normals = magic == "NOFF" || magic == "CNOFF";
+  if (!header.colors && !header.normals && magic != "OFF") {
     if (magic.ends_with("OFF") && magic.size() <= 8) {
       lines.fail(quoted(magic) + " files are not supported (only OFF, COFF, NOFF and CNOFF)");
     }
@@ -91,43 +96,51 @@ Scan read_off(std::string_view bytes, const std::string& name) {
   if (counts.size() == 3) lines.to_int(counts[2], "edge count");  // checked, unused
   if (nv < 0 || nf < 0) lines.fail("negative vertex or face count");
   if (nv == 0) lines.fail("no vertices (the header says 0)");
-  const auto vertices = static_cast<std::uint64_t>(nv);
-  const auto faces = static_cast<std::uint64_t>(nf);
-  require_claim(vertices, kMinVertexBytes, cursor.remaining(), "vertices", cursor);
-  require_claim(faces, kMinFaceBytes, cursor.remaining(), "faces", cursor);
-  require_claim(vertices * kMinVertexBytes + faces * kMinFaceBytes, 1, cursor.remaining(),
-                "bytes of vertices and faces", cursor);
+  header.vertices = static_cast<std::uint64_t>(nv);
+  header.faces = static_cast<std::uint64_t>(nf);
+  require_claim(header.vertices, kMinVertexBytes, cursor.remaining(), "vertices", cursor);
+  require_claim(header.faces, kMinFaceBytes, cursor.remaining(), "faces", cursor);
+  require_claim(header.vertices * kMinVertexBytes + header.faces * kMinFaceBytes, 1,
+                cursor.remaining(), "bytes of vertices and faces", cursor);
+  return header;
+}
 
-  Scan scan;
-  scan.points.reserve(vertices);
-  if (normals) scan.normals.reserve(vertices);
-  if (colors) scan.colors.reserve(vertices);
-  scan.triangles.reserve(faces);
-  const std::size_t base = normals ? 6 : 3;
-  for (std::uint64_t i = 0; i < vertices; ++i) {
+// Vertex lines `x y z [nx ny nz] [r g b [a]]`, as the header says.
+void read_vertices(LineReader& lines, const OffHeader& header, Scan& scan) {
+  scan.points.reserve(header.vertices);
+  if (header.normals) scan.normals.reserve(header.vertices);
+  if (header.colors) scan.colors.reserve(header.vertices);
+  const std::size_t base = header.normals ? 6 : 3;
+  std::vector<std::string_view> f;
+  for (std::uint64_t i = 0; i < header.vertices; ++i) {
     if (!lines.next(f)) {
-      lines.fail("unexpected end of file: the header claims " + std::to_string(vertices) +
+      lines.fail("unexpected end of file: the header claims " + std::to_string(header.vertices) +
                  " vertices, found " + std::to_string(i));
     }
-    const bool ok = colors ? f.size() == base + 3 || f.size() == base + 4 : f.size() == base;
+    const bool ok = header.colors ? f.size() == base + 3 || f.size() == base + 4 : f.size() == base;
     if (!ok) {
       lines.fail("vertex " + std::to_string(i) + ": expected " + std::to_string(base) +
-                 (colors ? " values and 3 or 4 colour components" : " values") + ", found " +
+                 (header.colors ? " values and 3 or 4 colour components" : " values") + ", found " +
                  std::to_string(f.size()));
     }
     scan.points.push_back(lines.to_vector(&f[0], "x coordinate", "y coordinate", "z coordinate"));
-    if (normals) {
+    if (header.normals) {
       scan.normals.push_back(lines.to_vector(&f[3], "normal x", "normal y", "normal z"));
     }
-    if (colors) {
+    if (header.colors) {
       scan.colors.push_back(read_color(std::span(f).subspan(base), lines));
     }
   }
+}
 
+// Face lines `n i0 .. i(n-1) [colour]`, fan-triangulated.
+void read_faces(LineReader& lines, const OffHeader& header, Scan& scan) {
+  scan.triangles.reserve(header.faces);
+  std::vector<std::string_view> f;
   std::vector<std::uint32_t> polygon;
-  for (std::uint64_t i = 0; i < faces; ++i) {
+  for (std::uint64_t i = 0; i < header.faces; ++i) {
     if (!lines.next(f)) {
-      lines.fail("unexpected end of file: the header claims " + std::to_string(faces) +
+      lines.fail("unexpected end of file: the header claims " + std::to_string(header.faces) +
                  " faces, found " + std::to_string(i));
     }
     const std::int64_t n = lines.to_int(f[0], "face vertex count");
@@ -139,16 +152,30 @@ Scan read_off(std::string_view bytes, const std::string& name) {
     polygon.clear();
     for (std::size_t k = 1; k <= static_cast<std::size_t>(n); ++k) {
       const std::int64_t v = lines.to_int(f[k], "vertex index");
-      if (v < 0 || v >= nv) {
-        lines.fail("vertex index " + quoted(f[k]) + " out of range (" + std::to_string(nv) +
-                   " vertices)");
+      if (v < 0 || static_cast<std::uint64_t>(v) >= header.vertices) {
+        lines.fail("vertex index " + quoted(f[k]) + " out of range (" +
+                   std::to_string(header.vertices) + " vertices)");
       }
       polygon.push_back(static_cast<std::uint32_t>(v));
     }
     fan_triangulate(polygon, scan.triangles);  // any face colour after the indices is dropped
   }
+}
+
+}  // namespace
+
+Scan read_off(std::string_view bytes, const std::string& name) {
+  refuse_binary(bytes, name);
+  TextCursor cursor(bytes, name);
+  cursor.require_text();
+  LineReader lines(cursor);
+  const OffHeader header = read_header(lines, cursor);
+  Scan scan;
+  read_vertices(lines, header, scan);
+  read_faces(lines, header, scan);
+  std::vector<std::string_view> f;
   if (lines.next(f)) {
-    lines.fail("unexpected data " + quoted(f[0]) + " after the " + std::to_string(faces) +
+    lines.fail("unexpected data " + quoted(f[0]) + " after the " + std::to_string(header.faces) +
                " faces the header claims");
   }
   if (!make_unit(scan.normals)) scan.normals.clear();

@@ -114,24 +114,12 @@ class Parser {
     return node;
   }
 
+  // Type { field value ... }: the fields of a node of interest are kept, all others checked and
+  // dropped. Null for node types of no interest.
   NodePtr node_body(std::string_view type) {
     const std::uint64_t line = c_.line();
-    if (c_.peek() != "{") {
-      const std::string_view got = c_.peek();
-      c_.fail("expected '{' after node type " + quote(type) + ", found " +
-              (got.empty() ? std::string("end of file") : quote(got)));
-    }
-    c_.next();
-    if (++depth_ > kMaxDepth) {
-      c_.fail("nodes nested deeper than " + std::to_string(kMaxDepth) + " levels");
-    }
-    const std::optional<NodeKind> kind = kind_of(type);
-    std::shared_ptr<Node> node;
-    if (kind) {
-      node = std::make_shared<Node>();
-      node->kind = *kind;
-      node->line = line;
-    }
+    open_body(type);
+    const std::shared_ptr<Node> node = new_node(type, line);
     for (;;) {
       const std::string_view t = c_.peek();
       if (t.empty()) t_.unterminated('{', line);
@@ -141,62 +129,63 @@ class Parser {
         c_.fail("expected a field name or '}' in " + quote(type) + ", found " + quote(t));
       }
       c_.next();
-      if (c_.peek() == "IS") {  // a field of a PROTO body
-        c_.next();
-        c_.expect_token("a field name after IS");
-      } else if (t == "eventIn" || t == "eventOut" || t == "field" || t == "exposedField") {
-        c_.expect_token("a field type");  // a Script interface declaration
-        c_.expect_token("a field name");
-        if (t == "field" || t == "exposedField") generic_value();
-      } else if (!node || !field(*node, t)) {
-        generic_value();
-      }
+      field_entry(node.get(), t);
     }
     c_.next();
     --depth_;
     return node;
   }
 
+  // The '{' after the node type; counts the nesting depth.
+  void open_body(std::string_view type) {
+    if (c_.peek() != "{") {
+      const std::string_view got = c_.peek();
+      c_.fail("expected '{' after node type " + quote(type) + ", found " +
+              (got.empty() ? std::string("end of file") : quote(got)));
+    }
+    c_.next();
+    if (++depth_ > kMaxDepth) {
+      c_.fail("nodes nested deeper than " + std::to_string(kMaxDepth) + " levels");
+    }
+  }
+
+  // A node of one of the types of interest; null for any other type.
+  static std::shared_ptr<Node> new_node(std::string_view type, std::uint64_t line) {
+    const std::optional<NodeKind> kind = kind_of(type);
+    std::shared_ptr<Node> node;
+    if (kind) {
+      node = std::make_shared<Node>();
+      node->kind = *kind;
+      node->line = line;
+    }
+    return node;
+  }
+
+  // What follows the field name `f` (already read) in a node body; `node` is null for a node of
+  // no interest.
+  void field_entry(Node* node, std::string_view f) {
+    if (c_.peek() == "IS") {  // a field of a PROTO body
+      c_.next();
+      c_.expect_token("a field name after IS");
+    } else if (f == "eventIn" || f == "eventOut" || f == "field" || f == "exposedField") {
+      c_.expect_token("a field type");  // a Script interface declaration
+      c_.expect_token("a field name");
+      if (f == "field" || f == "exposedField") generic_value();
+    } else if (!node || !field(*node, f)) {
+      generic_value();
+    }
+  }
+
   // The fields the reader interprets; false for any other, which is then skipped.
   bool field(Node& n, std::string_view f) {
-    const auto node_list = [&] {
-      t_.list([&] {
-        if (!statement()) {
-          if (NodePtr child = node_value()) n.children.push_back(std::move(child));
-        }
-      });
-    };
-    const auto numbers = [&](auto& out) {
-      for (auto& v : out) v = t_.read_number(f);
-    };
     switch (n.kind) {
       case NodeKind::kSwitch:
-        if (f == "whichChoice")
-          n.which_choice = t_.read_int32(f);
-        else if (f == "choice" || f == "children")
-          node_list();
-        else
-          return false;
-        return true;
+        return switch_field(n, f);
       case NodeKind::kTransform:
-        if (f == "translation")
-          numbers(n.translation);
-        else if (f == "scale")
-          numbers(n.scale);
-        else if (f == "center")
-          numbers(n.center);
-        else if (f == "rotation")
-          numbers(n.rotation);
-        else if (f == "scaleOrientation")
-          numbers(n.scale_orientation);
-        else if (f == "children")
-          node_list();
-        else
-          return false;
-        return true;
+        return transform_field(n, f);
       case NodeKind::kGroup:
         if (f != "children") return false;
-        node_list();
+        node_list(n);
         return true;
       case NodeKind::kShape:
         if (f != "geometry") return false;
@@ -204,27 +193,7 @@ class Parser {
         return true;
       case NodeKind::kFaceSet:
       case NodeKind::kPointSet:
-        if (f == "coordIndex")
-          index_list(n.coord_index, f);
-        else if (f == "normalIndex")
-          index_list(n.normal_index, f);
-        else if (f == "colorIndex")
-          index_list(n.color_index, f);
-        else if (f == "ccw")
-          n.ccw = t_.read_bool(f);
-        else if (f == "normalPerVertex")
-          n.normal_per_vertex = t_.read_bool(f);
-        else if (f == "colorPerVertex")
-          n.color_per_vertex = t_.read_bool(f);
-        else if (f == "coord")
-          n.coord = node_value();
-        else if (f == "normal")
-          n.normal = node_value();
-        else if (f == "color")
-          n.color = node_value();
-        else
-          return false;
-        return true;
+        return geometry_field(n, f);
       case NodeKind::kCoordinate:
         return f == "point" && number_list(n.numbers, "Coordinate point");
       case NodeKind::kNormal:
@@ -233,6 +202,71 @@ class Parser {
         return f == "color" && number_list(n.numbers, "Color color");
     }
     return false;
+  }
+
+  bool switch_field(Node& n, std::string_view f) {
+    if (f == "whichChoice")
+      n.which_choice = t_.read_int32(f);
+    else if (f == "choice" || f == "children")
+      node_list(n);
+    else
+      return false;
+    return true;
+  }
+
+  bool transform_field(Node& n, std::string_view f) {
+    const auto numbers = [&](auto& out) {
+      for (auto& v : out) v = t_.read_number(f);
+    };
+    if (f == "translation")
+      numbers(n.translation);
+    else if (f == "scale")
+      numbers(n.scale);
+    else if (f == "center")
+      numbers(n.center);
+    else if (f == "rotation")
+      numbers(n.rotation);
+    else if (f == "scaleOrientation")
+      numbers(n.scale_orientation);
+    else if (f == "children")
+      node_list(n);
+    else
+      return false;
+    return true;
+  }
+
+  // IndexedFaceSet and PointSet: both are read with the same fields.
+  bool geometry_field(Node& n, std::string_view f) {
+    if (f == "coordIndex")
+      index_list(n.coord_index, f);
+    else if (f == "normalIndex")
+      index_list(n.normal_index, f);
+    else if (f == "colorIndex")
+      index_list(n.color_index, f);
+    else if (f == "ccw")
+      n.ccw = t_.read_bool(f);
+    else if (f == "normalPerVertex")
+      n.normal_per_vertex = t_.read_bool(f);
+    else if (f == "colorPerVertex")
+      n.color_per_vertex = t_.read_bool(f);
+    else if (f == "coord")
+      n.coord = node_value();
+    else if (f == "normal")
+      n.normal = node_value();
+    else if (f == "color")
+      n.color = node_value();
+    else
+      return false;
+    return true;
+  }
+
+  // MFNode: the nodes of interest become children of `n`; ROUTE and PROTO between them skipped.
+  void node_list(Node& n) {
+    t_.list([&] {
+      if (!statement()) {
+        if (NodePtr child = node_value()) n.children.push_back(std::move(child));
+      }
+    });
   }
 
   // Any value of a field that is not interpreted: checked for structure, nodes parsed for DEF.
