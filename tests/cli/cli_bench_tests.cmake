@@ -20,6 +20,11 @@ mpuface_cli_test(bench_table_cached 0
                  REJECT "enroll: ")
 set_tests_properties(cli.bench_json cli.bench_table_cached PROPERTIES FIXTURES_REQUIRED bench_dataset)
 set_tests_properties(cli.bench_table_cached PROPERTIES DEPENDS cli.bench_json)
+# The JSON against docs/schemas/cli-bench.schema.json, after the runs that fill the cache.
+mpuface_schema_test(schema_bench cli-bench 0 bench --dataset ${MPUFACE_BENCH_DS}
+                    --matchers adaptive-cpu,kdtree --probes frontal2 --json)
+set_tests_properties(cli.schema_bench PROPERTIES FIXTURES_REQUIRED bench_dataset
+                                                 DEPENDS cli.bench_table_cached)
 mpuface_cli_test(bench_unknown_matcher 2 "unknown matcher 'nope'"
                  ARGS bench --dataset ${MPUFACE_BENCH_DS} --matchers kdtree,nope)
 mpuface_cli_test(bench_no_dataset 3 "nowhere.*manifest.csv"

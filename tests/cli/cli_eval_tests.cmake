@@ -21,6 +21,12 @@ mpuface_cli_test(eval_table_cached 0
                  REJECT "enroll: ")
 set_tests_properties(cli.eval_json cli.eval_table_cached PROPERTIES FIXTURES_REQUIRED eval_dataset)
 set_tests_properties(cli.eval_table_cached PROPERTIES DEPENDS cli.eval_json)
+# report.json against docs/schemas/cli-eval.schema.json, after the runs that fill the cache.
+mpuface_schema_test(schema_eval cli-eval 0 eval --dataset ${MPUFACE_EVAL_DS}/data
+                    --matchers adaptive-cpu,kdtree --out ${MPUFACE_EVAL_DS}/report3 --json
+                    --no-plots)
+set_tests_properties(cli.schema_eval PROPERTIES FIXTURES_REQUIRED eval_dataset
+                                                DEPENDS cli.eval_table_cached)
 mpuface_cli_test(eval_unknown_matcher 2 "unknown matcher 'nope'"
                  ARGS eval --dataset ${MPUFACE_EVAL_DS}/data --matchers kdtree,nope
                       --out ${MPUFACE_EVAL_DS}/bad)

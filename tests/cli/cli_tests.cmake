@@ -269,8 +269,26 @@ mpuface_schema_test(schema_error_no_landmarks error 4
 mpuface_schema_test(schema_error_usage error 2 identify ${MPUFACE_SAMPLE} --json)
 mpuface_schema_test(schema_error_missing_file error 3
     verify --gallery ${MPUFACE_IDN_DB} --subject cara1 ${MPUFACE_IDN}/nowhere.ply --json)
+mpuface_schema_test(schema_landmarks cli-landmarks 0
+    landmarks ${MPUFACE_IDN}/cara1_frontal2.ply --json)
+mpuface_schema_test(schema_landmarks_eval cli-landmarks-eval 0
+    landmarks --eval ${MPUFACE_IDN} --json --categories frontal2)
+mpuface_schema_test(schema_enroll cli-enroll 0
+    enroll --gallery ${MPUFACE_IDN}/schema_enroll.db --subject cara3
+    ${MPUFACE_IDN}/cara3_frontal1.ply --json)
+mpuface_schema_test(schema_gallery_remove cli-gallery-remove 0
+    gallery remove --gallery ${MPUFACE_IDN}/schema_enroll.db --subject cara3 --json)
+set_tests_properties(cli.schema_gallery_remove PROPERTIES DEPENDS cli.schema_enroll)
+mpuface_schema_test(schema_gallery_list cli-gallery-list 0
+    gallery list --gallery ${MPUFACE_IDN_DB} --json)
+mpuface_schema_test(schema_gallery_check cli-gallery-check 0
+    gallery check --gallery ${MPUFACE_IDN_DB} --json)
 set(MPUFACE_IDN_TESTS ${MPUFACE_IDN_TESTS} cli.schema_identify cli.schema_verify cli.schema_match
-                      cli.schema_error_no_landmarks cli.schema_error_missing_file)
+                      cli.schema_error_no_landmarks cli.schema_error_missing_file
+                      cli.schema_landmarks cli.schema_landmarks_eval cli.schema_enroll
+                      cli.schema_gallery_remove cli.schema_gallery_list cli.schema_gallery_check)
+mpuface_schema_test(schema_devices cli-devices 0 devices --json)
+mpuface_schema_test(schema_info cli-info 0 info ${MPUFACE_SAMPLE} --json)
 mpuface_identify_test(identify_json_error_on_stdout 4
     "\"code\": \"no_landmarks\",[^}]*\"exit_status\": 4,[^}]*\"message\": \"[^\"]*cara1_derecha.ply: no landmarks found"
     ARGS identify --gallery ${MPUFACE_IDN_DB} ${MPUFACE_IDN}/cara1_derecha.ply --json)
