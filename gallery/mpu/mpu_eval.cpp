@@ -8,6 +8,32 @@
 
 namespace mpuface {
 
+namespace {
+
+// Spec 1.3 weight omega = b(3d / 2R) with the unexpanded R, and its derivatives in d: omega,
+// omega' / d and omega'' at distance d from a cell of radius R (t = 3d / 2R).
+struct Weight {
+  double t, omega, dw_over_d, d2w;
+};
+
+inline Weight blend_weight(double d, double rad) {
+  Weight w;
+  w.t = 1.5 * d / rad;
+  const double t = w.t;
+  if (t < 0.5) {
+    w.omega = 0.75 - t * t;
+    w.dw_over_d = -4.5 / (rad * rad);  // grad omega = -(9 / 2R^2)(x - c)
+    w.d2w = w.dw_over_d;
+  } else {
+    w.omega = 0.5 * (1.5 - t) * (1.5 - t);
+    w.dw_over_d = -(1.5 - t) * 1.5 / (rad * d);  // grad omega = -(3/2R)(3/2 - t)(x - c)/d
+    w.d2w = 2.25 / (rad * rad);                  // omega'' = 9 / 4R^2
+  }
+  return w;
+}
+
+}  // namespace
+
 template <bool kHessian>
 ImplicitEval MpuImplicit::evaluate_impl(const Eigen::Vector3d& x, int level_cap) const {
   ImplicitEval out;
@@ -51,20 +77,9 @@ ImplicitEval MpuImplicit::evaluate_impl(const Eigen::Vector3d& x, int level_cap)
       }
       continue;
     }
-    // Spec 1.3 weight omega = b(3d / 2R) with the unexpanded R, and its derivatives in d.
     const Eigen::Vector3d r = x - nd.center;
-    const double d = std::sqrt(d2);
-    const double t = 1.5 * d / rad;
-    double omega, dw_over_d, d2w;  // omega, omega'/d, omega''
-    if (t < 0.5) {
-      omega = 0.75 - t * t;
-      dw_over_d = -4.5 / (rad * rad);  // grad omega = -(9 / 2R^2)(x - c)
-      d2w = dw_over_d;
-    } else {
-      omega = 0.5 * (1.5 - t) * (1.5 - t);
-      dw_over_d = -(1.5 - t) * 1.5 / (rad * d);  // grad omega = -(3/2R)(3/2 - t)(x - c)/d
-      d2w = 2.25 / (rad * rad);                  // omega'' = 9 / 4R^2
-    }
+    const Weight wt = blend_weight(std::sqrt(d2), rad);
+    const double t = wt.t, omega = wt.omega, dw_over_d = wt.dw_over_d, d2w = wt.d2w;
     const MpuCell& cell = cells_[static_cast<std::size_t>(i)];
     const mpu::Quadric& q = nd.piecewise ? mpu::active_quadric(cell, x) : cell.q;
     const double qv = mpu::quadric_value(q, x);
