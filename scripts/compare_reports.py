@@ -4,11 +4,13 @@
 usage: scripts/compare_reports.py OLD_REPORT_DIR NEW_REPORT_DIR [--tolerance 1e-4]
 
 For a behaviour-preserving change: per matcher, the rank-1 hits of every category must be equal
-and every (gallery subject, probe) score of the bob 4-column files within the tolerance; pairs
-present in one file only (a probe that failed to acquire in one run) are reported. Exit 0 when
+and every (gallery subject, probe) score of the bob 4-column files within the tolerance; a pair
+not compared (NaN: its probe failed to acquire) must be NaN in both, and pairs present in one file
+only are reported. Exit 0 when
 both hold, 1 otherwise.
 """
 import json
+import math
 import os
 import sys
 
@@ -50,12 +52,17 @@ def main(argv):
         a = bob4(os.path.join(old_dir, f"scores_{name}.bob4"))
         b = bob4(os.path.join(new_dir, f"scores_{name}.bob4"))
         common = a.keys() & b.keys()
-        worst = max((abs(a[k] - b[k]) for k in common), default=0.0)
-        over = sum(1 for k in common if abs(a[k] - b[k]) > tol)
+        # A pair not compared (a probe that failed to acquire) is NaN; it must be NaN in both.
+        nan_both = sum(1 for k in common if math.isnan(a[k]) and math.isnan(b[k]))
+        nan_one = sum(1 for k in common if math.isnan(a[k]) != math.isnan(b[k]))
+        finite = [k for k in common if not math.isnan(a[k]) and not math.isnan(b[k])]
+        worst = max((abs(a[k] - b[k]) for k in finite), default=0.0)
+        over = sum(1 for k in finite if abs(a[k] - b[k]) > tol)
         only = len(a.keys() ^ b.keys())
-        ok &= over == 0 and only == 0
-        print(f"{name:8s} scores: {len(common)} pairs in both, {only} in one only, "
-              f"max |diff| {worst:.3g}, {over} over {tol:g}")
+        ok &= over == 0 and only == 0 and nan_one == 0
+        print(f"{name:8s} scores: {len(common)} pairs in both ({nan_both} not compared in both, "
+              f"{nan_one} in one only), {only} in one file only, max |diff| {worst:.3g}, "
+              f"{over} over {tol:g}")
     print("compare: " + ("identical within tolerance" if ok else "DIFFERENT"))
     return 0 if ok else 1
 
