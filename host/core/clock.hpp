@@ -10,6 +10,10 @@ inline double ms_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
+inline double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
 // CPU time of the whole process (every thread, PoCL's device threads included), in ms: on a
 // shared machine it stays honest when other work takes a core away and the wall clock stretches.
 double process_cpu_ms();

@@ -14,7 +14,6 @@
 #include <map>
 #include <nlohmann/json.hpp>
 
-#include "cl/devices.hpp"
 #include "core/clock.hpp"
 #include "eval/eval_match.hpp"
 #include "eval/protocol.hpp"
@@ -25,10 +24,6 @@ namespace mpuface::eval {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-double seconds_since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
 
 std::string utc_now() {
   const std::time_t t = std::time(nullptr);
@@ -255,12 +250,7 @@ std::string eval_device(const EvalSettings& s) {
   if (std::find(s.matchers.begin(), s.matchers.end(), "adaptive") == s.matchers.end()) {
     return "cpu";
   }
-  try {
-    const cl::DeviceInfo d = cl::select_device(s.device);
-    return "opencl: " + d.name + " (" + d.platform + ")";
-  } catch (const std::exception& e) {
-    return std::string("opencl: unavailable (") + e.what() + ")";
-  }
+  return opencl_device_label(s.device);
 }
 
 }  // namespace

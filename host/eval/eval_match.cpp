@@ -12,15 +12,7 @@
 
 namespace mpuface::eval {
 
-namespace {
-
 using Clock = std::chrono::steady_clock;
-
-double seconds_since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
-
-}  // namespace
 
 // The matcher on every (acquired probe x template) pair, in chunks of probes so that progress
 // shows; NaN rows for the probes that were not acquired.

@@ -287,18 +287,21 @@ void fill_ratios(SideBySideReport& rep, const MatcherRow* kdtree_row) {
 // The CPU, or the OpenCL device when an "adaptive" row ran.
 std::string report_device(const SideBySideReport& rep, const SideBySideSettings& s) {
   for (const MatcherRow& row : rep.rows) {
-    if (row.matcher != "adaptive") continue;
-    try {
-      const cl::DeviceInfo d = cl::select_device(s.device);
-      return "opencl: " + d.name + " (" + d.platform + ")";
-    } catch (const std::exception& e) {
-      return std::string("opencl: unavailable (") + e.what() + ")";
-    }
+    if (row.matcher == "adaptive") return opencl_device_label(s.device);
   }
   return "cpu: " + cpu_name();
 }
 
 }  // namespace
+
+std::string opencl_device_label(const std::string& device_spec) {
+  try {
+    const cl::DeviceInfo d = cl::select_device(device_spec);
+    return "opencl: " + d.name + " (" + d.platform + ")";
+  } catch (const std::exception& e) {
+    return std::string("opencl: unavailable (") + e.what() + ")";
+  }
+}
 
 SideBySideReport run_side_by_side(const BenchGallery& gallery,
                                   const std::vector<BenchProbe>& probes,

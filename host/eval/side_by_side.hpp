@@ -80,6 +80,10 @@ std::vector<BenchProbe> load_probe_jobs(const std::vector<ProbeJob>& jobs,
                                         const ProbeSettings& settings,
                                         const BenchProgress& progress,
                                         const std::string& stage = "probes");
+// "opencl: DEVICE (PLATFORM)" for the OpenCL device `device_spec` selects (cl::select_device),
+// or "opencl: unavailable (why)": how the reports name where "adaptive" ran.
+std::string opencl_device_label(const std::string& device_spec);
+
 // "bench_probes" for upper-face probes, "bench_probes_whole" for whole faces (kdtree-classic),
 // with the spacing appended when it is not the default 2 mm.
 std::string probe_cache_dir(const ProbeSettings& settings);

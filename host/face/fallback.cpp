@@ -4,23 +4,17 @@
 // mirror image lies closest to the face).
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <numbers>
 #include <string>
 
 #include <Eigen/Eigenvalues>
 
+#include "core/format.hpp"
 #include "face/detect_parts.hpp"
 
 namespace mpuface::landmarks_detail {
 
 namespace {
-
-std::string fixed1(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof(buf), "%.1f", v);
-  return buf;
-}
 
 // Vertical: the face's longest in-plane axis (PCA), signed to the scan's +y (scans are upright).
 // False when it is parallel to the view.
@@ -116,9 +110,9 @@ bool symmetry_fallback(const std::vector<SurfaceSample>& fine, const Eigen::Vect
   const Eigen::Vector3d nose = tip->cast<double>();
   const double protrusion = nose_protrusion(pts, nose, forward);
   if (protrusion < s.fallback_min_protrusion_mm) {
-    why = "nothing stands out like a nose (the most protruding point is " + fixed1(protrusion) +
+    why = "nothing stands out like a nose (the most protruding point is " + fixed(protrusion, 1) +
           " mm above the surface 25-40 mm around it; a nose is >= " +
-          fixed1(s.fallback_min_protrusion_mm) + " mm)";
+          fixed(s.fallback_min_protrusion_mm, 1) + " mm)";
     return false;
   }
 
@@ -137,8 +131,8 @@ bool symmetry_fallback(const std::vector<SurfaceSample>& fine, const Eigen::Vect
   const double best_cost = search.best_cost;
   if (std::sqrt(best_cost) > s.fallback_max_asymmetry_mm) {
     why = "not mirror-symmetric like a face (the best plane leaves " +
-          fixed1(std::sqrt(best_cost)) + " mm RMS, limit " + fixed1(s.fallback_max_asymmetry_mm) +
-          " mm)";
+          fixed(std::sqrt(best_cost), 1) + " mm RMS, limit " +
+          fixed(s.fallback_max_asymmetry_mm, 1) + " mm)";
     return false;
   }
   fallback_frame(nose, up, best_x, best_cost, r);

@@ -4,11 +4,11 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <string>
 #include <string_view>
 #include <utility>
 
+#include "core/format.hpp"
 #include "face/detect_parts.hpp"
 #include "face/reference_face.hpp"
 #include "geometry/kdtree.hpp"
@@ -47,12 +47,6 @@ struct Reference {
 const Reference& reference() {
   static const Reference r;  // C++11 magic statics: built once, thread-safe
   return r;
-}
-
-std::string fixed(double v, int digits) {
-  char buf[64];
-  std::snprintf(buf, sizeof(buf), "%.*f", digits, v);
-  return buf;
 }
 
 // The HK frame's origin is the subject's own nose tip, the most protruding point along the

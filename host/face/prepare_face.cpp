@@ -1,10 +1,10 @@
 #include "face/prepare_face.hpp"
 
 #include <chrono>
-#include <cstdio>
 #include <utility>
 
 #include "core/clock.hpp"
+#include "core/format.hpp"
 #include "face/frame_refine.hpp"
 #include "geometry/preprocess.hpp"
 #include "mpuface/error.hpp"
@@ -14,12 +14,6 @@ namespace mpuface {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-std::string fixed(double v, int digits) {
-  char buf[64];
-  std::snprintf(buf, sizeof(buf), "%.*f", digits, v);
-  return buf;
-}
 
 void check_face_sized(const Scan& scan, const std::string& name, const FaceSettings& s) {
   if (scan.points.size() < s.min_points) {

@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/clock.hpp"
 #include "mpuface/error.hpp"
 #include "mpuface/scan_io.hpp"
 #include "synth/capture.hpp"
@@ -16,10 +17,6 @@ namespace mpuface::synth {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-double seconds_since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
 
 nlohmann::json preset_json(const Preset& p) {
   const auto& a = p.artefacts;
