@@ -78,7 +78,7 @@ endif()
 
 # ---- the chain ---------------------------------------------------------------------------------
 mpuface_module(geometry DIR host/geometry DEPS io
-  SOURCES filters.cpp kdtree.cpp normals.cpp resample.cpp scan_stats.cpp
+  SOURCES filters.cpp kdtree.cpp normals.cpp resample.cpp scan_stats.cpp smooth.cpp
   PUBLIC_LIBS OpenMP::OpenMP_CXX)
 mpuface_module(mpu DIR gallery/mpu DEPS geometry
   SOURCES mpu_build.cpp mpu_eval.cpp mpu_fits.cpp mpu_sharp.cpp mpu_support.cpp)
@@ -101,7 +101,8 @@ mpuface_embed(MPUFACE_FACE_ASSETS_CPP face_embedded host/face/assets/
               ${CMAKE_SOURCE_DIR}/host/face/assets/reference_upper_face.ply)
 mpuface_module(face DIR host/face DEPS mpu registration
   SOURCES crop.cpp curvature.cpp detect.cpp detect_regions.cpp fallback.cpp frame.cpp
-          frame_refine.cpp prepare_face.cpp probe.cpp symmetry.cpp ${MPUFACE_FACE_ASSETS_CPP})
+          frame_refine.cpp locate_face.cpp nose_candidates.cpp prepare_face.cpp probe.cpp
+          scan_quality.cpp symmetry.cpp ${MPUFACE_FACE_ASSETS_CPP})
 
 # kernels/: the layout headers that the template code shares with the OpenCL programs.
 add_library(mpuface_kernel_headers INTERFACE)

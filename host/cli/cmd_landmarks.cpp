@@ -11,6 +11,7 @@
 #include "cli/commands.hpp"
 #include "cli/progress.hpp"
 #include "eval/landmark_eval.hpp"
+#include "face/prepare_face.hpp"
 #include "mpuface/error.hpp"
 #include "mpuface/scan_io.hpp"
 
@@ -38,11 +39,14 @@ std::string mm(double v, const char* format = "%.2f") {
 
 int run_scan(const Options& o) {
   const Scan scan = read_scan(o.scan);
-  const auto t0 = std::chrono::steady_clock::now();
-  const Scan clean = clean_scan(scan, o.scan, o.eval.face);
-  const double clean_ms =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  const LandmarkResult r = locate_landmarks(clean, o.eval.face.mpu, o.eval.landmarks);
+  // The preparation every probe gets (prepare_face), so what this prints is what matching uses.
+  FaceSettings face = o.eval.face;
+  face.landmarks = o.eval.landmarks;
+  const PreparedFace prepared = prepare_face(scan, o.scan, face);
+  const Scan& clean = prepared.clean;
+  const double clean_ms = prepared.locate_ms + prepared.clean_ms;
+  const LandmarkResult& r = prepared.landmarks;
+  const ScanQuality& q = prepared.quality;
   const std::array<const DetectedLandmark*, 3> found = {&r.nose_tip, &r.right_eye_inner,
                                                         &r.left_eye_inner};
   const Eigen::Matrix4d m = r.to_canonical.matrix();
@@ -55,6 +59,13 @@ int run_scan(const Options& o) {
                           {"ms", r.ms},
                           {"clean_ms", clean_ms},
                           {"points", clean.points.size()},
+                          {"quality",
+                           {{"spacing_mm", q.spacing_mm},
+                            {"depth_step_mm", q.depth_step_mm},
+                            {"noise_mm", q.noise_mm},
+                            {"face_located", prepared.location.found},
+                            {"location_confidence", prepared.location.confidence},
+                            {"region_points", prepared.region_points}}},
                           {"landmarks", nlohmann::json::object()},
                           {"to_canonical", nullptr}};
     for (std::size_t k = 0; k < found.size(); ++k) {
@@ -74,6 +85,11 @@ int run_scan(const Options& o) {
   std::printf("%s: %zu points after cleaning\n", o.scan.c_str(), clean.points.size());
   std::printf("  method      %s (confidence %.2f)\n", landmark_method_name(r.method), r.confidence);
   if (!r.reason.empty()) std::printf("  reason      %s\n", r.reason.c_str());
+  std::printf("  sensor      %zu points, spacing %.2f mm, depth step %.2f mm, noise %.2f mm\n",
+              q.points, q.spacing_mm, q.depth_step_mm, q.noise_mm);
+  std::printf("  face        %s (%zu points in its region)\n",
+              prepared.location.found ? prepared.location.reason.c_str() : "not located",
+              prepared.region_points);
   for (std::size_t k = 0; k < found.size(); ++k) {
     const DetectedLandmark& d = *found[k];
     if (!d.found) {
@@ -89,7 +105,8 @@ int run_scan(const Options& o) {
       std::printf("    %9.5f %9.5f %9.5f | %9.2f\n", m(i, 0), m(i, 1), m(i, 2), m(i, 3));
     }
   }
-  std::printf("  time        clean %.0f ms, landmarks %.0f ms\n", clean_ms, r.ms);
+  std::printf("  time        locate %.0f ms, clean %.0f ms, landmarks %.0f ms\n",
+              prepared.locate_ms, prepared.clean_ms, r.ms);
   return 0;
 }
 

@@ -1,5 +1,7 @@
 #include "eval/landmark_eval.hpp"
 
+#include "face/prepare_face.hpp"
+
 #include <omp.h>
 
 #include <algorithm>
@@ -40,8 +42,11 @@ Outcome evaluate_one(const ManifestEntry& e, const std::filesystem::path& folder
   LandmarkResult result;
   std::string rejected;
   try {
-    const Scan clean = clean_scan(scan, path.string(), s.face);
-    result = locate_landmarks(clean, s.face.mpu, s.landmarks);
+    // The whole preparation that probes get (prepare_face): the sensor measured, the face
+    // located, cleaned, the landmarks found and their frame checked against the mean face.
+    FaceSettings face = s.face;
+    face.landmarks = s.landmarks;
+    result = prepare_face(scan, path.string(), face).landmarks;
   } catch (const Error& err) {
     // An unusable scan (too few points, a fit that cannot start) is a detection failure.
     result = {};

@@ -22,6 +22,8 @@ const char* landmark_method_name(LandmarkMethod m) {
       return "hk";
     case LandmarkMethod::kFallback:
       return "fallback";
+    case LandmarkMethod::kReference:
+      return "reference";
   }
   return "unknown";
 }

@@ -7,6 +7,8 @@
 
 #include "face/crop.hpp"
 #include "face/landmarks.hpp"
+#include "face/locate_face.hpp"
+#include "face/scan_quality.hpp"
 #include "geometry/preprocess.hpp"
 #include "mpu/mpu_implicit.hpp"
 
@@ -28,12 +30,23 @@ inline MpuSettings face_mpu_settings() {
 struct FaceSettings {
   std::size_t min_points = 1000;  // fewer: rejected ("too few points")
   float min_extent_mm = 50.0f;    // the largest bounding-box side of a face scan must lie
-  float max_extent_mm = 500.0f;   // between these (catches metres, or a whole body)
+  float max_extent_mm = 3000.0f;  // between these (catches metres, or a room)
+  // Follow the measured spacing, depth step and noise of each scan (adapt_face_settings).
+  bool adapt_to_scan = true;
+  // Find the face first (locate_face.hpp): cut the scan to the face's region, and give a frame
+  // where the landmark detector finds none.
+  LocateFaceSettings locate;
   bool remove_spikes = true;
   SpikeSettings spikes;
   bool remove_outliers = true;
   OutlierSettings outliers;
   NormalSettings normals;  // used when the scan has no normals
+  // Depth cameras: the points moved onto local planes (MLS projection) after the cleaning, then
+  // normals re-estimated where the scan had none. adapt_face_settings turns it on for scans
+  // rougher than smooth_above_noise_mm.
+  bool smooth = false;
+  SmoothSettings smoothing;
+  float smooth_above_noise_mm = 0.5f;
   MpuSettings mpu = face_mpu_settings();
   LandmarkSettings landmarks;
   bool allow_fallback = true;  // accept a symmetry-fallback frame (else refuse the scan)
@@ -44,9 +57,17 @@ struct FaceSettings {
   // misdetection and gives way to the symmetry fallback (check_and_refine_frame).
   bool check_hk_frame = true;
   CropSettings crop;
+  // The frame refinement's final ICP tolerance (mm) is at least this: noise and depth steps
+  // raise it (adapt_face_settings), or a noisy scan's refinement would find too few inliers.
+  double frame_tolerance_mm = 2.0;
   // Fewer points than this in the part that is matched (the crop, after any resampling):
   // refused, for templates and probes alike.
   std::size_t min_crop_points = 100;
 };
+
+// The settings with every sensor-dependent threshold raised to what the measured spacing,
+// depth step and noise need (scan_quality.cpp); thresholds are never lowered below the given
+// ones, so a clean laser scan keeps the defaults.
+FaceSettings adapt_face_settings(const FaceSettings& settings, const ScanQuality& quality);
 
 }  // namespace mpuface

@@ -116,7 +116,8 @@ FrameRefinement refine_frame_to_reference(const Scan& clean, const Eigen::Isomet
   if (out.inlier_fraction < s.min_inlier_fraction) {
     out.note = "frame refinement rejected: too few inliers (" + what + ", need " +
                fixed(s.min_inlier_fraction, 2) + ")";
-  } else if (out.rotation_deg > s.max_rotation_deg || out.translation_mm > s.max_translation_mm) {
+  } else if ((out.rotation_deg > s.max_rotation_deg || out.translation_mm > s.max_translation_mm) &&
+             out.inlier_fraction < s.trust_inlier_fraction) {
     out.note = "frame refinement rejected: correction too large (" + what + ", limits " +
                fixed(s.max_rotation_deg, 0) + " deg, " + fixed(s.max_translation_mm, 0) + " mm)";
   } else {
@@ -145,8 +146,92 @@ bool refine_fallback_landmarks(LandmarkResult& lm, const Scan& clean,
   return true;
 }
 
+namespace {
+
+// The refinement's tolerance follows the scan's noise (FaceSettings::frame_tolerance_mm).
+FrameRefineSettings for_scan(FrameRefineSettings s, const FaceSettings& settings) {
+  s.icp.tolerance_end_mm = std::max(s.icp.tolerance_end_mm, settings.frame_tolerance_mm);
+  s.icp.tolerance_start_mm = std::max(s.icp.tolerance_start_mm, 4.0 * s.icp.tolerance_end_mm);
+  return s;
+}
+
+}  // namespace
+
+namespace {
+
+// A frame offered for a scan and what the mean face's registration made of it.
+struct Offer {
+  LandmarkResult lm;
+  FrameRefinement f;
+};
+
+bool better_offer(const Offer& a, const Offer& b) {
+  if (a.f.accepted != b.f.accepted) return a.f.accepted;
+  if (a.f.inlier_fraction != b.f.inlier_fraction) return a.f.inlier_fraction > b.f.inlier_fraction;
+  return a.f.rms_mm < b.f.rms_mm;
+}
+
+// Takes the refined frame where the refinement was accepted; the eye corners keep their
+// canonical coordinates, the nose tip is the new origin (as refine_fallback_landmarks).
+void apply_refinement(Offer& o) {
+  if (!o.f.accepted) return;
+  const Eigen::Isometry3d back = o.f.to_canonical.inverse();
+  const Eigen::Isometry3d move = back * o.lm.to_canonical;
+  o.lm.right_eye_inner.position = move * o.lm.right_eye_inner.position;
+  o.lm.left_eye_inner.position = move * o.lm.left_eye_inner.position;
+  o.lm.nose_tip.position = back.translation();
+  o.lm.to_canonical = o.f.to_canonical;
+}
+
+}  // namespace
+
+void confirm_or_replace_frame(LandmarkResult& lm, const FaceLocation& location, const Scan& clean,
+                              const FaceSettings& settings, const FrameRefineSettings& given) {
+  const FrameRefineSettings s = for_scan(given, settings);
+  std::string why = lm.reason.empty() ? "no landmarks" : lm.reason;
+  if (lm.method == LandmarkMethod::kHk) {
+    if (!settings.check_hk_frame) return;
+    const FrameRefinement f = refine_frame_to_reference(clean, lm.to_canonical, s);
+    if (f.rotation_deg <= s.hk_max_rotation_deg) return;
+    why = "HK frame rejected: " + fixed(f.rotation_deg, 0) + " deg from the mean face (limit " +
+          fixed(s.hk_max_rotation_deg, 0) + " deg)";
+  }
+  // Two offers: the located frame (the mean face's tip is the origin; its inner eye corners are
+  // placeholders at the fallback's fixed canonical coordinates, fallback.cpp) and, where it
+  // finds one, the symmetry fallback's. The one the mean face fits better wins.
+  Offer located;
+  located.lm.method = LandmarkMethod::kReference;
+  located.lm.to_canonical = location.to_canonical;
+  const Eigen::Isometry3d back = location.to_canonical.inverse();
+  located.lm.nose_tip = {back.translation(), location.confidence, true};
+  located.lm.right_eye_inner = {back * Eigen::Vector3d(-16.5, 30, -30), 0, false};
+  located.lm.left_eye_inner = {back * Eigen::Vector3d(16.5, 30, -30), 0, false};
+  located.lm.confidence = location.confidence;
+  located.lm.reason = why + "; " + location.reason;
+  located.f = refine_frame_to_reference(clean, location.to_canonical, s);
+  located.lm.reason += "; " + located.f.note;
+  apply_refinement(located);
+  Offer best = std::move(located);
+  std::string fallback_why;
+  Offer fb;
+  if (settings.landmarks.fallback &&
+      landmarks_detail::symmetry_fallback(lm.fine_samples, landmarks_detail::forward_axis(clean),
+                                          settings.landmarks, fb.lm, fallback_why)) {
+    fb.f = refine_frame_to_reference(clean, fb.lm.to_canonical, s);
+    fb.lm.reason = why + "; used the symmetry fallback (the mean face fits it better than the " +
+                   "located frame); " + fb.f.note;
+    apply_refinement(fb);
+    if (better_offer(fb, best)) best = std::move(fb);
+  }
+  best.lm.coarse_samples = std::move(lm.coarse_samples);
+  best.lm.fine_samples = std::move(lm.fine_samples);
+  best.lm.ms = lm.ms;
+  lm = std::move(best.lm);
+}
+
 void check_and_refine_frame(LandmarkResult& lm, const Scan& clean, const FaceSettings& settings,
-                            const FrameRefineSettings& s) {
+                            const FrameRefineSettings& given) {
+  const FrameRefineSettings s = for_scan(given, settings);
   if (lm.method == LandmarkMethod::kHk && settings.check_hk_frame) {
     // Only the rotation decides: the inlier share also dropped on correct sfm3448 frames (faces
     // less like the built-in mean), the rotation of a correct frame never came near the limit.

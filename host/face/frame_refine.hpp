@@ -55,6 +55,10 @@ struct FrameRefineSettings {
   // the ICP slid off, not that the fallback was that wrong; the plate: 43 deg, 54 mm).
   double max_rotation_deg = 30.0;
   double max_translation_mm = 25.0;
+  // A correction of any size is kept when the final ICP fits this share of the crop or more: a
+  // frame found by the global search (locate_face.hpp) may start further off than a fallback
+  // frame, and a fit this good is no slide (the plate: 0.44; correct faces 0.44-1.0).
+  double trust_inlier_fraction = 0.7;
   // An HK frame is rejected (check_hk_frame) when its registration to the mean face turns it by
   // more than this (deg), whatever the inliers. Measured corrections (seed 3, both gavabdb
   // presets): correct HK frames 0.7-10.3 deg (64 built-in scans), <= 13.4 deg (24 sfm3448
@@ -99,5 +103,12 @@ bool refine_fallback_landmarks(LandmarkResult& lm, const Scan& clean,
 // HK result is not changed. Failures (method none) are left alone.
 void check_and_refine_frame(LandmarkResult& lm, const Scan& clean, const FaceSettings& settings,
                             const FrameRefineSettings& s = {});
+
+// The same decision where the face was located (locate_face.hpp): an HK result is kept unless
+// settings.check_hk_frame rejects it as above; a rejected HK result, and any scan the detector
+// found nothing on, takes the located frame instead, refined against the mean face like a
+// fallback frame (method kReference; the eye corners are the mean face's, found = false).
+void confirm_or_replace_frame(LandmarkResult& lm, const FaceLocation& location, const Scan& clean,
+                              const FaceSettings& settings, const FrameRefineSettings& s = {});
 
 }  // namespace mpuface

@@ -64,8 +64,10 @@ struct LandmarkSettings {
   FrameSettings frame;
 };
 
-enum class LandmarkMethod { kNone, kHk, kFallback };
-const char* landmark_method_name(LandmarkMethod m);  // "none", "hk", "fallback"
+// kReference: no landmark detector found the frame; the mean face registered to the scan did
+// (locate_face.hpp), and the landmarks are the mean face's.
+enum class LandmarkMethod { kNone, kHk, kFallback, kReference };
+const char* landmark_method_name(LandmarkMethod m);  // "none", "hk", "fallback", "reference"
 
 struct DetectedLandmark {
   Eigen::Vector3d position = Eigen::Vector3d::Zero();  // input (scan) frame, mm

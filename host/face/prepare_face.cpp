@@ -6,6 +6,8 @@
 #include "core/clock.hpp"
 #include "core/format.hpp"
 #include "face/frame_refine.hpp"
+#include "face/locate_face.hpp"
+#include "face/scan_quality.hpp"
 #include "geometry/preprocess.hpp"
 #include "mpuface/error.hpp"
 
@@ -40,9 +42,14 @@ Scan clean_scan(const Scan& scan, const std::string& source_name, const FaceSett
   check_face_sized(scan, source_name, settings);
   Scan clean = scan;
   const std::size_t before = clean.points.size();
-  if (!clean.has_normals()) estimate_normals(clean, settings.normals);
+  const bool estimated = !clean.has_normals();
+  if (estimated) estimate_normals(clean, settings.normals);
   if (settings.remove_spikes) remove_spikes(clean, settings.spikes);
   if (settings.remove_outliers) remove_statistical_outliers(clean, settings.outliers);
+  if (settings.smooth && clean.points.size() >= settings.min_points) {
+    smooth_to_local_planes(clean, settings.smoothing);
+    if (estimated) estimate_normals(clean, settings.normals);
+  }
   if (clean.points.size() < settings.min_points) {
     throw_parse(source_name, "too few points left after cleaning (" +
                                  std::to_string(clean.points.size()) + " of " +
@@ -52,28 +59,65 @@ Scan clean_scan(const Scan& scan, const std::string& source_name, const FaceSett
 }
 
 PreparedFace prepare_face(const Scan& raw, const std::string& source_name,
-                          const FaceSettings& settings, const PrepareFaceOptions& options) {
+                          const FaceSettings& given, const PrepareFaceOptions& options) {
   PreparedFace out;
   auto t = Clock::now();
-  out.clean = clean_scan(raw, source_name, settings);
-  out.removed_points = raw.points.size() - out.clean.points.size();
+  validate_scan(raw, source_name);
+  check_face_sized(raw, source_name, given);
+  out.quality = measure_scan(raw);
+  const FaceSettings settings =
+      given.adapt_to_scan ? adapt_face_settings(given, out.quality) : given;
+  // The face first: a depth camera sees hair, neck, shoulders and the room too.
+  const Scan* face = &raw;
+  Scan region;
+  if (settings.locate.enabled) {
+    out.location = locate_face(raw, out.quality, settings.locate);
+    if (out.location.found) {
+      region = cut_face_region(raw, out.location, settings.locate);
+      if (region.points.size() >= settings.min_points) {
+        face = &region;
+      } else {
+        out.location.found = false;  // a region that small is no face: search the whole scan
+        out.location.reason = "the located face's region keeps only " +
+                              std::to_string(region.points.size()) + " points (" +
+                              out.location.reason + ")";
+      }
+    }
+  }
+  out.region_points = face->points.size();
+  out.locate_ms = ms_since(t);
+
+  t = Clock::now();
+  out.clean = clean_scan(*face, source_name, settings);
+  out.removed_points = face->points.size() - out.clean.points.size();
   out.clean_ms = ms_since(t);
 
   // Hu & Liu, Sect. 2.2: landmarks on the coarse levels give the canonical frame. Enrollment fits
   // every level (it bakes the fit) and reads the coarse ones; probes fit only the coarse ones.
+  // With a located face the symmetry fallback is not needed: the mean face's registration
+  // stands in for a detector that fails.
+  FaceSettings detect = settings;
+  if (out.location.found) detect.landmarks.fallback = false;  // offered later, beside it
   t = Clock::now();
   if (options.fit == FaceFit::kFull) {
     out.mpu = std::make_unique<MpuImplicit>(
         MpuImplicit::fit(out.clean.points, out.clean.normals, settings.mpu));
     out.fit_ms = ms_since(t);
     t = Clock::now();
-    out.landmarks = detect_landmarks(*out.mpu, out.clean, settings.landmarks);
+    out.landmarks = detect_landmarks(*out.mpu, out.clean, detect.landmarks);
   } else {
-    out.landmarks = locate_landmarks(out.clean, settings.mpu, settings.landmarks);
+    out.landmarks = locate_landmarks(out.clean, settings.mpu, detect.landmarks);
   }
-  // A misdetected HK frame gives way to the fallback, and a fallback frame, which follows another
-  // convention than HK frames, is brought over to theirs (Salah, Alyuz & Akarun 2008).
-  check_and_refine_frame(out.landmarks, out.clean, settings);
+  if (out.location.found) {
+    confirm_or_replace_frame(out.landmarks, out.location, out.clean, settings);
+  } else {
+    // A misdetected HK frame gives way to the fallback, and a fallback frame, which follows
+    // another convention than HK frames, is brought over to theirs (Salah, Alyuz & Akarun 2008).
+    check_and_refine_frame(out.landmarks, out.clean, settings);
+    if (!out.location.reason.empty()) {
+      out.landmarks.reason += (out.landmarks.reason.empty() ? "" : "; ") + out.location.reason;
+    }
+  }
   if (!out.landmarks.ok()) {
     throw_no_face(source_name, "no landmarks found: " + out.landmarks.reason);
   }
@@ -94,7 +138,9 @@ PreparedFace prepare_face(const Scan& raw, const std::string& source_name,
     throw_parse(source_name,
                 std::string(options.upper_face_only ? "the upper-face crop" : "the face") +
                     " keeps " + std::to_string(out.crop.points.size()) + " points (fewer than " +
-                    std::to_string(settings.min_crop_points) + ")");
+                    std::to_string(settings.min_crop_points) + ") in the frame of the " +
+                    landmark_method_name(out.landmarks.method) + " landmarks (" +
+                    out.landmarks.reason + ")");
   }
   out.crop_ms = ms_since(t);
   return out;

@@ -1,7 +1,9 @@
-// One face preparation for enrollment and probes (Hu & Liu Sect. 2.2-2.3): a face-sized scan is
-// cleaned (spikes, outliers, normals where missing), its landmarks are found on coarse MPU
-// levels, the frame they give is checked against the mean face (frame_refine.hpp), and the scan
-// is moved into the canonical frame and cut to the expression-stable upper face.
+// One face preparation for enrollment and probes (Hu & Liu Sect. 2.2-2.3): the scan's sensor is
+// measured (spacing, depth steps, noise) and the thresholds follow it, the face is located and
+// cut out of whatever else the capture shows (locate_face.hpp), it is cleaned (spikes, outliers,
+// normals where missing), its landmarks are found on coarse MPU levels, the frame they give is
+// checked against the mean face (frame_refine.hpp), and the scan is moved into the canonical frame
+// and cut to the expression-stable upper face.
 #pragma once
 
 #include <cstddef>
@@ -33,7 +35,10 @@ struct PreparedFace {
   Eigen::Isometry3d to_canonical = Eigen::Isometry3d::Identity();  // input -> canonical
   Scan crop;                       // canonical frame: upper face (or whole), resampled
   std::size_t removed_points = 0;  // by the cleaning
-  double clean_ms = 0, fit_ms = 0, landmarks_ms = 0, crop_ms = 0;
+  ScanQuality quality;             // of the raw scan
+  FaceLocation location;           // the landmark-free search (found = false when off)
+  std::size_t region_points = 0;   // of the raw scan inside the face's region
+  double locate_ms = 0, clean_ms = 0, fit_ms = 0, landmarks_ms = 0, crop_ms = 0;
 };
 
 // The checks and cleaning alone: a face-sized scan, spikes and outliers removed, normals

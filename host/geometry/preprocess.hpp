@@ -37,6 +37,15 @@ struct OutlierSettings {
 };
 std::size_t remove_statistical_outliers(Scan& scan, const OutlierSettings& settings = {});
 
+struct SmoothSettings {
+  int k = 24;      // neighbours of the local plane
+  int passes = 1;  // projections in a row
+};
+// Moves every point onto the weighted least-squares plane of its k nearest neighbours (MLS
+// projection, smooth.cpp); normals and triangles are left as they are (re-estimate normals after).
+// Error(kUsage) for k < 3 or passes < 0; scans of fewer than k points are left alone.
+void smooth_to_local_planes(Scan& scan, const SmoothSettings& settings = {});
+
 // One representative point a cell of a grid with edge `spacing_mm` (the point nearest the cell's
 // centroid, with its normal): a uniform spacing for fitting. Drops triangles. Cells are ordered
 // by their (x, y, z) index from the bounding box's corner. Error(kUsage) for spacing <= 0.

@@ -1,0 +1,146 @@
+// The landmark-free face search (locate_face.hpp): the mean face registered to the scan around
+// each nose candidate from a grid of start rotations, by the shared ICP loop with kd-tree
+// correspondences (Besl & McKay 1992; point-to-plane, Chen & Medioni 1992). The mean face is
+// the moving point set, so that hair, neck, shoulders and background in the scan, which the
+// mean face does not have, never pull it: only the scan's surface under the mean face counts.
+#include <algorithm>
+#include <cmath>
+
+#include "core/format.hpp"
+#include "face/frame_refine.hpp"
+#include "face/locate_face.hpp"
+#include "geometry/kdtree.hpp"
+#include "geometry/preprocess.hpp"
+#include "registration/kdtree_correspondence.hpp"
+
+namespace mpuface {
+
+namespace {
+
+constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
+
+// The mean face's canonical frame placed at `tip`, turned by yaw (towards +x) and pitch
+// (looking up lifts the nose: a rotation about +x by -pitch).
+Eigen::Isometry3d start_pose(const Eigen::Vector3f& tip, double yaw_deg, double pitch_deg) {
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.linear() = (Eigen::AngleAxisd(yaw_deg * kDegToRad, Eigen::Vector3d::UnitY()) *
+                Eigen::AngleAxisd(-pitch_deg * kDegToRad, Eigen::Vector3d::UnitX()))
+                   .toRotationMatrix();
+  t.translation() = tip.cast<double>();
+  return t;
+}
+
+struct Trial {
+  MatchResult r;
+  int candidate = -1;
+  bool plausible = false;
+};
+
+// Upright (the face's +y within max_tilt of the scan's +y) and facing the viewer.
+bool plausible(const Eigen::Isometry3d& pose, float max_tilt_deg) {
+  const Eigen::Vector3d up = pose.linear().col(1), out = pose.linear().col(2);
+  return up.y() >= std::cos(max_tilt_deg * kDegToRad) && out.z() > 0.1;
+}
+
+bool better(const Trial& a, const Trial& b) {
+  if (a.plausible != b.plausible) return a.plausible;
+  if (a.r.inlier_fraction != b.r.inlier_fraction) return a.r.inlier_fraction > b.r.inlier_fraction;
+  return a.r.mse_mm2 < b.r.mse_mm2;
+}
+
+}  // namespace
+
+FaceLocation locate_face(const Scan& scan, const ScanQuality& quality,
+                         const LocateFaceSettings& s) {
+  FaceLocation out;
+  const std::vector<NoseCandidatePoint> candidates = nose_tip_candidates(scan, quality, s.nose);
+  out.candidates = static_cast<int>(candidates.size());
+  if (candidates.empty()) {
+    out.reason = "nothing stands out like a nose tip";
+    return out;
+  }
+  Scan target;
+  target.points = scan.points;
+  target =
+      resample_uniform(target, std::max(s.search_grid_mm, static_cast<float>(quality.spacing_mm)));
+  const KdTree tree(target.points);
+  const KdTreeCorrespondence step{&tree, &target, true, true};
+  const Scan& ref = reference_upper_face();
+  const Scan search = subsample_stride(ref, static_cast<std::size_t>(s.search_points));
+  const Scan fine = subsample_stride(ref, static_cast<std::size_t>(s.final_points));
+  // The final tolerance must admit the sensor's noise and depth steps.
+  IcpSettings icp = s.icp;
+  icp.tolerance_end_mm =
+      std::max(icp.tolerance_end_mm, 2.0 * quality.noise_mm + 0.5 * quality.depth_step_mm);
+  IcpSettings quick = icp;
+  quick.max_iterations = s.search_iterations;
+  quick.schedule_iterations = s.search_iterations;
+
+  // Every (candidate, start) pair is independent: the trials run in parallel, each ICP on one
+  // thread (OpenMP does not nest by default), and the order of `trials` is fixed.
+  const std::size_t n_candidates =
+      std::min(candidates.size(), static_cast<std::size_t>(std::max(1, s.max_candidates)));
+  std::vector<Trial> trials(n_candidates * s.start_yaw_deg.size() * s.start_pitch_deg.size());
+  const long n_trials = static_cast<long>(trials.size());
+#pragma omp parallel for schedule(dynamic)
+  for (long i = 0; i < n_trials; ++i) {
+    const std::size_t k = static_cast<std::size_t>(i);
+    const std::size_t pitch = k % s.start_pitch_deg.size();
+    const std::size_t yaw = (k / s.start_pitch_deg.size()) % s.start_yaw_deg.size();
+    const std::size_t c = k / (s.start_pitch_deg.size() * s.start_yaw_deg.size());
+    Trial& t = trials[k];
+    t.candidate = static_cast<int>(c);
+    t.r = run_icp(
+        search.points, search.normals, step,
+        start_pose(candidates[c].position, s.start_yaw_deg[yaw], s.start_pitch_deg[pitch]), quick);
+    t.plausible = plausible(t.r.pose, s.max_tilt_deg);
+  }
+  std::stable_sort(trials.begin(), trials.end(), better);
+  IcpSettings final_icp = icp;
+  final_icp.tolerance_start_mm = std::min(icp.tolerance_start_mm, 3.0 * icp.tolerance_end_mm);
+  Trial best;
+  for (int i = 0; i < std::min<int>(s.finalists, static_cast<int>(trials.size())); ++i) {
+    if (!trials[static_cast<std::size_t>(i)].plausible) break;
+    Trial t = trials[static_cast<std::size_t>(i)];
+    t.r = run_icp(fine.points, fine.normals, step, t.r.pose, final_icp);
+    t.plausible = plausible(t.r.pose, s.max_tilt_deg);
+    if (best.candidate < 0 || better(t, best)) best = std::move(t);
+  }
+  const std::string what = std::to_string(n_candidates) + " nose candidates, " +
+                           std::to_string(trials.size()) +
+                           " starts; best: " + fixed(best.r.inlier_fraction, 2) +
+                           " of the mean face within " + fixed(final_icp.tolerance_end_mm, 1) +
+                           " mm, RMS " + fixed(std::sqrt(best.r.mse_mm2), 2) + " mm";
+  if (best.candidate < 0 || !best.plausible) {
+    out.reason = "no registration of the mean face is upright and facing the sensor (" +
+                 std::to_string(trials.size()) + " starts)";
+    return out;
+  }
+  out.inlier_fraction = best.r.inlier_fraction;
+  out.rms_mm = std::sqrt(best.r.mse_mm2);
+  if (best.r.inlier_fraction < s.min_inlier_fraction) {
+    out.reason =
+        "no face-like surface: " + what + " (need " + fixed(s.min_inlier_fraction, 2) + ")";
+    return out;
+  }
+  out.found = true;
+  out.to_canonical = best.r.pose.inverse();
+  out.confidence = std::clamp(
+      (best.r.inlier_fraction - s.min_inlier_fraction) / (1.0 - s.min_inlier_fraction), 0.0, 1.0);
+  out.reason = "face located: " + what;
+  return out;
+}
+
+Scan cut_face_region(const Scan& scan, const FaceLocation& location, const LocateFaceSettings& s) {
+  Scan out = scan;
+  std::vector<char> keep(scan.points.size());
+  for (std::size_t i = 0; i < keep.size(); ++i) {
+    const Eigen::Vector3d c = location.to_canonical * scan.points[i].cast<double>();
+    keep[i] = std::abs(c.x()) <= s.region_half_width_mm && c.y() <= s.region_above_mm &&
+              c.y() >= -s.region_below_mm && c.z() >= -s.region_behind_mm;
+  }
+  keep_points(out, keep);
+  return out;
+}
+
+}  // namespace mpuface

@@ -1,0 +1,142 @@
+// Nose-tip candidates by protrusion along the view direction: the nose tip is the point of a
+// frontal or near-frontal face nearest the sensor, and it stands clear of the cheeks, the brow
+// and the upper lip around it (Colombo, Cusano & Schettini 2006; Mian, Bennamoun & Owens 2007
+// take the nose as the most protruding point of horizontal slices). The ring test rejects the
+// head's silhouette, where half the ring is background far behind.
+#include <algorithm>
+#include <cmath>
+#include <unordered_map>
+#include <vector>
+
+#include "face/locate_face.hpp"
+#include "geometry/preprocess.hpp"
+
+namespace mpuface {
+
+namespace {
+
+// Points binned on an x/y grid for ring queries.
+class XyGrid {
+ public:
+  XyGrid(const std::vector<Eigen::Vector3f>& points, float cell) : points_(points), cell_(cell) {
+    for (std::uint32_t i = 0; i < points.size(); ++i)
+      bins_[key(cell_of(points[i].x()), cell_of(points[i].y()))].push_back(i);
+  }
+  template <class F>
+  void for_each_within(const Eigen::Vector3f& c, float r, F&& f) const {
+    const int x0 = cell_of(c.x() - r), x1 = cell_of(c.x() + r);
+    const int y0 = cell_of(c.y() - r), y1 = cell_of(c.y() + r);
+    for (int x = x0; x <= x1; ++x) {
+      for (int y = y0; y <= y1; ++y) {
+        const auto it = bins_.find(key(x, y));
+        if (it == bins_.end()) continue;
+        for (const std::uint32_t i : it->second) f(i);
+      }
+    }
+  }
+
+ private:
+  int cell_of(float v) const { return static_cast<int>(std::floor(v / cell_)); }
+  static long long key(int x, int y) {
+    return (static_cast<long long>(x) << 32) ^ (y & 0xffffffffLL);
+  }
+  const std::vector<Eigen::Vector3f>& points_;
+  float cell_;
+  std::unordered_map<long long, std::vector<std::uint32_t>> bins_;
+};
+
+float median_of(std::vector<float>& v) {
+  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+  std::nth_element(v.begin(), mid, v.end());
+  return *mid;
+}
+
+}  // namespace
+
+std::vector<NoseCandidatePoint> nose_tip_candidates(const Scan& scan, const ScanQuality& quality,
+                                                    const NoseSearchSettings& s) {
+  std::vector<NoseCandidatePoint> out;
+  if (scan.points.empty()) return out;
+  const float voxel = std::max(s.voxel_mm, static_cast<float>(quality.spacing_mm));
+  Scan grid_scan;
+  grid_scan.points = scan.points;
+  const Scan coarse = resample_uniform(grid_scan, voxel);
+  const std::vector<Eigen::Vector3f>& p = coarse.points;
+  const XyGrid grid(p, 5.0f);
+  const float step = static_cast<float>(quality.depth_step_mm);
+  std::vector<NoseCandidatePoint> all;
+  std::vector<std::vector<float>> sector(8);
+  for (std::uint32_t i = 0; i < p.size(); ++i) {
+    const Eigen::Vector3f& c = p[i];
+    bool top = true;
+    grid.for_each_within(c, s.local_max_mm, [&](std::uint32_t j) {
+      const Eigen::Vector2f d = (p[j] - c).head<2>();
+      // Ties (depth steps) go to the lower index so that a flat top yields one candidate.
+      if (d.squaredNorm() <= s.local_max_mm * s.local_max_mm &&
+          (p[j].z() > c.z() || (p[j].z() == c.z() && j < i))) {
+        top = false;
+      }
+    });
+    if (!top) continue;
+    for (auto& v : sector) v.clear();
+    const float r0 = s.ring_inner_mm * s.ring_inner_mm, r1 = s.ring_outer_mm * s.ring_outer_mm;
+    grid.for_each_within(c, s.ring_outer_mm, [&](std::uint32_t j) {
+      const Eigen::Vector2f d = (p[j] - c).head<2>();
+      const float d2 = d.squaredNorm();
+      const float below = c.z() - p[j].z();
+      if (d2 < r0 || d2 > r1 || below > s.background_mm) return;
+      const float a = std::atan2(d.y(), d.x());
+      const int k = std::clamp(static_cast<int>((a + 3.14159265f) / (6.2831853f / 8)), 0, 7);
+      sector[static_cast<std::size_t>(k)].push_back(below);
+    });
+    std::vector<float> medians;
+    for (auto& v : sector) {
+      if (!v.empty()) medians.push_back(median_of(v));
+    }
+    if (static_cast<int>(medians.size()) < s.min_sectors) continue;
+    const float protrusion = median_of(medians);
+    if (protrusion + 0.5f * step < s.min_protrusion_mm) continue;
+    all.push_back({c, protrusion});
+  }
+  // A depth camera's subject is nearer than the room behind it: peaks far behind the nearest
+  // point of the capture (chairs, doors, a wall's fixtures) are no nose. The front is the 99.5th
+  // percentile of depth, so that a few spikes do not set it.
+  std::vector<float> zs;
+  zs.reserve(p.size());
+  for (const Eigen::Vector3f& q : p) zs.push_back(q.z());
+  const auto front_it = zs.begin() + static_cast<std::ptrdiff_t>(0.995 * (zs.size() - 1));
+  std::nth_element(zs.begin(), front_it, zs.end());
+  const float front = *front_it;
+  all.erase(std::remove_if(all.begin(), all.end(),
+                           [&](const NoseCandidatePoint& c) {
+                             return c.position.z() < front - s.max_behind_front_mm;
+                           }),
+            all.end());
+  std::stable_sort(all.begin(), all.end(),
+                   [](const auto& a, const auto& b) { return a.protrusion_mm > b.protrusion_mm; });
+  const auto add = [&](const NoseCandidatePoint& c) {
+    for (const NoseCandidatePoint& o : out) {
+      if ((o.position - c.position).norm() < s.suppression_mm) return;
+    }
+    out.push_back(c);
+  };
+  for (const NoseCandidatePoint& c : all) {
+    if (static_cast<int>(out.size()) >= s.max_candidates) break;
+    add(c);
+  }
+  // The point nearest the viewer that is no lone spike (>= 5 neighbours within 10 mm) joins
+  // the candidates even where its ring test failed (a nose in a hole-ridden capture).
+  int best = -1;
+  for (std::uint32_t i = 0; i < p.size(); ++i) {
+    if (best >= 0 && p[i].z() <= p[static_cast<std::size_t>(best)].z()) continue;
+    int near = 0;
+    grid.for_each_within(p[i], 10.0f, [&](std::uint32_t j) {
+      near += j != i && (p[j] - p[i]).squaredNorm() <= 100.0f;
+    });
+    if (near >= 5) best = static_cast<int>(i);
+  }
+  if (best >= 0) add({p[static_cast<std::size_t>(best)], 0.0f});
+  return out;
+}
+
+}  // namespace mpuface
