@@ -10,6 +10,7 @@
 
 #include "core/format.hpp"
 #include "face/detect_parts.hpp"
+#include "face/locate_face.hpp"
 #include "face/reference_face.hpp"
 #include "geometry/kdtree.hpp"
 #include "geometry/preprocess.hpp"
@@ -159,16 +160,18 @@ FrameRefineSettings for_scan(FrameRefineSettings s, const FaceSettings& settings
 
 namespace {
 
-// A frame offered for a scan and what the mean face's registration made of it.
+// A frame offered for a scan, what the refinement against the mean face made of it, and how well
+// the mean face fits the scan from it (fit_mean_face: the same reference points for every offer,
+// so that offers compare; the refinement's inlier share is over each frame's own crop).
 struct Offer {
   LandmarkResult lm;
   FrameRefinement f;
+  MeanFaceFit fit;
 };
 
-bool better_offer(const Offer& a, const Offer& b) {
-  if (a.f.accepted != b.f.accepted) return a.f.accepted;
-  if (a.f.inlier_fraction != b.f.inlier_fraction) return a.f.inlier_fraction > b.f.inlier_fraction;
-  return a.f.rms_mm < b.f.rms_mm;
+bool better_fit(const MeanFaceFit& a, const MeanFaceFit& b) {
+  if (a.inlier_fraction != b.inlier_fraction) return a.inlier_fraction > b.inlier_fraction;
+  return a.rms_mm < b.rms_mm;
 }
 
 // Takes the refined frame where the refinement was accepted; the eye corners keep their
@@ -183,46 +186,63 @@ void apply_refinement(Offer& o) {
   o.lm.to_canonical = o.f.to_canonical;
 }
 
+std::string fit_text(const MeanFaceFit& f) {
+  return fixed(f.inlier_fraction, 2) + " of the mean face, RMS " + fixed(f.rms_mm, 2) + " mm";
+}
+
 }  // namespace
 
-void confirm_or_replace_frame(LandmarkResult& lm, const FaceLocation& location, const Scan& clean,
+void confirm_or_replace_frame(LandmarkResult& lm, const FaceLocation& location,
+                              const ScanQuality& quality, const Scan& clean,
                               const FaceSettings& settings, const FrameRefineSettings& given) {
   const FrameRefineSettings s = for_scan(given, settings);
   std::string why = lm.reason.empty() ? "no landmarks" : lm.reason;
-  if (lm.method == LandmarkMethod::kHk) {
+  MeanFaceFit hk_fit;
+  const bool hk = lm.method == LandmarkMethod::kHk;
+  if (hk) {
     if (!settings.check_hk_frame) return;
     const FrameRefinement f = refine_frame_to_reference(clean, lm.to_canonical, s);
     if (f.rotation_deg <= s.hk_max_rotation_deg) return;
-    why = "HK frame rejected: " + fixed(f.rotation_deg, 0) + " deg from the mean face (limit " +
+    why = "HK frame " + fixed(f.rotation_deg, 0) + " deg from the mean face (limit " +
           fixed(s.hk_max_rotation_deg, 0) + " deg)";
+    hk_fit = fit_mean_face(clean, quality, lm.to_canonical, settings.locate);
   }
-  // Two offers: the located frame (the mean face's tip is the origin; its inner eye corners are
-  // placeholders at the fallback's fixed canonical coordinates, fallback.cpp) and, where it
-  // finds one, the symmetry fallback's. The one the mean face fits better wins.
-  Offer located;
-  located.lm.method = LandmarkMethod::kReference;
-  located.lm.to_canonical = location.to_canonical;
+  // The located frame (the mean face's tip is the origin; its inner eye corners are placeholders
+  // at the fallback's fixed canonical coordinates, fallback.cpp) and, where it finds one, the
+  // symmetry fallback's: the one the mean face fits better is offered against the HK frame.
+  Offer best;
+  best.lm.method = LandmarkMethod::kReference;
+  best.lm.to_canonical = location.to_canonical;
   const Eigen::Isometry3d back = location.to_canonical.inverse();
-  located.lm.nose_tip = {back.translation(), location.confidence, true};
-  located.lm.right_eye_inner = {back * Eigen::Vector3d(-16.5, 30, -30), 0, false};
-  located.lm.left_eye_inner = {back * Eigen::Vector3d(16.5, 30, -30), 0, false};
-  located.lm.confidence = location.confidence;
-  located.lm.reason = why + "; " + location.reason;
-  located.f = refine_frame_to_reference(clean, location.to_canonical, s);
-  located.lm.reason += "; " + located.f.note;
-  apply_refinement(located);
-  Offer best = std::move(located);
+  best.lm.nose_tip = {back.translation(), location.confidence, true};
+  best.lm.right_eye_inner = {back * Eigen::Vector3d(-16.5, 30, -30), 0, false};
+  best.lm.left_eye_inner = {back * Eigen::Vector3d(16.5, 30, -30), 0, false};
+  best.lm.confidence = location.confidence;
+  best.f = refine_frame_to_reference(clean, location.to_canonical, s);
+  apply_refinement(best);
+  best.fit = fit_mean_face(clean, quality, best.lm.to_canonical, settings.locate);
+  best.lm.reason = location.reason + "; " + best.f.note + "; fits " + fit_text(best.fit);
   std::string fallback_why;
   Offer fb;
   if (settings.landmarks.fallback &&
       landmarks_detail::symmetry_fallback(lm.fine_samples, landmarks_detail::forward_axis(clean),
                                           settings.landmarks, fb.lm, fallback_why)) {
     fb.f = refine_frame_to_reference(clean, fb.lm.to_canonical, s);
-    fb.lm.reason = why + "; used the symmetry fallback (the mean face fits it better than the " +
-                   "located frame); " + fb.f.note;
     apply_refinement(fb);
-    if (better_offer(fb, best)) best = std::move(fb);
+    fb.fit = fit_mean_face(clean, quality, fb.lm.to_canonical, settings.locate);
+    fb.lm.reason = "used the symmetry fallback: " + fb.f.note + "; fits " + fit_text(fb.fit) +
+                   " (the located frame " + fit_text(best.fit) + ")";
+    if (better_fit(fb.fit, best.fit)) best = std::move(fb);
   }
+  // An HK frame the mean face fits about as well as the best offer stays: its landmarks are the
+  // subject's own, the offers' the mean face's.
+  if (hk && hk_fit.inlier_fraction >= best.fit.inlier_fraction - 0.02) {
+    lm.reason += (lm.reason.empty() ? "" : "; ") + why + ", kept: it fits " + fit_text(hk_fit) +
+                 " (the best other frame " + fit_text(best.fit) + ")";
+    return;
+  }
+  best.lm.reason =
+      (hk ? why + ", rejected (fits " + fit_text(hk_fit) + ")" : why) + "; " + best.lm.reason;
   best.lm.coarse_samples = std::move(lm.coarse_samples);
   best.lm.fine_samples = std::move(lm.fine_samples);
   best.lm.ms = lm.ms;

@@ -104,11 +104,14 @@ bool refine_fallback_landmarks(LandmarkResult& lm, const Scan& clean,
 void check_and_refine_frame(LandmarkResult& lm, const Scan& clean, const FaceSettings& settings,
                             const FrameRefineSettings& s = {});
 
-// The same decision where the face was located (locate_face.hpp): an HK result is kept unless
-// settings.check_hk_frame rejects it as above; a rejected HK result, and any scan the detector
-// found nothing on, takes the located frame instead, refined against the mean face like a
-// fallback frame (method kReference; the eye corners are the mean face's, found = false).
-void confirm_or_replace_frame(LandmarkResult& lm, const FaceLocation& location, const Scan& clean,
+// The same decision where the face was located (locate_face.hpp). An HK result is kept when the
+// mean face turns it by no more than s.hk_max_rotation_deg, or when the mean face fits the scan
+// from it (fit_mean_face) about as well as from the best other frame. The other frames: the
+// located one (method kReference; the eye corners are the mean face's, found = false) and the
+// symmetry fallback's, each refined against the mean face; the better fit wins. A scan the
+// detector found nothing on takes the better of the two.
+void confirm_or_replace_frame(LandmarkResult& lm, const FaceLocation& location,
+                              const ScanQuality& quality, const Scan& clean,
                               const FaceSettings& settings, const FrameRefineSettings& s = {});
 
 }  // namespace mpuface

@@ -48,7 +48,47 @@ bool better(const Trial& a, const Trial& b) {
   return a.r.mse_mm2 < b.r.mse_mm2;
 }
 
+// The scan as the mean face is registered to: resampled to the search grid, in a kd-tree.
+struct Target {
+  Scan scan;
+  KdTree tree;
+  Target(const Scan& in, const ScanQuality& q, const LocateFaceSettings& s)
+      : scan(grid(in, std::max(s.search_grid_mm, static_cast<float>(q.spacing_mm)))),
+        tree(scan.points) {}
+  static Scan grid(const Scan& in, float spacing) {
+    Scan points;
+    points.points = in.points;
+    return resample_uniform(points, spacing);
+  }
+};
+
+// The final tolerance must admit the sensor's noise and depth steps.
+IcpSettings tolerances_for(const LocateFaceSettings& s, const ScanQuality& q) {
+  IcpSettings icp = s.icp;
+  icp.tolerance_end_mm = std::max(icp.tolerance_end_mm, 2.0 * q.noise_mm + 0.5 * q.depth_step_mm);
+  return icp;
+}
+
 }  // namespace
+
+MeanFaceFit fit_mean_face(const Scan& scan, const ScanQuality& quality,
+                          const Eigen::Isometry3d& to_canonical, const LocateFaceSettings& s) {
+  const Target target(scan, quality, s);
+  const KdTreeCorrespondence step{&target.tree, &target.scan, true, true};
+  const Scan fine =
+      subsample_stride(reference_upper_face(), static_cast<std::size_t>(s.final_points));
+  // Tighter than the search's tolerance: the fits of nearby frames must differ.
+  IcpSettings icp = s.icp;
+  icp.tolerance_end_mm = std::max(2.0, 2.0 * quality.noise_mm + 0.5 * quality.depth_step_mm);
+  icp.tolerance_start_mm = 3.0 * icp.tolerance_end_mm;
+  icp.max_iterations = s.search_iterations;
+  icp.schedule_iterations = s.search_iterations;
+  const MatchResult r = run_icp(fine.points, fine.normals, step, to_canonical.inverse(), icp);
+  MeanFaceFit out;
+  out.inlier_fraction = r.inlier_fraction;
+  out.rms_mm = std::sqrt(r.mse_mm2);
+  return out;
+}
 
 FaceLocation locate_face(const Scan& scan, const ScanQuality& quality,
                          const LocateFaceSettings& s) {
@@ -59,19 +99,12 @@ FaceLocation locate_face(const Scan& scan, const ScanQuality& quality,
     out.reason = "nothing stands out like a nose tip";
     return out;
   }
-  Scan target;
-  target.points = scan.points;
-  target =
-      resample_uniform(target, std::max(s.search_grid_mm, static_cast<float>(quality.spacing_mm)));
-  const KdTree tree(target.points);
-  const KdTreeCorrespondence step{&tree, &target, true, true};
+  const Target target(scan, quality, s);
+  const KdTreeCorrespondence step{&target.tree, &target.scan, true, true};
   const Scan& ref = reference_upper_face();
   const Scan search = subsample_stride(ref, static_cast<std::size_t>(s.search_points));
   const Scan fine = subsample_stride(ref, static_cast<std::size_t>(s.final_points));
-  // The final tolerance must admit the sensor's noise and depth steps.
-  IcpSettings icp = s.icp;
-  icp.tolerance_end_mm =
-      std::max(icp.tolerance_end_mm, 2.0 * quality.noise_mm + 0.5 * quality.depth_step_mm);
+  const IcpSettings icp = tolerances_for(s, quality);
   IcpSettings quick = icp;
   quick.max_iterations = s.search_iterations;
   quick.schedule_iterations = s.search_iterations;
@@ -134,10 +167,12 @@ FaceLocation locate_face(const Scan& scan, const ScanQuality& quality,
 Scan cut_face_region(const Scan& scan, const FaceLocation& location, const LocateFaceSettings& s) {
   Scan out = scan;
   std::vector<char> keep(scan.points.size());
+  const double r2 = double(s.region_radius_mm) * s.region_radius_mm;
   for (std::size_t i = 0; i < keep.size(); ++i) {
     const Eigen::Vector3d c = location.to_canonical * scan.points[i].cast<double>();
-    keep[i] = std::abs(c.x()) <= s.region_half_width_mm && c.y() <= s.region_above_mm &&
-              c.y() >= -s.region_below_mm && c.z() >= -s.region_behind_mm;
+    keep[i] = (std::abs(c.x()) <= s.region_half_width_mm && c.y() <= s.region_above_mm &&
+               c.y() >= -s.region_below_mm && c.z() >= -s.region_behind_mm) ||
+              c.squaredNorm() <= r2;
   }
   keep_points(out, keep);
   return out;

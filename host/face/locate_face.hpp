@@ -79,6 +79,13 @@ struct LocateFaceSettings {
   // head and the room behind are dropped.
   float region_half_width_mm = 100.0f;
   float region_above_mm = 125.0f, region_below_mm = 110.0f, region_behind_mm = 120.0f;
+  // ... and, whatever the frame, every point within this of the located nose tip: a frame found
+  // turned (a pitched face registered with its nose on the brow) must not cut the face away.
+  float region_radius_mm = 130.0f;
+  // The region replaces the scan only where it drops at least this share of it: a capture that
+  // holds clearly more than a face. A face-only scan stays whole, so that its MPU octree, and
+  // the landmarks found on its coarse levels, are those of the face alone.
+  float region_min_cut = 0.15f;
 };
 
 struct FaceLocation {
@@ -93,6 +100,15 @@ struct FaceLocation {
 
 FaceLocation locate_face(const Scan& scan, const ScanQuality& quality,
                          const LocateFaceSettings& s = {});
+
+// How well the mean face fits `scan` from the frame `to_canonical` (scan -> canonical) after a
+// short ICP: the same reference points every time, so the fits of different frames compare.
+struct MeanFaceFit {
+  double inlier_fraction = 0;
+  double rms_mm = 0;
+};
+MeanFaceFit fit_mean_face(const Scan& scan, const ScanQuality& quality,
+                          const Eigen::Isometry3d& to_canonical, const LocateFaceSettings& s = {});
 
 // The points of `scan` inside the region box of `location` (same frame as `scan`).
 Scan cut_face_region(const Scan& scan, const FaceLocation& location, const LocateFaceSettings& s);

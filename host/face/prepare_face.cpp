@@ -74,8 +74,9 @@ PreparedFace prepare_face(const Scan& raw, const std::string& source_name,
     out.location = locate_face(raw, out.quality, settings.locate);
     if (out.location.found) {
       region = cut_face_region(raw, out.location, settings.locate);
+      const double kept = double(region.points.size()) / double(raw.points.size());
       if (region.points.size() >= settings.min_points) {
-        face = &region;
+        if (kept <= 1.0 - settings.locate.region_min_cut) face = &region;
       } else {
         out.location.found = false;  // a region that small is no face: search the whole scan
         out.location.reason = "the located face's region keeps only " +
@@ -109,7 +110,7 @@ PreparedFace prepare_face(const Scan& raw, const std::string& source_name,
     out.landmarks = locate_landmarks(out.clean, settings.mpu, detect.landmarks);
   }
   if (out.location.found) {
-    confirm_or_replace_frame(out.landmarks, out.location, out.clean, settings);
+    confirm_or_replace_frame(out.landmarks, out.location, out.quality, out.clean, settings);
   } else {
     // A misdetected HK frame gives way to the fallback, and a fallback frame, which follows
     // another convention than HK frames, is brought over to theirs (Salah, Alyuz & Akarun 2008).
