@@ -1,6 +1,9 @@
 // mpuface synth: a GavabDB-layout dataset of synthetic scans with known truth.
 #include <cstdio>
+#include <iterator>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "cli/commands.hpp"
 #include "cli/progress.hpp"
@@ -46,8 +49,11 @@ void add_synth_command(CLI::App& app, const GlobalOptions&, Handler& handler) {
       ->capture_default_str();
   cmd->add_option("--subjects", s.subjects, "Number of subjects")->capture_default_str();
   cmd->add_option("--seed", s.seed, "Random seed")->capture_default_str();
-  cmd->add_option("--preset", s.preset, "gavabdb, kinect or clean")
-      ->check(CLI::IsMember({"gavabdb", "kinect", "clean"}))
+  const std::vector<std::string> presets(std::begin(synth::kPresetNames),
+                                         std::end(synth::kPresetNames));
+  cmd->add_option("--preset", s.preset,
+                  "gavabdb, gavabdb-head, kinect, kinect2, realsense or clean (docs/sensors.md)")
+      ->check(CLI::IsMember(presets))
       ->capture_default_str();
   cmd->add_option("--format", s.format, "wrl or ply")
       ->check(CLI::IsMember({"wrl", "ply"}))
@@ -60,6 +66,9 @@ void add_synth_command(CLI::App& app, const GlobalOptions&, Handler& handler) {
   cmd->add_option("--set", s.preset_overrides,
                   "Override a preset number, key=value (repeatable; keys as in dataset.json's "
                   "preset, e.g. expression_strength=0.6)");
+  cmd->add_flag("--camera-frame", s.camera_frame,
+                "Depth cameras: write the scans and landmarks in the camera frame (mm, the camera "
+                "at the origin looking along -z: the nose tip at z ~ -760)");
   cmd->add_option("--out", s.out, "Output folder")->required();
   cmd->callback([&handler, o] { handler = [o] { return run_synth(*o); }; });
 }

@@ -10,6 +10,7 @@
 #include <Eigen/Geometry>
 
 #include "embree/embree_scene.hpp"
+#include "synth/hash_noise.hpp"
 #include "synth/scanner.hpp"
 
 namespace mpuface::synth {
@@ -37,42 +38,6 @@ enum Purpose : std::uint64_t {
   kBeardCoarse,
   kJitter,
 };
-
-std::uint64_t mix(std::uint64_t x) {  // splitmix64 finaliser
-  x += 0x9e3779b97f4a7c15ull;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
-  return x ^ (x >> 31);
-}
-
-// Uniform in [0, 1).
-double uniform(std::uint64_t seed, std::uint64_t index, std::uint64_t purpose) {
-  const std::uint64_t h = mix(mix(mix(seed) ^ index) ^ (purpose * 0xd1b54a32d192ed03ull));
-  return static_cast<double>(h >> 11) * 0x1.0p-53;
-}
-
-double gaussian(std::uint64_t seed, std::uint64_t index, std::uint64_t purpose) {
-  const double u1 = 1.0 - uniform(seed, index, purpose);  // (0, 1]
-  const double u2 = uniform(seed, index, purpose + 1000);
-  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
-}
-
-// Smooth value noise in [0, 1] over a lattice with cells sx x sy mm.
-double value_noise(double x, double y, double sx, double sy, std::uint64_t seed,
-                   std::uint64_t purpose) {
-  const double fx = x / sx, fy = y / sy;
-  const double ix = std::floor(fx), iy = std::floor(fy);
-  const auto node = [&](double cx, double cy) {
-    const auto key = (static_cast<std::uint64_t>(static_cast<std::int64_t>(cx)) << 32) ^
-                     static_cast<std::uint64_t>(static_cast<std::int64_t>(cy) & 0xffffffff);
-    return uniform(seed, key, purpose);
-  };
-  const auto smooth = [](double t) { return t * t * (3.0 - 2.0 * t); };
-  const double tx = smooth(fx - ix), ty = smooth(fy - iy);
-  const double top = node(ix, iy) * (1 - tx) + node(ix + 1, iy) * tx;
-  const double bottom = node(ix, iy + 1) * (1 - tx) + node(ix + 1, iy + 1) * tx;
-  return top * (1 - ty) + bottom * ty;
-}
 
 // Clears the valid pixels within `radius_mm` (in the image plane, scaled by the scan's mm per
 // pixel at the centre) of pixel `centre`.
@@ -114,12 +79,12 @@ void apply_artefacts(RangeImage& image, const ArtefactRegions& regions,
   // Eyes and eyebrows that become holes.
   std::vector<Ellipse> holes;
   for (std::size_t e = 0; e < regions.eyes.size(); ++e) {
-    if (uniform(seed, e, kEye) < settings.eye_hole_probability) {
+    if (hash_uniform(seed, e, kEye) < settings.eye_hole_probability) {
       holes.push_back({regions.eyes[e].head<2>(), kEyeHoleRadiusMm, kEyeHoleRadiusMm});
     }
   }
   for (std::size_t e = 0; e < regions.brows.size(); ++e) {
-    if (uniform(seed, e, kBrow) < settings.brow_hole_probability) {
+    if (hash_uniform(seed, e, kBrow) < settings.brow_hole_probability) {
       holes.push_back({regions.brows[e].head<2>(), kBrowHalfWidthMm, kBrowHalfHeightMm});
     }
   }
@@ -130,7 +95,7 @@ void apply_artefacts(RangeImage& image, const ArtefactRegions& regions,
       if (!image.valid[i]) continue;
       const float cosine = std::abs(image.normal[i].dot(image.direction[i]));
       bool lost = cosine < settings.grazing_cos && settings.grazing_dropout > 0 &&
-                  uniform(seed, i, kDropout) < settings.grazing_dropout;
+                  hash_uniform(seed, i, kDropout) < settings.grazing_dropout;
       for (std::size_t h = 0; h < holes.size() && !lost; ++h)
         lost = holes[h].contains(image.point(i));
       if (lost) image.valid[i] = 0;
@@ -144,9 +109,10 @@ void apply_artefacts(RangeImage& image, const ArtefactRegions& regions,
     }
   }
   for (int b = 0; b < settings.hole_blobs && !candidates.empty(); ++b) {
-    const auto pick = static_cast<std::size_t>(uniform(seed, b, kBlobCentre) * candidates.size());
+    const auto pick =
+        static_cast<std::size_t>(hash_uniform(seed, b, kBlobCentre) * candidates.size());
     const float radius =
-        settings.hole_radius_mm * static_cast<float>(0.5 + uniform(seed, b, kBlobRadius));
+        settings.hole_radius_mm * static_cast<float>(0.5 + hash_uniform(seed, b, kBlobRadius));
     clear_disc(image, candidates[std::min(pick, candidates.size() - 1)], radius);
   }
   // Range noise and spikes along the ray on the surviving samples.
@@ -155,10 +121,11 @@ void apply_artefacts(RangeImage& image, const ArtefactRegions& regions,
   for (int i = 0; i < n; ++i) {
     if (!image.valid[i]) continue;
     double offset = 0.0;
-    if (settings.noise_sigma_mm > 0) offset = settings.noise_sigma_mm * gaussian(seed, i, kNoiseA);
-    if (settings.spike_fraction > 0 && uniform(seed, i, kSpike) < settings.spike_fraction) {
-      const double sign = uniform(seed, i, kSpikeSign) < 0.5 ? -1.0 : 1.0;
-      offset += sign * settings.spike_mm * (0.5 + 0.5 * uniform(seed, i, kSpikeSize));
+    if (settings.noise_sigma_mm > 0)
+      offset = settings.noise_sigma_mm * hash_gaussian(seed, i, kNoiseA);
+    if (settings.spike_fraction > 0 && hash_uniform(seed, i, kSpike) < settings.spike_fraction) {
+      const double sign = hash_uniform(seed, i, kSpikeSign) < 0.5 ? -1.0 : 1.0;
+      offset += sign * settings.spike_mm * (0.5 + 0.5 * hash_uniform(seed, i, kSpikeSize));
     }
     image.depth[i] = static_cast<float>(image.depth[i] + offset);
   }
@@ -198,8 +165,8 @@ void add_hair(SceneMesh& mesh, float forehead_top_y, float forehead_height,
   for (std::size_t i = 0; i < origins.size(); ++i) {
     if (!hits[i].hit()) continue;
     const double x = origins[i].x(), y = origins[i].y();
-    const double bump = 0.6 * value_noise(x, y, 1.2, 6.0, seed, kHairStrand) +
-                        0.4 * value_noise(x, y, 0.7, 0.7, seed, kHairFine);
+    const double bump = 0.6 * hash_value_noise(x, y, 1.2, 6.0, seed, kHairStrand) +
+                        0.4 * hash_value_noise(x, y, 0.7, 0.7, seed, kHairFine);
     const float lift = std::max(
         min_lift, settings.lift_mm + settings.roughness_mm * static_cast<float>(2 * bump - 1));
     index[i] = static_cast<std::int64_t>(mesh.vertices.size() - base);
@@ -238,8 +205,8 @@ void add_beard(SceneMesh& mesh, float below_y, float amplitude_mm, std::uint64_t
   for (int i = 0; i < n; ++i) {
     Eigen::Vector3f& v = mesh.vertices[i];
     if (!skin[i] || !(v.y() < below_y)) continue;
-    const double bump = 0.6 * value_noise(v.x(), v.y(), 0.6, 0.6, seed, kBeardFine) +
-                        0.4 * value_noise(v.x(), v.y(), 1.8, 1.8, seed, kBeardCoarse);
+    const double bump = 0.6 * hash_value_noise(v.x(), v.y(), 0.6, 0.6, seed, kBeardFine) +
+                        0.4 * hash_value_noise(v.x(), v.y(), 1.8, 1.8, seed, kBeardCoarse);
     const float weight = std::min(1.0f, (below_y - v.y()) / fade_mm);
     v.z() += amplitude_mm * weight * static_cast<float>(bump);
   }
@@ -255,13 +222,13 @@ void add_jitter(std::vector<Eigen::Vector3f>& vertices, float amplitude_mm, std:
   for (int k = 0; k < kWaves; ++k) {
     Eigen::Vector3d g1, g2;
     for (int a = 0; a < 3; ++a) {
-      g1[a] = gaussian(seed, 6 * k + a, kJitter);
-      g2[a] = gaussian(seed, 6 * k + 3 + a, kJitter);
+      g1[a] = hash_gaussian(seed, 6 * k + a, kJitter);
+      g2[a] = hash_gaussian(seed, 6 * k + 3 + a, kJitter);
     }
-    const double wavelength = 80.0 + 80.0 * uniform(seed, k, kJitter + 1);
+    const double wavelength = 80.0 + 80.0 * hash_uniform(seed, k, kJitter + 1);
     wave[k] = g1.normalized() * (2.0 * std::numbers::pi / wavelength);
     along[k] = g2.normalized() * (amplitude_mm / kWaves);
-    phase[k] = 2.0 * std::numbers::pi * uniform(seed, k, kJitter + 2);
+    phase[k] = 2.0 * std::numbers::pi * hash_uniform(seed, k, kJitter + 2);
   }
   const int n = static_cast<int>(vertices.size());
 #pragma omp parallel for schedule(static)

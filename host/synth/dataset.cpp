@@ -18,35 +18,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-nlohmann::json preset_json(const Preset& p) {
-  const auto& a = p.artefacts;
-  return {{"name", p.name},
-          {"camera", {{"perspective", p.camera.perspective}, {"pitch_mm", p.camera.pitch_mm}}},
-          {"noise_sigma_mm", a.noise_sigma_mm},
-          {"grazing_cos", a.grazing_cos},
-          {"grazing_dropout", a.grazing_dropout},
-          {"hole_blobs", a.hole_blobs},
-          {"hole_radius_mm", a.hole_radius_mm},
-          {"eye_hole_probability", a.eye_hole_probability},
-          {"brow_hole_probability", a.brow_hole_probability},
-          {"spike_fraction", a.spike_fraction},
-          {"spike_mm", a.spike_mm},
-          {"hair_probability", p.hair_probability},
-          {"hair_coverage", p.hair.coverage},
-          {"beard_probability", p.beard_probability},
-          {"beard_amplitude_mm", p.beard_amplitude_mm},
-          {"jitter_mm", p.jitter_mm},
-          {"frontal_jitter_deg", p.frontal_jitter_deg},
-          {"updown_deg", p.updown_deg},
-          {"up_deg", p.up_deg},
-          {"pose_spread_deg", p.pose_spread_deg},
-          {"expression_strength", p.expression_strength},
-          {"smile_strength", p.smile_strength},
-          {"laugh_strength", p.laugh_strength},
-          {"gesture_strength", p.gesture_strength},
-          {"max_edge_mm", p.max_edge_mm}};
-}
-
 // The asked categories (all when none), each checked against the known ones.
 std::vector<std::string> checked_categories(const SynthSettings& settings) {
   if (settings.subjects < 1 || settings.subjects > 100000) {
@@ -136,7 +107,12 @@ void write_dataset_files(const SynthSettings& settings, const FaceModel& model,
 SynthReport generate_dataset(const SynthSettings& settings, const Progress& progress) {
   const std::vector<std::string> categories = checked_categories(settings);
   Preset preset = make_preset(settings.preset);
+  if (settings.camera_frame) preset.camera_frame = true;
   for (const std::string& o : settings.preset_overrides) apply_preset_override(preset, o);
+  if (preset.camera_frame && !preset.camera.perspective) {
+    throw Error(ErrorKind::kUsage, "--camera-frame: preset '" + preset.name +
+                                       "' has an orthographic scanner, which has no camera centre");
+  }
   std::error_code ec;
   std::filesystem::create_directories(settings.out, ec);
   if (ec) throw Error(ErrorKind::kIo, settings.out.string() + ": cannot create: " + ec.message());

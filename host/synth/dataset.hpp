@@ -9,7 +9,11 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "mpuface/manifest.hpp"
+#include "synth/depth_camera.hpp"
+#include "synth/head_scene.hpp"
 #include "synth/scanner.hpp"
 
 namespace mpuface::synth {
@@ -39,14 +43,31 @@ struct Preset {
   float laugh_strength = 1;
   float gesture_strength = 1;
   float max_edge_mm = 3;  // range-grid triangles longer than this stay open
+  // Probe poses of the depth-camera presets (0 = frontal_jitter_deg): frontal2's yaw and pitch,
+  // uniform in +-frontal2_deg, and those of sonrisa, risa and gesto in +-expression_pose_deg.
+  float frontal2_deg = 0;
+  float expression_pose_deg = 0;
+  HeadSceneSettings head;     // the whole head around the face (off: the face alone)
+  DepthCameraSettings depth;  // a depth camera's placement, crop and errors (off: none)
+  bool points_only = false;   // write the points alone, as depth cameras give them
+  bool camera_frame = false;  // scans and landmarks in the camera frame (perspective only)
 };
 
-Preset make_preset(const std::string& name);  // "gavabdb", "kinect" or "clean"
+// The preset names, in the order the usage messages list them.
+inline constexpr const char* kPresetNames[] = {"gavabdb", "gavabdb-head", "kinect",
+                                               "kinect2", "realsense",    "clean"};
+
+Preset make_preset(const std::string& name);  // one of kPresetNames
 
 // "key=value" overrides of a preset's numbers, keys as dataset.json's "preset" object names them
-// (noise_sigma_mm, hole_blobs, hair_probability, expression_strength, pose_spread_deg, ...): how
-// the gavabdb preset was calibrated. Error(kUsage) for an unknown key or a bad value.
+// (noise_sigma_mm, hole_blobs, hair_probability, expression_strength, pose_spread_deg,
+// depth_step_mm, ...; switches take 0 or 1): how the presets were calibrated. Error(kUsage) for
+// an unknown key or a bad value.
 void apply_preset_override(Preset& preset, const std::string& assignment);
+
+// dataset.json's "preset" object: the name, the camera and every key apply_preset_override
+// takes, with its value.
+nlohmann::json preset_json(const Preset& preset);
 
 struct SynthSettings {
   std::string model = "builtin";  // "builtin" or an fmm-1 directory
@@ -55,6 +76,7 @@ struct SynthSettings {
   std::string preset = "gavabdb";
   std::vector<std::string> preset_overrides;  // apply_preset_override, in order
   std::string format = "ply";  // "ply" (binary, compact) or "wrl" (VRML 2.0, as GavabDB)
+  bool camera_frame = false;   // sets the preset's camera_frame (mpuface synth --camera-frame)
   std::filesystem::path out;
   std::vector<std::string> categories;  // empty = all nine
   std::string gallery_category = "frontal1";

@@ -1,11 +1,12 @@
 // Scanner presets. gavabdb imitates the Minolta VI-700 laser digitizer captures of GavabDB
 // (orthographic, 0.8 mm, light noise, holes at eyes and brows, some hair); its artefact strength
-// is calibrated against the papers' classic-ICP results (docs/results.md). kinect is a perspective
-// depth camera; clean has no artefacts at all.
-#include <cstdlib>
-#include <map>
+// is calibrated against the papers' classic-ICP results (docs/results.md). The depth cameras
+// (kinect, kinect2, realsense) and gavabdb-head are in camera_presets.cpp (docs/sensors.md);
+// clean has no artefacts at all.
+#include <string>
 
 #include "mpuface/error.hpp"
+#include "synth/camera_presets.hpp"
 #include "synth/dataset.hpp"
 
 namespace mpuface::synth {
@@ -43,75 +44,13 @@ Preset make_preset(const std::string& name) {
     p.pose_spread_deg = 8.0f;
     return p;
   }
-  if (name == "kinect") {
-    p.camera.perspective = true;
-    p.camera.width = 640;
-    p.camera.height = 480;
-    p.camera.fx = p.camera.fy = 575.8f;
-    p.camera.cx = 319.5f;
-    p.camera.cy = 239.5f;
-    p.camera.position = Eigen::Vector3f(0.0f, 0.0f, 800.0f);
-    p.artefacts.noise_sigma_mm = 1.0f;
-    p.artefacts.grazing_cos = 0.3f;
-    p.artefacts.grazing_dropout = 0.8f;
-    p.artefacts.hole_blobs = 4;
-    p.artefacts.hole_radius_mm = 4.0f;
-    p.artefacts.eye_hole_probability = 0.2f;
-    p.artefacts.spike_fraction = 0.001f;
-    p.hair_probability = 0.3f;
-    p.hair.coverage = 0.35f;
-    p.jitter_mm = 0.3f;
-    p.max_edge_mm = 8.0f;
-    return p;
-  }
-  throw Error(ErrorKind::kUsage, "unknown preset '" + name + "' (gavabdb, kinect or clean)");
-}
-
-void apply_preset_override(Preset& p, const std::string& assignment) {
-  const std::size_t eq = assignment.find('=');
-  if (eq == std::string::npos || eq == 0) {
-    throw Error(ErrorKind::kUsage, "preset override '" + assignment + "' is not key=value");
-  }
-  const std::string key = assignment.substr(0, eq), text = assignment.substr(eq + 1);
-  char* end = nullptr;
-  const double v = std::strtod(text.c_str(), &end);
-  if (text.empty() || end != text.c_str() + text.size() || !(v >= 0) || v > 1e6) {
-    throw Error(ErrorKind::kUsage,
-                "preset override '" + assignment + "': the value must be a non-negative number");
-  }
-  auto& a = p.artefacts;
-  const std::map<std::string, float*> floats = {{"noise_sigma_mm", &a.noise_sigma_mm},
-                                                {"grazing_cos", &a.grazing_cos},
-                                                {"grazing_dropout", &a.grazing_dropout},
-                                                {"hole_radius_mm", &a.hole_radius_mm},
-                                                {"eye_hole_probability", &a.eye_hole_probability},
-                                                {"brow_hole_probability", &a.brow_hole_probability},
-                                                {"spike_fraction", &a.spike_fraction},
-                                                {"spike_mm", &a.spike_mm},
-                                                {"hair_probability", &p.hair_probability},
-                                                {"hair_coverage", &p.hair.coverage},
-                                                {"beard_probability", &p.beard_probability},
-                                                {"beard_amplitude_mm", &p.beard_amplitude_mm},
-                                                {"jitter_mm", &p.jitter_mm},
-                                                {"frontal_jitter_deg", &p.frontal_jitter_deg},
-                                                {"updown_deg", &p.updown_deg},
-                                                {"up_deg", &p.up_deg},
-                                                {"pose_spread_deg", &p.pose_spread_deg},
-                                                {"expression_strength", &p.expression_strength},
-                                                {"smile_strength", &p.smile_strength},
-                                                {"laugh_strength", &p.laugh_strength},
-                                                {"gesture_strength", &p.gesture_strength},
-                                                {"max_edge_mm", &p.max_edge_mm}};
-  if (const auto it = floats.find(key); it != floats.end()) {
-    *it->second = static_cast<float>(v);
-  } else if (key == "hole_blobs") {
-    a.hole_blobs = static_cast<int>(v);
-  } else {
-    std::string known = "hole_blobs";
-    for (const auto& [k, ptr] : floats) known += ", " + k;
-    throw Error(ErrorKind::kUsage,
-                "preset override '" + assignment + "': unknown key (known: " + known + ")");
-  }
+  if (name == "gavabdb-head") return gavabdb_head_preset(make_preset("gavabdb"));
+  if (name == "kinect") return kinect_preset();
+  if (name == "kinect2") return kinect2_preset();
+  if (name == "realsense") return realsense_preset();
+  std::string known;
+  for (const char* n : kPresetNames) known += (known.empty() ? "" : ", ") + std::string(n);
+  throw Error(ErrorKind::kUsage, "unknown preset '" + name + "' (known: " + known + ")");
 }
 
 }  // namespace mpuface::synth

@@ -10,6 +10,14 @@
 
 namespace mpuface::synth {
 
+Scan range_image_to_points(const RangeImage& image) {
+  Scan scan;
+  for (std::size_t i = 0; i < image.valid.size(); ++i) {
+    if (image.valid[i]) scan.points.push_back(image.point(static_cast<int>(i)));
+  }
+  return scan;
+}
+
 Scan range_image_to_scan(const RangeImage& image, float max_edge_mm) {
   std::vector<std::int32_t> pixel_to_point;
   return range_image_to_scan(image, max_edge_mm, pixel_to_point);

@@ -11,8 +11,19 @@
 
 namespace mpuface::synth {
 
-// Geometry to scan: triangles, each tagged with the surface it belongs to.
-enum class Surface : std::uint8_t { kSkin = 0, kEye = 1, kHair = 2 };
+// Geometry to scan: triangles, each tagged with the surface it belongs to, so that artefacts can
+// depend on it (dark hair and clothes are lost by infrared depth cameras, head_scene.hpp).
+enum class Surface : std::uint8_t {
+  kSkin = 0,        // the face model
+  kEye = 1,         // eyeballs (built-in model)
+  kHair = 2,        // hair over the forehead (add_hair) or the head scene's hair cap
+  kMouth = 3,       // the mouth cavity closing the face model's mouth hole
+  kScalp = 4,       // skin of the skull beyond the face (bald parts, behind the ears)
+  kEar = 5,         // the ears
+  kNeck = 6,        // the neck
+  kCloth = 7,       // shoulders and upper torso (clothed)
+  kBackground = 8,  // a chair back or a wall behind the subject
+};
 struct SceneMesh {
   std::vector<Eigen::Vector3f> vertices;
   std::vector<Triangle> triangles;
@@ -81,6 +92,9 @@ void add_hair(SceneMesh& mesh, float forehead_top_y, float forehead_height,
 void add_beard(SceneMesh& mesh, float below_y, float amplitude_mm, std::uint64_t seed);
 // Small smooth non-rigid displacement of every vertex (amplitude mm): capture-to-capture jitter.
 void add_jitter(std::vector<Eigen::Vector3f>& vertices, float amplitude_mm, std::uint64_t seed);
+
+// The valid pixels as a bare point set (no triangles, no normals), as depth cameras give them.
+Scan range_image_to_points(const RangeImage& image);
 
 // Triangulates valid neighbours of the range grid (no edge longer than max_edge_mm, so depth
 // jumps and holes stay open), with normals from the mesh (area-weighted, facing the camera).
