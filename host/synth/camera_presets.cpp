@@ -96,10 +96,10 @@ Preset kinect2_preset() {
   d.dark_hair_dropout = 0.6f;
   d.dark_clothes_dropout = 0.7f;
   HeadSceneSettings& h = p.head;
-  h.dark_hair_probability = 0.4f;
+  h.dark_hair_probability = 0.3f;
   h.dark_clothes_probability = 0.2f;
-  h.chair_probability = 0.6f;
-  h.chair_half_width_mm = 200;
+  h.chair_probability = 0.75f;
+  h.chair_half_width_mm = 180;
   h.wall_probability = 0.1f;
   p.artefacts.grazing_cos = 0.1f;
   p.artefacts.grazing_dropout = 0.5f;

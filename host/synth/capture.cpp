@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 #include "synth/capture_detail.hpp"
 
@@ -113,7 +114,7 @@ Capture capture_scan(const FaceModel& model, const Preset& preset, std::uint64_t
                      const std::string& category) {
   PosedFace posed = pose_face(model, preset, seed, subject, category);
   if (preset.head.enabled || preset.depth.enabled) {
-    return capture_head_scene(model, preset, seed, subject, category, posed);
+    return capture_head_scene(model, preset, seed, subject, category, std::move(posed));
   }
   return capture_face(model, preset, seed, subject, category, posed);
 }

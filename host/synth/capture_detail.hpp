@@ -56,8 +56,9 @@ struct PosedFace {
 bool landmark_visible(const RangeImage& image, const std::vector<float>& depth_along_ray,
                       const Eigen::Vector3f& p, float lateral, float depth);
 
-// capture_scan's path for presets with the head scene or a depth camera.
+// capture_scan's path for presets with the head scene or a depth camera. With the head scene,
+// the head turns about the neck's axis 20 mm below the chin (HeadScene::pivot).
 Capture capture_head_scene(const FaceModel& model, const Preset& preset, std::uint64_t seed,
-                           int subject, const std::string& category, const PosedFace& posed);
+                           int subject, const std::string& category, PosedFace posed);
 
 }  // namespace mpuface::synth::detail

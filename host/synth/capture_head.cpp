@@ -17,11 +17,15 @@ namespace {
 SceneMesh pose_scene(const HeadScene& hs, const PosedFace& p) {
   SceneMesh world = hs.head;
   for (Eigen::Vector3f& v : world.vertices) v = p.place(v);
+  // Neck vertex v at weight w about its axis point a: R_w (v - a) + a, plus w times the
+  // translation that makes w = 1 the head's own R (v - pivot) + pivot.
   SceneMesh neck = hs.neck;
   for (std::size_t k = 0; k < neck.vertices.size(); ++k) {
     const float w = hs.neck_weight[k];
+    const Eigen::Vector3f& a = hs.neck_axis[k];
     const Eigen::Matrix3f r = head_rotation(w * p.pose.yaw, w * p.pose.pitch, w * p.pose.roll);
-    neck.vertices[k] = r * (neck.vertices[k] - p.pivot) + p.pivot;
+    neck.vertices[k] = r * (neck.vertices[k] - a) + a +
+                       w * ((p.rotation - Eigen::Matrix3f::Identity()) * (a - p.pivot));
   }
   append_mesh(world, neck, Surface::kNeck);
   append_mesh(world, hs.body, Surface::kCloth);
@@ -76,7 +80,7 @@ Rig place_camera(const Preset& preset, const PosedFace& p, const Eigen::Vector3f
 }  // namespace
 
 Capture capture_head_scene(const FaceModel& model, const Preset& preset, std::uint64_t seed,
-                           int subject, const std::string& category, const PosedFace& p) {
+                           int subject, const std::string& category, PosedFace p) {
   const std::uint64_t s = static_cast<std::uint64_t>(subject);
   const std::uint64_t c = category_key(category);
   const bool perspective = preset.depth.enabled && preset.camera.perspective;
@@ -92,6 +96,7 @@ Capture capture_head_scene(const FaceModel& model, const Preset& preset, std::ui
     const HeadScene hs = build_head_scene(neutral, p.face, p.scene, identity, preset.head,
                                           mix(seed, {s, kHead}), mix(seed, {s, c, kHead}));
     skull_centre = hs.skull_centre;
+    p.pivot = hs.pivot;
     world = pose_scene(hs, p);
   } else {
     world = p.scene;

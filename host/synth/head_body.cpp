@@ -130,14 +130,16 @@ void add_ears(SceneMesh& head, const Skull& skull, const FaceMesh& neutral,
   }
 }
 
-std::vector<float> add_neck(SceneMesh& neck, const Skull& skull, const FaceMesh& neutral,
-                            const HeadIdentity& id) {
+void add_neck(HeadScene& scene, const Skull& skull, const FaceMesh& neutral,
+              const HeadIdentity& id) {
+  SceneMesh& neck = scene.neck;
   const float y_shoulder = shoulder_top(neutral, id), y_chin = neutral.landmarks.at("chin").y();
   const Eigen::Vector3f top(skull.centre.x(), skull.centre.y() - 20.0f, skull.centre.z() - 20.0f);
   const Eigen::Vector3f bottom(skull.centre.x(), y_shoulder - 60.0f, torso_z(skull) + 25.0f);
   constexpr int kSegments = 48;
   const int rings = std::max(2, static_cast<int>(std::ceil((top.y() - bottom.y()) / 4.0f)) + 1);
-  std::vector<float> weight;
+  const float at_pivot = (y_chin - 20.0f - bottom.y()) / (top.y() - bottom.y());
+  scene.pivot = bottom + (top - bottom) * std::clamp(at_pivot, 0.0f, 1.0f);
   for (int r = 0; r < rings; ++r) {
     const Eigen::Vector3f axis = bottom + (top - bottom) * (static_cast<float>(r) / (rings - 1));
     for (int c = 0; c < kSegments; ++c) {
@@ -145,12 +147,12 @@ std::vector<float> add_neck(SceneMesh& neck, const Skull& skull, const FaceMesh&
       const Eigen::Vector3f v = axis + Eigen::Vector3f(id.neck_radius_x_mm * std::cos(phi), 0,
                                                        id.neck_radius_z_mm * std::sin(phi));
       neck.vertices.push_back(v);
-      weight.push_back(smoothstep((v.y() - y_shoulder) / (y_chin - 10.0f - y_shoulder)));
+      scene.neck_axis.push_back(axis);
+      scene.neck_weight.push_back(smoothstep((v.y() - y_shoulder) / (y_chin - 10.0f - y_shoulder)));
     }
   }
   connect_rings(neck, rings, kSegments, false, false);
   neck.surface.assign(neck.triangles.size(), Surface::kNeck);
-  return weight;
 }
 
 void add_torso(SceneMesh& body, const Skull& skull, const FaceMesh& neutral, const HeadIdentity& id,

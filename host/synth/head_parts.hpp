@@ -45,9 +45,9 @@ SceneMesh superellipsoid(const Eigen::Vector3f& centre, const Eigen::Vector3f& a
 
 void add_ears(SceneMesh& head, const Skull& skull, const FaceMesh& neutral,
               const std::vector<std::uint32_t>& outer, const HeadIdentity& identity);
-// The neck tube; returns each of its vertices' blend weight (0 body .. 1 head).
-std::vector<float> add_neck(SceneMesh& neck, const Skull& skull, const FaceMesh& neutral,
-                            const HeadIdentity& identity);
+// The neck tube, with each vertex's blend weight (0 body .. 1 head) and axis point.
+void add_neck(HeadScene& scene, const Skull& skull, const FaceMesh& neutral,
+              const HeadIdentity& identity);
 void add_torso(SceneMesh& body, const Skull& skull, const FaceMesh& neutral,
                const HeadIdentity& identity, float height_mm);
 void add_chair(SceneMesh& body, const Skull& skull, const FaceMesh& neutral,

@@ -142,7 +142,7 @@ HeadScene build_head_scene(const FaceMesh& neutral, const FaceMesh& face,
   const SceneMesh face_closed = scene.head;
   head::add_skull_and_hair(scene.head, face_closed, skull, identity, mix(subject_seed, {kHair}));
   head::add_ears(scene.head, skull, neutral, outer, identity);
-  scene.neck_weight = head::add_neck(scene.neck, skull, neutral, identity);
+  head::add_neck(scene, skull, neutral, identity);
   if (settings.torso)
     head::add_torso(scene.body, skull, neutral, identity, settings.torso_height_mm);
   Rng chair_rng(mix(capture_seed, {kChair}));

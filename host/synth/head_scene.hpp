@@ -45,12 +45,15 @@ struct HeadIdentity {
 HeadIdentity draw_head_identity(const HeadSceneSettings& settings, std::uint64_t subject_seed);
 
 // The parts, in the face model's frame (before the pose): `head` turns with the head, `body`
-// (torso, chair) stays; the neck bends between them: vertex v follows the head pose scaled by
-// neck_weight[v] (0 at its bottom inside the torso, 1 at its top inside the skull).
+// (torso, chair) stays; the neck bends between them: vertex v turns by the head pose scaled by
+// neck_weight[v] (0 at its bottom inside the torso, 1 at its top inside the skull) about
+// neck_axis[v] (the neck's axis at its height), so that it twists rather than shears.
 struct HeadScene {
   SceneMesh head, neck, body;
   std::vector<float> neck_weight;
+  std::vector<Eigen::Vector3f> neck_axis;
   Eigen::Vector3f skull_centre = Eigen::Vector3f::Zero();  // the head's centre, model frame
+  Eigen::Vector3f pivot = Eigen::Vector3f::Zero();         // the neck's axis 20 mm below the chin
 };
 
 // `face_scene` (this capture's face, with its hair and beard) is closed where it has holes (the

@@ -17,7 +17,7 @@ namespace {
 constexpr float kDeg = std::numbers::pi_v<float> / 180.0f;
 constexpr int kRows = 120, kColumns = 240;  // 1.5 degrees: ~2.6 mm at 100 mm
 constexpr float kFadeRad = 20.0f * kDeg;    // the border offsets fade out over this angle
-constexpr float kLocalRad = 3.0f * kDeg;    // ... averaged over border points this close
+constexpr float kLocalRad = 1.2f * kDeg;    // ... averaged over border points this close
 
 float smoothstep(float t) {
   t = std::clamp(t, 0.0f, 1.0f);
@@ -151,8 +151,10 @@ void add_skull_and_hair(SceneMesh& head, const SceneMesh& face_closed, const Sku
     const bool covered = hits[static_cast<std::size_t>(k)].hit();
     if (covered) {
       g.face_t = hits[static_cast<std::size_t>(k)].t;
-      const float inset = 2.0f + 6.0f * std::min(1.0f, border / (6.0f * kDeg));
-      g.skull_r = std::min(g.skull_r, g.face_t - inset);
+      // Over the face's last ~2 degrees the skull lies 0.3 mm over it, so that the two meet
+      // without a gap for rays grazing past the face's edge; further in, well behind it.
+      const float inset = -0.3f + 8.3f * smoothstep(border / (8.0f * kDeg));
+      g.skull_r = border < 2.0f * kDeg ? g.face_t - inset : std::min(g.skull_r, g.face_t - inset);
     }
     if (!identity.hair) continue;
     const Eigen::Vector3f& u = g.direction;

@@ -50,7 +50,19 @@ mpuface_cli_test(synth_small 0 "wrote 2 scans of 1 subjects"
 mpuface_cli_test(info_synth 0 "\"normals\": true" ARGS info ${MPUFACE_SYN}/cara1_frontal1.ply --json)
 set_tests_properties(cli.synth_small PROPERTIES FIXTURES_SETUP synth_small)
 set_tests_properties(cli.info_synth PROPERTIES FIXTURES_REQUIRED synth_small)
-mpuface_cli_test(synth_bad_preset 2 "laser not in" ARGS synth --preset laser --out ${MPUFACE_SYN}x)
+mpuface_cli_test(synth_bad_preset 2 "laser not in.*gavabdb-head.*kinect2.*realsense"
+                 ARGS synth --preset laser --out ${MPUFACE_SYN}x)
+# A depth camera: points only (no triangles, no normals), in the camera frame (nose at z ~ -760).
+mpuface_cli_test(synth_kinect2 0 "wrote 2 scans of 1 subjects"
+                 ARGS synth --preset kinect2 --subjects 1 --seed 3 --categories frontal1,frontal2
+                      --camera-frame --out ${MPUFACE_SYN}_kinect2)
+mpuface_cli_test(info_synth_kinect2 0 "\"normals\": false.*\"triangles\": 0"
+                 ARGS info ${MPUFACE_SYN}_kinect2/cara1_frontal1.ply --json)
+set_tests_properties(cli.synth_kinect2 PROPERTIES FIXTURES_SETUP synth_kinect2)
+set_tests_properties(cli.info_synth_kinect2 PROPERTIES FIXTURES_REQUIRED synth_kinect2)
+mpuface_cli_test(synth_camera_frame_orthographic 2 "orthographic scanner"
+                 ARGS synth --preset gavabdb --camera-frame --subjects 1 --categories frontal1
+                      --out ${MPUFACE_SYN}_ortho)
 mpuface_cli_test(synth_bad_category 2 "unknown category 'sideways'"
                  ARGS synth --categories sideways --out ${MPUFACE_SYN}y)
 mpuface_cli_test(synth_bad_model 3 "nomodel.*model.json"

@@ -35,6 +35,39 @@ TEST(SynthPreset, BadOverridesSayWhatIsWrong) {
   }
 }
 
+TEST(SynthPreset, CameraFieldsAndSwitches) {
+  Preset p = make_preset("kinect2");
+  EXPECT_FLOAT_EQ(p.depth.depth_step_mm, 4.0f);
+  apply_preset_override(p, "depth_step_mm=0");
+  apply_preset_override(p, "points_only=0");
+  apply_preset_override(p, "crop_width_px=100");
+  apply_preset_override(p, "wall_probability=1");
+  EXPECT_FLOAT_EQ(p.depth.depth_step_mm, 0.0f);
+  EXPECT_FALSE(p.points_only);
+  EXPECT_EQ(p.depth.crop_width_px, 100);
+  EXPECT_FLOAT_EQ(p.head.wall_probability, 1.0f);
+  EXPECT_THROW(apply_preset_override(p, "points_only=2"), Error);
+  // dataset.json's preset object names every key the overrides take.
+  const nlohmann::json j = preset_json(p);
+  for (const char* key : {"depth_step_mm", "points_only", "head_scene", "flying_probability",
+                          "multipath_gain", "crop_height_px", "frontal2_deg", "noise_sigma_mm"}) {
+    EXPECT_TRUE(j.contains(key)) << key;
+  }
+  EXPECT_EQ(j.at("depth_step_mm").get<float>(), 0.0f);
+  EXPECT_EQ(j.at("camera").at("width").get<int>(), 512);
+}
+
+TEST(SynthPreset, UnknownPresetsListThemAll) {
+  try {
+    make_preset("laser");
+    ADD_FAILURE() << "accepted";
+  } catch (const Error& e) {
+    for (const char* name : kPresetNames) {
+      EXPECT_NE(std::string(e.what()).find(name), std::string::npos) << e.what();
+    }
+  }
+}
+
 TEST(SynthPreset, SmileStrengthScalesOnlyTheSmile) {
   // Two datasets that differ only in smile_strength: the sonrisa weights halve, the gesto
   // weights do not move.
