@@ -17,6 +17,7 @@ Preset depth_camera_base(const char* name) {
   p.camera.perspective = true;
   p.head.enabled = true;
   p.depth.enabled = true;
+  p.depth.crop_down_mm = 60;  // the capture tool's window: the whole head, neck, shoulders
   p.points_only = true;
   p.frontal_jitter_deg = 5;
   p.frontal2_deg = 30;
@@ -27,6 +28,14 @@ Preset depth_camera_base(const char* name) {
   p.beard_probability = 0.15f;
   p.jitter_mm = 0.3f;
   p.max_edge_mm = 8.0f;
+  // What is behind and on the subject, calibrated with kinect2 against real Kinect v2 captures
+  // (docs/sensors.md): mostly a chair back beside the neck, a wall now and then.
+  HeadSceneSettings& h = p.head;
+  h.dark_hair_probability = 0.3f;
+  h.dark_clothes_probability = 0.2f;
+  h.chair_probability = 0.75f;
+  h.chair_half_width_mm = 180;
+  h.wall_probability = 0.1f;
   return p;
 }
 
@@ -82,7 +91,6 @@ Preset kinect2_preset() {
   d.distance_max_mm = 860;
   d.crop_width_px = 119;
   d.crop_height_px = 149;
-  d.crop_down_mm = 60;
   d.noise_mm = 1.6f;
   d.noise_exponent = 1;
   d.depth_step_mm = 4;
@@ -95,12 +103,6 @@ Preset kinect2_preset() {
   d.hair_dropout = 0.1f;
   d.dark_hair_dropout = 0.6f;
   d.dark_clothes_dropout = 0.7f;
-  HeadSceneSettings& h = p.head;
-  h.dark_hair_probability = 0.3f;
-  h.dark_clothes_probability = 0.2f;
-  h.chair_probability = 0.75f;
-  h.chair_half_width_mm = 180;
-  h.wall_probability = 0.1f;
   p.artefacts.grazing_cos = 0.1f;
   p.artefacts.grazing_dropout = 0.5f;
   p.artefacts.hole_blobs = 1;
