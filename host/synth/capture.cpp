@@ -113,7 +113,7 @@ Eigen::Matrix3f head_rotation(float yaw_deg, float pitch_deg, float roll_deg) {
 Capture capture_scan(const FaceModel& model, const Preset& preset, std::uint64_t seed, int subject,
                      const std::string& category) {
   PosedFace posed = pose_face(model, preset, seed, subject, category);
-  if (preset.head.enabled || preset.depth.enabled) {
+  if (preset.head.enabled || preset.depth.enabled || preset.camera_frame) {
     return capture_head_scene(model, preset, seed, subject, category, std::move(posed));
   }
   return capture_face(model, preset, seed, subject, category, posed);

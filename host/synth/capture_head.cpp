@@ -83,7 +83,7 @@ Capture capture_head_scene(const FaceModel& model, const Preset& preset, std::ui
                            int subject, const std::string& category, PosedFace p) {
   const std::uint64_t s = static_cast<std::uint64_t>(subject);
   const std::uint64_t c = category_key(category);
-  const bool perspective = preset.depth.enabled && preset.camera.perspective;
+  const bool perspective = preset.depth.enabled && preset.camera.perspective;  // placed per capture
   if (preset.depth.enabled && !perspective) {
     throw Error(ErrorKind::kUsage, "preset '" + preset.name + "': a depth camera is perspective");
   }
@@ -104,7 +104,13 @@ Capture capture_head_scene(const FaceModel& model, const Preset& preset, std::ui
   }
   Rig rig;
   rig.camera = preset.camera;
-  if (perspective) rig = place_camera(preset, p, skull_centre, world, mix(seed, {s, c, kCamera}));
+  if (perspective) {
+    rig = place_camera(preset, p, skull_centre, world, mix(seed, {s, c, kCamera}));
+  } else if (preset.camera.perspective) {  // a fixed camera: cast from it as from the origin
+    rig.position = preset.camera.position;
+    rig.camera.position = Eigen::Vector3f::Zero();
+    for (Eigen::Vector3f& v : world.vertices) v -= rig.position;
+  }
   const Eigen::Vector3f shift = -rig.position;  // scan frame -> the frame the image is cast in
   const auto place = [&](const Eigen::Vector3f& v) -> Eigen::Vector3f {
     return p.place(v) + shift;
@@ -133,7 +139,7 @@ Capture capture_head_scene(const FaceModel& model, const Preset& preset, std::ui
                                     : range_image_to_scan(image, preset.max_edge_mm);
   // Written in the camera frame as cast, or moved back into the model's frame.
   const Eigen::Vector3f out = preset.camera_frame ? Eigen::Vector3f::Zero() : rig.position;
-  if (!preset.camera_frame && perspective) {
+  if (!preset.camera_frame && preset.camera.perspective) {
     for (Eigen::Vector3f& q : capture.scan.points) q += out;
   }
   capture.camera_position = preset.camera_frame ? Eigen::Vector3f::Zero() : rig.position;
@@ -147,8 +153,8 @@ Capture capture_head_scene(const FaceModel& model, const Preset& preset, std::ui
     const Eigen::Vector3f q = place(lm(name));
     // Lateral reach: about one sample spacing at the landmark's distance; depth: on the hit
     // before the sensor's errors (seen where that pixel survived them).
-    const float lateral =
-        perspective ? std::max(2.0f, 0.75f * -q.z() / rig.camera.fx) : preset.camera.pitch_mm;
+    const float lateral = preset.camera.perspective ? std::max(2.0f, 0.75f * -q.z() / rig.camera.fx)
+                                                    : preset.camera.pitch_mm;
     e.landmarks[name] = landmark_visible(image, clean, q, lateral, 1.0f)
                             ? std::optional<Eigen::Vector3f>(q + out)
                             : std::nullopt;

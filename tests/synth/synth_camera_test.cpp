@@ -114,6 +114,13 @@ TEST(SynthCamera, CameraFrameMovesScansAndLandmarksTogether) {
       EXPECT_LT((*q - shift - *camera.entry.landmarks.at(name)).norm(), 1e-3f) << name;
     }
   }
+  // A fixed perspective camera (no placement a capture) gives its own frame, at its position.
+  apply_preset_override(p, "depth_camera=0");
+  const Capture fixed = capture_scan(camera_model(), p, 5, 1, "frontal2");
+  const auto tip = world.entry.landmarks.at("nose_tip"),
+             fixed_tip = fixed.entry.landmarks.at("nose_tip");
+  ASSERT_TRUE(tip && fixed_tip);
+  EXPECT_LT((*tip - p.camera.position - *fixed_tip).norm(), 1e-3f);
   SynthSettings s;
   s.subjects = 1;
   s.camera_frame = true;
