@@ -1,6 +1,7 @@
-// kinect2 against real Kinect v2 face captures: the statistics script of ../shared/data/realsensor
-// (capture_stats.py) on a few kinect2 captures of sfm3448; every median must lie within the real
-// captures' 10th-90th percentiles (docs/sensors.md has the full calibration).
+// kinect2 against real Kinect v2 face captures: the real captures' statistics script
+// (capture_stats.py, beside their statistics in the shared data folder) on a few kinect2
+// captures of sfm3448; every median must lie within the real captures' 10th-90th percentiles
+// (docs/sensors.md has the full calibration).
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -28,7 +29,7 @@ TEST(SynthCalibration, Kinect2MediansWithinTheRealCaptures) {
   if (!std::filesystem::exists(real) || !std::filesystem::exists(script) ||
       !std::filesystem::exists(model / "model.json")) {
     GTEST_SKIP() << "the real Kinect v2 statistics and sfm3448 were not found under " << shared
-                 << " (../shared/data); skipping";
+                 << "; skipping";
   }
   if (std::system("/usr/bin/python3 -c 'import numpy, open3d' > /dev/null 2>&1") != 0) {
     GTEST_SKIP() << "/usr/bin/python3 with numpy and open3d (python3-open3d) is missing; skipping";
