@@ -62,6 +62,24 @@ struct Target {
   }
 };
 
+// How far the located tip stands out of the ring 25-40 mm around it in the face's own x/y (the
+// median depth of the ring; points 80 mm behind are background): a nose stands >= ~12 mm out of
+// cheeks, brow and lip, a plane not at all, a face-sized ball (r = 75 mm) ~7 mm.
+double located_protrusion(const Scan& scan, const Eigen::Isometry3d& to_canonical) {
+  double tip = -1e300;
+  std::vector<double> ring;
+  for (const Eigen::Vector3f& p : scan.points) {
+    const Eigen::Vector3d c = to_canonical * p.cast<double>();
+    const double r = c.head<2>().norm();
+    if (r <= 8.0) tip = std::max(tip, c.z());
+    if (r >= 25.0 && r <= 40.0 && c.z() > -80.0) ring.push_back(c.z());
+  }
+  if (ring.size() < 10 || tip < -1e299) return 0;
+  const auto mid = ring.begin() + static_cast<std::ptrdiff_t>(ring.size() / 2);
+  std::nth_element(ring.begin(), mid, ring.end());
+  return tip - *mid;
+}
+
 // The final tolerance must admit the sensor's noise and depth steps.
 IcpSettings tolerances_for(const LocateFaceSettings& s, const ScanQuality& q) {
   IcpSettings icp = s.icp;
@@ -154,6 +172,16 @@ FaceLocation locate_face(const Scan& scan, const ScanQuality& quality,
   if (best.r.inlier_fraction < s.min_inlier_fraction) {
     out.reason =
         "no face-like surface: " + what + " (need " + fixed(s.min_inlier_fraction, 2) + ")";
+    return out;
+  }
+  const double protrusion = located_protrusion(scan, best.r.pose.inverse());
+  const double min_protrusion = std::max(0.5 * s.min_nose_protrusion_mm,
+                                         s.min_nose_protrusion_mm - 0.5 * quality.depth_step_mm);
+  if (protrusion < min_protrusion) {
+    out.reason =
+        "no face-like surface: the located nose tip stands " + fixed(protrusion, 1) +
+        " mm out of the surface 25-40 mm around it (a nose: >= " + fixed(min_protrusion, 1) +
+        " mm); " + what;
     return out;
   }
   out.found = true;

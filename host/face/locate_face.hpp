@@ -72,7 +72,13 @@ struct LocateFaceSettings {
   int finalists = 3;
   int final_points = 600;                        // ... with this many points
   IcpSettings icp = locate_face_icp_settings();  // the schedule of every start
-  double min_inlier_fraction = 0.45;  // of the mean face's points on the scan: else no face
+  // Face-like: at least this share of the mean face's points on the scan (correct frames on
+  // laser and depth-camera faces: 0.85-1.0; wrong ones on pitched faces 0.6-0.8; a plane or a
+  // ball ~0.5-0.7) ...
+  double min_inlier_fraction = 0.7;
+  // ... and the located tip stands this far out of the ring 25-40 mm around it (less half a
+  // depth step; located_protrusion in locate_face.cpp).
+  double min_nose_protrusion_mm = 10.0;
   float max_tilt_deg = 70.0f;  // the face's up within this of the scan's +y (scans are upright)
   // The region kept around the found face, a box in its canonical frame (mm): generous, so
   // that a face-only scan loses nothing; hair above, neck and shoulders below, the back of the

@@ -121,7 +121,7 @@ mpuface_cli_test(landmarks_synth 0 "wrote 2 scans of 2 subjects"
                  ARGS synth --subjects 2 --seed 7 --preset clean --categories frontal1
                       --out ${MPUFACE_LMK})
 set_tests_properties(cli.landmarks_synth PROPERTIES FIXTURES_SETUP landmarks_synth)
-mpuface_cli_test(landmarks_scan 0 "method +(hk|fallback|none).*time +clean [0-9]+ ms"
+mpuface_cli_test(landmarks_scan 0 "method +(hk|fallback|reference|none).*sensor +[0-9]+ points, spacing.*time +locate [0-9]+ ms, clean [0-9]+ ms"
                  ARGS landmarks ${MPUFACE_LMK}/cara1_frontal1.ply)
 mpuface_cli_test(landmarks_scan_json 0
                  "\"landmarks\": {.*\"nose_tip\".*\"method\": \"(hk|fallback|none)\".*\"reason\""
