@@ -15,6 +15,7 @@ Scan read_off(std::string_view bytes, const std::string& name);
 Scan read_vrml(std::string_view bytes, const std::string& name);
 Scan read_abs(std::string_view bytes, const std::string& name);
 Scan read_xyz(std::string_view bytes, const std::string& name);
+Scan read_pcd(std::string_view bytes, const std::string& name);
 
 std::string write_ply(const Scan& scan, bool binary);
 std::string write_vrml(const Scan& scan);

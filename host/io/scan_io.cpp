@@ -58,6 +58,8 @@ const char* format_name(ScanFormat format) noexcept {
       return "ABS";
     case ScanFormat::kXyz:
       return "XYZ";
+    case ScanFormat::kPcd:
+      return "PCD";
     case ScanFormat::kUnknown:
       break;
   }
@@ -72,6 +74,7 @@ ScanFormat format_from_extension(const std::filesystem::path& path) {
   if (ext == ".wrl" || ext == ".vrml") return ScanFormat::kVrml;
   if (ext == ".abs") return ScanFormat::kAbs;
   if (ext == ".xyz" || ext == ".txt" || ext == ".pts") return ScanFormat::kXyz;
+  if (ext == ".pcd") return ScanFormat::kPcd;
   return ScanFormat::kUnknown;
 }
 
@@ -82,6 +85,8 @@ ScanFormat sniff_format(std::string_view bytes) {
   if (starts("ply\n") || starts("ply\r\n")) return ScanFormat::kPly;
   if (starts("#VRML")) return ScanFormat::kVrml;
   if (starts("OFF") || starts("NOFF") || starts("COFF")) return ScanFormat::kOff;
+  // PCD: PCL writes the comment line "# .PCD v0.7 - Point Cloud Data file format" first.
+  if (starts("# .PCD") || starts("VERSION") || starts("FIELDS")) return ScanFormat::kPcd;
   const std::string_view head = bytes.substr(0, 256);
   if (head.find(" rows") != std::string_view::npos &&
       head.find(" columns") != std::string_view::npos) {
@@ -107,12 +112,14 @@ Scan parse_scan(std::string_view bytes, ScanFormat format, const std::string& na
       return io::read_abs(bytes, name);
     case ScanFormat::kXyz:
       return io::read_xyz(bytes, name);
+    case ScanFormat::kPcd:
+      return io::read_pcd(bytes, name);
     case ScanFormat::kUnknown:
       break;
   }
   throw_parse(name,
-              "unknown scan format (expected .ply, .obj, .off, .wrl, .abs or .xyz, or a file "
-              "starting with a PLY/OFF/VRML header)");
+              "unknown scan format (expected .ply, .obj, .off, .wrl, .abs, .xyz or .pcd, or a "
+              "file starting with a PLY/OFF/VRML/PCD header)");
 }
 
 ScanFormat detect_format(const std::filesystem::path& path, std::string_view bytes) {

@@ -9,7 +9,8 @@
 
 namespace mpuface {
 
-enum class ScanFormat { kUnknown, kPly, kObj, kOff, kVrml, kAbs, kXyz };
+// kPcd: PCL's point cloud files.
+enum class ScanFormat { kUnknown, kPly, kObj, kOff, kVrml, kAbs, kXyz, kPcd };
 
 const char* format_name(ScanFormat format) noexcept;
 ScanFormat format_from_extension(const std::filesystem::path& path);  // .ply .obj .off .wrl ...
