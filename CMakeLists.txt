@@ -30,6 +30,8 @@ set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+# libpng: the depth images of the io module (read) and the renders of synth (written).
+find_package(PNG REQUIRED)
 
 if(NOT MPUFACE_FUZZ)
   find_package(OpenCL REQUIRED)
@@ -40,7 +42,6 @@ if(NOT MPUFACE_FUZZ)
   find_package(Threads REQUIRED)
   find_package(embree 3 REQUIRED)
   find_package(OpenMesh REQUIRED)
-  find_package(PNG REQUIRED)
   find_package(SQLite3 REQUIRED)
   # The HTTP service (`mpuface serve`) over the Engine: cpp-httplib from Debian.
   find_package(PkgConfig REQUIRED)

@@ -60,6 +60,7 @@ foreach(module IN LISTS MPUFACE_TEST_MODULES)
   # batches; their helpers share names across files.
   if(module STREQUAL "io")
     mpuface_test_binary(mpuface_io_tests mpuface_io ${sources})
+    target_link_libraries(mpuface_io_tests PRIVATE PNG::PNG)  # the depth tests write PNGs
   else()
     mpuface_test_binary(mpuface_${module}_tests mpuface_all ${sources} UNITY
                         GROUPED ${MPUFACE_GROUPED_${module}})

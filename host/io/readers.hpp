@@ -6,6 +6,7 @@
 #include <string_view>
 
 #include "mpuface/scan.hpp"
+#include "mpuface/scan_options.hpp"
 
 namespace mpuface::io {
 
@@ -16,6 +17,11 @@ Scan read_vrml(std::string_view bytes, const std::string& name);
 Scan read_abs(std::string_view bytes, const std::string& name);
 Scan read_xyz(std::string_view bytes, const std::string& name);
 Scan read_pcd(std::string_view bytes, const std::string& name);
+// A greyscale 8- or 16-bit PNG of depth values (0 = no depth), back-projected through
+// `intrinsics` (CameraIntrinsics in mpuface/scan_options.hpp) and triangulated; without
+// intrinsics, Error(kUsage) naming `name` and the --intrinsics option.
+Scan read_depth_png(std::string_view bytes, const std::string& name,
+                    const std::optional<CameraIntrinsics>& intrinsics);
 
 std::string write_ply(const Scan& scan, bool binary);
 std::string write_vrml(const Scan& scan);

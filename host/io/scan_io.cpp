@@ -60,6 +60,8 @@ const char* format_name(ScanFormat format) noexcept {
       return "XYZ";
     case ScanFormat::kPcd:
       return "PCD";
+    case ScanFormat::kPng:
+      return "PNG";
     case ScanFormat::kUnknown:
       break;
   }
@@ -75,6 +77,7 @@ ScanFormat format_from_extension(const std::filesystem::path& path) {
   if (ext == ".abs") return ScanFormat::kAbs;
   if (ext == ".xyz" || ext == ".txt" || ext == ".pts") return ScanFormat::kXyz;
   if (ext == ".pcd") return ScanFormat::kPcd;
+  if (ext == ".png") return ScanFormat::kPng;
   return ScanFormat::kUnknown;
 }
 
@@ -85,6 +88,7 @@ ScanFormat sniff_format(std::string_view bytes) {
   if (starts("ply\n") || starts("ply\r\n")) return ScanFormat::kPly;
   if (starts("#VRML")) return ScanFormat::kVrml;
   if (starts("OFF") || starts("NOFF") || starts("COFF")) return ScanFormat::kOff;
+  if (starts("\x89PNG\r\n\x1a\n")) return ScanFormat::kPng;
   // PCD: PCL writes the comment line "# .PCD v0.7 - Point Cloud Data file format" first.
   if (starts("# .PCD") || starts("VERSION") || starts("FIELDS")) return ScanFormat::kPcd;
   const std::string_view head = bytes.substr(0, 256);
@@ -97,7 +101,10 @@ ScanFormat sniff_format(std::string_view bytes) {
   return ScanFormat::kUnknown;
 }
 
-Scan parse_scan(std::string_view bytes, ScanFormat format, const std::string& name) {
+namespace {
+
+Scan parse_format(std::string_view bytes, ScanFormat format, const std::string& name,
+                  const ScanReadOptions& options) {
   if (bytes.empty()) throw_parse(name, "empty file");
   switch (format) {
     case ScanFormat::kPly:
@@ -114,12 +121,30 @@ Scan parse_scan(std::string_view bytes, ScanFormat format, const std::string& na
       return io::read_xyz(bytes, name);
     case ScanFormat::kPcd:
       return io::read_pcd(bytes, name);
+    case ScanFormat::kPng:
+      return io::read_depth_png(bytes, name, options.intrinsics);
     case ScanFormat::kUnknown:
       break;
   }
   throw_parse(name,
-              "unknown scan format (expected .ply, .obj, .off, .wrl, .abs, .xyz or .pcd, or a "
-              "file starting with a PLY/OFF/VRML/PCD header)");
+              "unknown scan format (expected .ply, .obj, .off, .wrl, .abs, .xyz, .pcd or a depth "
+              ".png, or a file starting with a PLY/OFF/VRML/PCD/PNG header)");
+}
+
+}  // namespace
+
+Scan parse_scan(std::string_view bytes, ScanFormat format, const std::string& name) {
+  return parse_scan(bytes, format, name, ScanReadOptions{});
+}
+
+Scan parse_scan(std::string_view bytes, ScanFormat format, const std::string& name,
+                const ScanReadOptions& options) {
+  Scan scan = parse_format(bytes, format, name, options);
+  if (options.units != LengthUnit::kMillimetre || options.up_axis != UpAxis::kY) {
+    apply_read_options(scan, options);
+    validate_scan(scan, name);  // a coordinate in metres may overflow float as millimetres
+  }
+  return scan;
 }
 
 ScanFormat detect_format(const std::filesystem::path& path, std::string_view bytes) {
@@ -128,8 +153,12 @@ ScanFormat detect_format(const std::filesystem::path& path, std::string_view byt
 }
 
 Scan read_scan(const std::filesystem::path& path) {
+  return read_scan(path, ScanReadOptions{});
+}
+
+Scan read_scan(const std::filesystem::path& path, const ScanReadOptions& options) {
   const std::string bytes = read_file_bytes(path);
-  return parse_scan(bytes, detect_format(path, bytes), path.string());
+  return parse_scan(bytes, detect_format(path, bytes), path.string(), options);
 }
 
 std::string format_scan(const Scan& scan, ScanFormat format, const WriteOptions& options) {

@@ -6,20 +6,37 @@
 #include <string_view>
 
 #include "mpuface/scan.hpp"
+#include "mpuface/scan_options.hpp"
 
 namespace mpuface {
 
-// kPcd: PCL's point cloud files.
-enum class ScanFormat { kUnknown, kPly, kObj, kOff, kVrml, kAbs, kXyz, kPcd };
+// kPcd: PCL's point cloud files; kPng: 16- or 8-bit depth images (they need intrinsics).
+enum class ScanFormat { kUnknown, kPly, kObj, kOff, kVrml, kAbs, kXyz, kPcd, kPng };
 
 const char* format_name(ScanFormat format) noexcept;
 ScanFormat format_from_extension(const std::filesystem::path& path);  // .ply .obj .off .wrl ...
 ScanFormat sniff_format(std::string_view bytes);  // by magic words; kUnknown when unsure
 
-// Parses `bytes`; `name` is used in error messages (usually the file name).
+// Parses `bytes`; `name` is used in error messages (usually the file name). `options` map the
+// parsed points and normals into millimetres and +y up (apply_read_options) and give a depth
+// image its camera; without options: millimetres, +y up, and a depth image is refused.
 Scan parse_scan(std::string_view bytes, ScanFormat format, const std::string& name);
+Scan parse_scan(std::string_view bytes, ScanFormat format, const std::string& name,
+                const ScanReadOptions& options);
 // Reads a file; the format comes from the extension, else from the content.
 Scan read_scan(const std::filesystem::path& path);
+Scan read_scan(const std::filesystem::path& path, const ScanReadOptions& options);
+
+// The option texts of the command line and the service, checked strictly (Error(kUsage) saying
+// what is wrong): "fx,fy,cx,cy[,scale]" (fx, fy, scale positive, cx, cy non-negative, all
+// finite), "mm" | "cm" | "m", "y" | "z" | "-y" | "-z" (also "+y", "+z").
+CameraIntrinsics parse_intrinsics(std::string_view text);
+LengthUnit parse_length_unit(std::string_view text);
+UpAxis parse_up_axis(std::string_view text);
+const char* length_unit_name(LengthUnit unit) noexcept;  // "mm", "cm", "m"
+const char* up_axis_name(UpAxis axis) noexcept;          // "y", "z", "-y", "-z"
+// Scales the points into millimetres and turns points and normals to +y up, in place.
+void apply_read_options(Scan& scan, const ScanReadOptions& options);
 // The bytes of a file (Error(kIo) naming it when unreadable, a directory or over 2 GiB), and the
 // format read_scan would use for them.
 std::string read_file_bytes(const std::filesystem::path& path);
