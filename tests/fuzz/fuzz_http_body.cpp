@@ -3,8 +3,9 @@
 // request, go through read_scan_body (type routing, sniffing, every reader, the point limit and
 // the JSON error translation).
 //
-// Input: line 1 is the Content-Type header, line 2 the ?format= value ("-" for none), the rest
-// the body. Properties checked on every input, beyond "no crash, no sanitizer report":
+// Input: line 1 is the Content-Type header, line 2 the ?format= value ("-" for none), optionally
+// followed by "&key=value" query parameters (intrinsics=, units=, up_axis=), the rest the body.
+// Properties checked on every input, beyond "no crash, no sanitizer report":
 //  - accepted: the scan is valid (validate_scan) and within max_points;
 //  - refused: the response is 400, 413, 415 or 422 (never 500: every malformed body is the
 //    client's error) with a JSON body {"error": {"status": <same>, "code", "message"}} whose
@@ -42,11 +43,22 @@ std::string_view take_line(std::string_view& rest) {
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   std::string_view rest(reinterpret_cast<const char*>(data), size);
   const std::string_view content_type = take_line(rest);
-  const std::string_view format = take_line(rest);
+  std::string_view query = take_line(rest);
+  const std::string_view format = query.substr(0, query.find('&'));
+  query.remove_prefix(format.size());
 
   httplib::Request req;
   if (!content_type.empty()) req.set_header("Content-Type", std::string(content_type));
   if (format != "-") req.params.emplace("format", std::string(format));
+  while (!query.empty()) {  // "&key=value" pairs
+    query.remove_prefix(1);
+    const std::string_view pair = query.substr(0, query.find('&'));
+    query.remove_prefix(pair.size());
+    const std::size_t equals = pair.find('=');
+    req.params.emplace(
+        std::string(pair.substr(0, equals)),
+        equals == std::string_view::npos ? "" : std::string(pair.substr(equals + 1)));
+  }
   const std::string body(rest);
 
   mpuface::service::ServiceSettings settings;

@@ -12,8 +12,11 @@
 #include <string>
 #include <vector>
 
+// clang-format off
 #define MPUFACE_FUZZ_TARGETS(X) \
-  X(abs) X(http_body) X(manifest) X(obj) X(off) X(ply) X(template) X(vrml) X(xyz)
+  X(abs) X(depth_png) X(http_body) X(manifest) X(obj) X(off) X(pcd) X(ply) X(template) X(vrml) \
+  X(xyz)
+// clang-format on
 
 #define MPUFACE_DECLARE(name) \
   extern "C" int mpuface_fuzz_##name(const std::uint8_t* data, std::size_t size);
