@@ -69,6 +69,7 @@ endforeach()
 
 # Command-line tests: each runs the real binary and checks its exit status and output.
 include(${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_tests.cmake)
+include(${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_formats_tests.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_bench_tests.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_eval_tests.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_service_tests.cmake)

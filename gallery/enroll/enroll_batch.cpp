@@ -18,11 +18,12 @@ struct Outcome {
   std::string error;
 };
 
-Outcome build_one(const EnrollJob& job, const EnrollSettings& settings) {
+Outcome build_one(const EnrollJob& job, const EnrollSettings& settings,
+                  const ScanReadOptions& read) {
   Outcome out;
   try {
     const std::string bytes = read_file_bytes(job.path);
-    const Scan scan = parse_scan(bytes, detect_format(job.path, bytes), job.path.string());
+    const Scan scan = parse_scan(bytes, detect_format(job.path, bytes), job.path.string(), read);
     out.result = build_template(scan, job.path.filename().string(), fnv1a64(bytes), settings);
   } catch (const Error& e) {
     out.error = e.what();
@@ -50,7 +51,8 @@ std::vector<EnrollJob> manifest_jobs(const std::filesystem::path& manifest_path,
 
 EnrollBatchReport enroll_batch(GalleryStore& store, const std::vector<EnrollJob>& jobs,
                                const EnrollSettings& settings,
-                               const std::function<void(std::size_t)>& progress) {
+                               const std::function<void(std::size_t)>& progress,
+                               const ScanReadOptions& read) {
   EnrollBatchReport report;
   const auto t0 = std::chrono::steady_clock::now();
   std::size_t done = 0;
@@ -59,7 +61,8 @@ EnrollBatchReport enroll_batch(GalleryStore& store, const std::vector<EnrollJob>
     const std::size_t end = std::min(jobs.size(), begin + chunk);
     std::vector<Outcome> outcomes(end - begin);
 #pragma omp parallel for schedule(dynamic, 1)
-    for (std::size_t i = begin; i < end; ++i) outcomes[i - begin] = build_one(jobs[i], settings);
+    for (std::size_t i = begin; i < end; ++i)
+      outcomes[i - begin] = build_one(jobs[i], settings, read);
     for (std::size_t i = begin; i < end; ++i) {
       Outcome& out = outcomes[i - begin];
       if (!out.result) {

@@ -9,6 +9,7 @@
 
 #include "enroll/enroll.hpp"
 #include "mpuface/manifest.hpp"
+#include "mpuface/scan_options.hpp"
 #include "store/gallery_store.hpp"
 
 namespace mpuface {
@@ -36,8 +37,10 @@ struct EnrollBatchReport {
 std::vector<EnrollJob> manifest_jobs(const std::filesystem::path& manifest_path,
                                      const std::string& role);
 
+// Every scan is read with `read` (units, up axis, the camera of depth images).
 EnrollBatchReport enroll_batch(GalleryStore& store, const std::vector<EnrollJob>& jobs,
                                const EnrollSettings& settings,
-                               const std::function<void(std::size_t done)>& progress = {});
+                               const std::function<void(std::size_t done)>& progress = {},
+                               const ScanReadOptions& read = {});
 
 }  // namespace mpuface

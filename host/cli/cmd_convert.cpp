@@ -2,6 +2,7 @@
 #include <cstdio>
 
 #include "cli/commands.hpp"
+#include "cli/scan_options_cli.hpp"
 #include "mpuface/error.hpp"
 #include "mpuface/scan_io.hpp"
 
@@ -12,6 +13,7 @@ namespace {
 struct ConvertOptions {
   std::string in, out;
   bool ascii = false;
+  ScanOptionsCli read;
 };
 
 int run_convert(const ConvertOptions& o) {
@@ -19,7 +21,7 @@ int run_convert(const ConvertOptions& o) {
   if (format != ScanFormat::kPly && format != ScanFormat::kVrml) {
     throw Error(ErrorKind::kUsage, o.out + ": can only write .ply or .wrl files");
   }
-  const Scan scan = read_scan(o.in);
+  const Scan scan = read_scan(o.in, scan_read_options(o.read));
   write_scan(scan, o.out, WriteOptions{.binary = !o.ascii});
   std::printf("%s -> %s: %zu points, %zu triangles%s\n", o.in.c_str(), o.out.c_str(),
               scan.points.size(), scan.triangles.size(), scan.has_normals() ? ", normals" : "");
@@ -31,9 +33,11 @@ int run_convert(const ConvertOptions& o) {
 void add_convert_command(CLI::App& app, const GlobalOptions&, Handler& handler) {
   auto* cmd = app.add_subcommand("convert", "Convert a scan between formats (by extension)");
   auto o = std::make_shared<ConvertOptions>();
-  cmd->add_option("IN", o->in, "Input scan (.ply .obj .off .wrl .abs .xyz)")->required();
+  cmd->add_option("IN", o->in, "Input scan (.ply .obj .off .wrl .abs .xyz .pcd, depth .png)")
+      ->required();
   cmd->add_option("OUT", o->out, "Output scan (.ply or .wrl)")->required();
   cmd->add_flag("--ascii", o->ascii, "Write ascii PLY instead of binary little-endian");
+  add_scan_read_options(cmd, o->read);
   cmd->callback([&handler, o] { handler = [o] { return run_convert(*o); }; });
 }
 

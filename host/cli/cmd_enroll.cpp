@@ -6,6 +6,7 @@
 
 #include "cli/commands.hpp"
 #include "cli/progress.hpp"
+#include "cli/scan_options_cli.hpp"
 #include "enroll/enroll_batch.hpp"
 #include "mpuface/error.hpp"
 #include "store/gallery_store.hpp"
@@ -19,6 +20,7 @@ struct EnrollOptions {
   std::vector<std::string> scans;
   EnrollSettings settings;
   bool json = false;
+  ScanOptionsCli read;
 };
 
 // The scans to enroll: the manifest's rows of --role, else the SCAN files of --subject.
@@ -75,8 +77,9 @@ int run_enroll(const EnrollOptions& o) {
   const std::vector<EnrollJob> jobs = enroll_jobs(o);
   GalleryStore store = GalleryStore::open(o.gallery, true);
   ProgressBar bar("enroll", jobs.size());
-  const EnrollBatchReport r =
-      enroll_batch(store, jobs, o.settings, [&bar](std::size_t done) { bar.update(done); });
+  const EnrollBatchReport r = enroll_batch(
+      store, jobs, o.settings, [&bar](std::size_t done) { bar.update(done); },
+      scan_read_options(o.read));
   bar.finish();
   for (const auto& [job, reason] : r.rejected)
     std::fprintf(stderr, "rejected: %s\n", reason.c_str());
@@ -109,6 +112,7 @@ void add_enroll_command(CLI::App& app, const GlobalOptions&, Handler& handler) {
       ->check(CLI::Range(2, 16))
       ->capture_default_str();
   cmd->add_flag("--json", o->json, "Machine-readable summary");
+  add_scan_read_options(cmd, o->read);
   cmd->callback([&handler, o] { handler = [o] { return run_enroll(*o); }; });
 }
 

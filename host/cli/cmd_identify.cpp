@@ -99,7 +99,7 @@ int run_identify(const IdentifyOptions& o, const GlobalOptions& global) {
   run.load_ms = ms_since(t0);
 
   const Clock::time_point t_ident = Clock::now();
-  const CliProbe probe = load_probe(o.scan);
+  const CliProbe probe = load_probe(o.scan, scan_read_options(o.match.read));
   t0 = Clock::now();
   matcher->prepare(gallery.items());
   run.prepare_ms = ms_since(t0);

@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/commands.hpp"
+#include "cli/scan_options_cli.hpp"
 #include "geometry/scan_stats.hpp"
 #include "mpuface/scan_io.hpp"
 
@@ -14,10 +15,11 @@ namespace {
 struct InfoOptions {
   std::string path;
   bool json = false;
+  ScanOptionsCli read;
 };
 
 int run_info(const InfoOptions& o) {
-  const Scan scan = read_scan(o.path);
+  const Scan scan = read_scan(o.path, scan_read_options(o.read));
   const ScanStats s = compute_stats(scan);
   const auto vec = [](const Eigen::Vector3f& v) { return nlohmann::json{v.x(), v.y(), v.z()}; };
   if (o.json) {
@@ -58,8 +60,10 @@ int run_info(const InfoOptions& o) {
 void add_info_command(CLI::App& app, const GlobalOptions&, Handler& handler) {
   auto* cmd = app.add_subcommand("info", "Describe a scan or mesh file");
   auto o = std::make_shared<InfoOptions>();
-  cmd->add_option("SCAN", o->path, "Scan file (.ply .obj .off .wrl .abs .xyz)")->required();
+  cmd->add_option("SCAN", o->path, "Scan file (.ply .obj .off .wrl .abs .xyz .pcd, depth .png)")
+      ->required();
   cmd->add_flag("--json", o->json, "Machine-readable output");
+  add_scan_read_options(cmd, o->read);
   cmd->callback([&handler, o] { handler = [o] { return run_info(*o); }; });
 }
 

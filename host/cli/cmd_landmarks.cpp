@@ -10,6 +10,7 @@
 
 #include "cli/commands.hpp"
 #include "cli/progress.hpp"
+#include "cli/scan_options_cli.hpp"
 #include "eval/landmark_eval.hpp"
 #include "face/prepare_face.hpp"
 #include "mpuface/error.hpp"
@@ -23,6 +24,7 @@ struct Options {
   std::string scan, dataset, categories;
   bool json = false, list_failures = false, no_fallback = false;
   LandmarkEvalSettings eval;
+  ScanOptionsCli read;  // SCAN only: --eval reads its dataset as it is
 };
 
 nlohmann::json vec(const Eigen::Vector3d& v) {
@@ -38,7 +40,7 @@ std::string mm(double v, const char* format = "%.2f") {
 }
 
 int run_scan(const Options& o) {
-  const Scan scan = read_scan(o.scan);
+  const Scan scan = read_scan(o.scan, scan_read_options(o.read));
   // The preparation every probe gets (prepare_face), so what this prints is what matching uses.
   FaceSettings face = o.eval.face;
   face.landmarks = o.eval.landmarks;
@@ -238,6 +240,7 @@ void add_landmarks_command(CLI::App& app, const GlobalOptions&, Handler& handler
       ->capture_default_str();
   cmd->add_flag("--no-fallback", o->no_fallback, "No symmetry fallback when HK detection fails");
   cmd->add_flag("--json", o->json, "Machine-readable output");
+  add_scan_read_options(cmd, o->read);
   cmd->callback([&handler, o] {
     handler = [o] {
       if (o->scan.empty() && o->dataset.empty()) {

@@ -45,12 +45,13 @@ int run_match(const MatchCommandOptions& o, const GlobalOptions& global) {
   const IcpSettings icp = icp_settings(o.match);
   // B first: it is the slower half and the one whose errors (no face, no landmarks) are
   // enrollment's.
+  const ScanReadOptions read = scan_read_options(o.match.read);
   Clock::time_point t0 = Clock::now();
   const std::string bytes = read_file_bytes(o.gallery);
-  const Scan raw = parse_scan(bytes, detect_format(o.gallery, bytes), o.gallery);
+  const Scan raw = parse_scan(bytes, detect_format(o.gallery, bytes), o.gallery, read);
   const EnrollResult b = build_template(raw, o.gallery, fnv1a64(bytes));
   const double enroll_ms = ms_since(t0);
-  const CliProbe a = load_probe(o.probe);
+  const CliProbe a = load_probe(o.probe, read);
   const Scan& probe = a.prepared.scan;
 
   t0 = Clock::now();

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "cli/commands.hpp"
+#include "cli/scan_options_cli.hpp"
 #include "core/clock.hpp"
 #include "enroll/enroll.hpp"
 #include "face/curvature.hpp"
@@ -40,6 +41,7 @@ struct RenderOptions {
   bool landmarks = false, truth = false, curvature = false;
   int level = LandmarkSettings{}.fine_level;
   synth::RenderSettings settings;
+  ScanOptionsCli read;
 };
 
 const char* colour_name(HkClass c) {
@@ -196,7 +198,7 @@ void render_print_truth(const std::vector<synth::RenderMarker>& truth, const Imp
 }
 
 int run_render(const RenderOptions& o) {
-  const Scan scan = read_scan(o.path);
+  const Scan scan = read_scan(o.path, scan_read_options(o.read));
   // The manifest is read first: a missing one fails before the (slow) fit.
   std::vector<synth::RenderMarker> truth;
   if (o.truth) truth = truth_markers(o.path);
@@ -250,6 +252,7 @@ void add_render_command(CLI::App& app, const GlobalOptions&, Handler& handler) {
   cmd->add_option("--width", o->settings.width, "Image width in pixels")
       ->check(CLI::Range(16, 8192))
       ->capture_default_str();
+  add_scan_read_options(cmd, o->read);
   cmd->callback([&handler, o] { handler = [o] { return run_render(*o); }; });
 }
 

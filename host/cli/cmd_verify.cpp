@@ -26,7 +26,7 @@ int run_verify(const VerifyOptions& o, const GlobalOptions& global) {
     throw Error(ErrorKind::kUsage, o.gallery + ": no subject '" + o.subject + "'");
   }
   const Clock::time_point t_ident = Clock::now();
-  const CliProbe probe = load_probe(o.scan);
+  const CliProbe probe = load_probe(o.scan, scan_read_options(o.match.read));
   Clock::time_point t0 = Clock::now();
   matcher->prepare(gallery.items());
   const double prepare_ms = ms_since(t0);

@@ -17,6 +17,7 @@ void add_match_cli_options(CLI::App* cmd, MatchCliOptions& o) {
                       normal_name(IcpSettings{}.normal) + "]")
       ->check(CLI::IsMember({"gradient", "probe"}));
   cmd->add_flag("--json", o.json, "Machine-readable output");
+  add_scan_read_options(cmd, o.read);
 }
 
 const char* normal_name(CorrespondenceNormal n) {
@@ -36,10 +37,10 @@ std::unique_ptr<Matcher> make_cli_matcher(const MatchCliOptions& o, const Global
   return make_matcher(o.matcher, m);
 }
 
-CliProbe load_probe(const std::string& path) {
+CliProbe load_probe(const std::string& path, const ScanReadOptions& read) {
   const Clock::time_point t0 = Clock::now();
   CliProbe p;
-  p.prepared = prepare_probe(read_scan(path), path);
+  p.prepared = prepare_probe(read_scan(path, read), path);
   p.ms = ms_since(t0);
   return p;
 }

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/commands.hpp"
+#include "cli/scan_options_cli.hpp"
 #include "core/clock.hpp"
 #include "face/probe.hpp"
 #include "identify/identify.hpp"
@@ -27,9 +28,10 @@ struct MatchCliOptions {
   std::string matcher = "adaptive";  // make_matcher name
   std::string normal;                // "gradient" | "probe"; empty = IcpSettings' default
   bool json = false;
+  ScanOptionsCli read;  // how the scans are read
 };
 
-// --matcher, --normal, --json.
+// --matcher, --normal, --json and the scan-reading options (add_scan_read_options).
 void add_match_cli_options(CLI::App* cmd, MatchCliOptions& o);
 IcpSettings icp_settings(const MatchCliOptions& o);
 const char* normal_name(CorrespondenceNormal n);
@@ -41,7 +43,7 @@ struct CliProbe {
   PreparedProbe prepared;
   double ms = 0;
 };
-CliProbe load_probe(const std::string& path);
+CliProbe load_probe(const std::string& path, const ScanReadOptions& read);
 
 // The gallery for a matcher: templates, and the registered scans when the matcher needs them.
 // Error(kIo) for a missing file, Error(kUsage) for a file that is not a gallery (GalleryStore).
