@@ -118,27 +118,41 @@ ScanFormat format_from_name(std::string_view format) {
   if (format == "wrl" || format == "vrml") return ScanFormat::kVrml;
   if (format == "abs") return ScanFormat::kAbs;
   if (format == "xyz") return ScanFormat::kXyz;
-  throw Error(ErrorKind::kUsage, "unknown scan format '" + std::string(format) +
-                                     "' (ply, obj, off, wrl, abs, xyz, or empty to sniff)");
+  if (format == "pcd") return ScanFormat::kPcd;
+  if (format == "png") return ScanFormat::kPng;
+  throw Error(ErrorKind::kUsage,
+              "unknown scan format '" + std::string(format) +
+                  "' (ply, obj, off, wrl, abs, xyz, pcd, png, or empty to sniff)");
 }
 
 }  // namespace
 
 Status parse_scan_bytes(std::string_view bytes, std::string_view format, const std::string& name,
                         Scan& out) {
+  return parse_scan_bytes(bytes, format, name, ScanReadOptions{}, out);
+}
+
+Status parse_scan_bytes(std::string_view bytes, std::string_view format, const std::string& name,
+                        const ScanReadOptions& options, Scan& out) {
   return api::guarded([&] {
     ScanFormat f = format_from_name(format);
     if (bytes.empty()) throw_parse(name, "empty scan");
     if (f == ScanFormat::kUnknown) f = sniff_format(bytes);
     if (f == ScanFormat::kUnknown) {
-      throw_parse(name, "unknown scan format: not PLY, OBJ, OFF, VRML, ABS or XYZ by its content");
+      throw_parse(name,
+                  "unknown scan format: not PLY, OBJ, OFF, VRML, ABS, XYZ, PCD or PNG by its "
+                  "content");
     }
-    out = parse_scan(bytes, f, name);
+    out = parse_scan(bytes, f, name, options);
   });
 }
 
 Status read_scan_file(const std::string& path, Scan& out) {
-  return api::guarded([&] { out = read_scan(path); });
+  return read_scan_file(path, ScanReadOptions{}, out);
+}
+
+Status read_scan_file(const std::string& path, const ScanReadOptions& options, Scan& out) {
+  return api::guarded([&] { out = read_scan(path, options); });
 }
 
 }  // namespace mpuface

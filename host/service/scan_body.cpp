@@ -6,6 +6,8 @@
 #include <string_view>
 #include <utility>
 
+#include "mpuface/error.hpp"
+#include "mpuface/scan_io.hpp"
 #include "service/http_errors.hpp"
 
 namespace mpuface::service {
@@ -31,8 +33,8 @@ constexpr std::array<std::pair<std::string_view, std::string_view>, 14> kMediaTy
 }};
 
 // What ?format= may name: every reader parse_scan_bytes has.
-constexpr std::array<std::string_view, 7> kFormatNames = {"ply",  "obj", "off", "wrl",
-                                                          "vrml", "abs", "xyz"};
+constexpr std::array<std::string_view, 9> kFormatNames = {"ply", "obj", "off", "wrl", "vrml",
+                                                          "abs", "xyz", "pcd", "png"};
 
 std::string lower_trimmed(std::string_view text) {
   const std::size_t begin = text.find_first_not_of(" \t");
@@ -42,6 +44,22 @@ std::string lower_trimmed(std::string_view text) {
   std::transform(out.begin(), out.end(), out.begin(),
                  [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   return out;
+}
+
+// The scan-reading options of the query (intrinsics=, units=, up_axis=: the command line's
+// --intrinsics, --units, --up-axis). Sends 400 and returns false for a bad value.
+bool query_read_options(const httplib::Request& req, ScanReadOptions& out, httplib::Response& res) {
+  try {
+    if (req.has_param("intrinsics")) {
+      out.intrinsics = parse_intrinsics(req.get_param_value("intrinsics"));
+    }
+    if (req.has_param("units")) out.units = parse_length_unit(req.get_param_value("units"));
+    if (req.has_param("up_axis")) out.up_axis = parse_up_axis(req.get_param_value("up_axis"));
+  } catch (const Error& e) {
+    send_error(res, 400, "bad_request", std::string("query parameter ") + e.what());
+    return false;
+  }
+  return true;
 }
 
 }  // namespace
@@ -77,15 +95,17 @@ bool read_scan_body(const httplib::Request& req, const std::string& body,
     if (std::find(kFormatNames.begin(), kFormatNames.end(), format) == kFormatNames.end()) {
       send_error(res, 400, "bad_request",
                  "?format=" + req.get_param_value("format") +
-                     " is not a scan format: ply, obj, off, wrl, abs or xyz");
+                     " is not a scan format: ply, obj, off, wrl, abs, xyz, pcd or png");
       return false;
     }
   }
+  ScanReadOptions options;
+  if (!query_read_options(req, options, res)) return false;
   if (body.empty()) {
     send_error(res, 400, "bad_request", "empty body: send a scan (PLY, OBJ, OFF or VRML)");
     return false;
   }
-  const Status parsed = parse_scan_bytes(body, format, "request body", out);
+  const Status parsed = parse_scan_bytes(body, format, "request body", options, out);
   if (!parsed.ok()) {
     send_status(res, parsed);
     return false;

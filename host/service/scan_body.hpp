@@ -19,9 +19,11 @@ namespace mpuface::service {
 // Parameters (`; charset=...`) and case are ignored.
 std::optional<std::string> format_of_content_type(const std::string& content_type);
 
-// Parses `body` (the request's, read by guarded_scan) into `out`. On failure sends the error
-// response (400 empty / malformed / bad ?format=, 413 too many points, 415 unsupported type) and
-// returns false.
+// Parses `body` (the request's, read by guarded_scan) into `out`, read with the query's
+// intrinsics=fx,fy,cx,cy[,scale] (depth images: ?format=png), units=mm|cm|m and
+// up_axis=y|z|-y|-z. On failure sends the error response (400 empty / malformed / bad ?format=
+// or read option / depth image without intrinsics, 413 too many points, 415 unsupported type)
+// and returns false.
 bool read_scan_body(const httplib::Request& req, const std::string& body,
                     const ServiceSettings& settings, Scan& out, httplib::Response& res);
 

@@ -18,6 +18,7 @@ step "install into $prefix"
 }
 lib=$(ls "$prefix"/lib*/libmpuface.so)
 for f in include/mpuface/mpuface.h include/mpuface/engine.hpp include/mpuface/scan.hpp \
+  include/mpuface/scan_options.hpp \
   bin/mpuface; do
   [[ -e $prefix/$f ]] || { echo "not installed: $f"; exit 1; }
 done

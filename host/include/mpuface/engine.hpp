@@ -22,6 +22,7 @@
 
 #include "mpuface/defaults.hpp"
 #include "mpuface/scan.hpp"
+#include "mpuface/scan_options.hpp"
 
 namespace mpuface {
 
@@ -156,12 +157,17 @@ class Engine {
 };
 
 // Parses a scan held in memory. `format` is "ply", "obj", "off", "wrl" (or "vrml"), "abs", "xyz",
-// or empty to tell by the content; `name` is used in messages. kRefusedInput with the parser's
-// message (naming `name` and where) for malformed bytes.
+// "pcd", "png" (a depth image), or empty to tell by the content; `name` is used in messages.
+// kRefusedInput with the parser's message (naming `name` and where) for malformed bytes;
+// kInvalidArgument for an unknown format or a depth image without options.intrinsics.
+// `options` (mpuface/scan_options.hpp): the camera of a depth image, the file's units and up axis.
 Status parse_scan_bytes(std::string_view bytes, std::string_view format, const std::string& name,
                         Scan& out);
+Status parse_scan_bytes(std::string_view bytes, std::string_view format, const std::string& name,
+                        const ScanReadOptions& options, Scan& out);
 // Reads a scan file (the format by extension, else by content); kIoError / kRefusedInput.
 Status read_scan_file(const std::string& path, Scan& out);
+Status read_scan_file(const std::string& path, const ScanReadOptions& options, Scan& out);
 
 // "0.1.0 (commit)".
 const char* version_string() noexcept;
