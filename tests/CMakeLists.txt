@@ -60,14 +60,18 @@ foreach(module IN LISTS MPUFACE_TEST_MODULES)
   # batches; their helpers share names across files.
   if(module STREQUAL "io")
     mpuface_test_binary(mpuface_io_tests mpuface_io ${sources})
+    target_link_libraries(mpuface_io_tests PRIVATE PNG::PNG)  # the depth tests write PNGs
   else()
     mpuface_test_binary(mpuface_${module}_tests mpuface_all ${sources} UNITY
                         GROUPED ${MPUFACE_GROUPED_${module}})
   endif()
 endforeach()
+# The depth-image tests write PNGs with libpng.
+target_link_libraries(mpuface_service_tests PRIVATE PNG::PNG)
 
 # Command-line tests: each runs the real binary and checks its exit status and output.
 include(${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_tests.cmake)
+include(${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_formats_tests.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_bench_tests.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_eval_tests.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_service_tests.cmake)
