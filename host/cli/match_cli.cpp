@@ -31,6 +31,11 @@ IcpSettings icp_settings(const MatchCliOptions& o) {
 }
 
 std::unique_ptr<Matcher> make_cli_matcher(const MatchCliOptions& o, const GlobalOptions& global) {
+  if (matcher_raw_scans(o.matcher)) {
+    throw Error(ErrorKind::kUsage, "matcher '" + o.matcher +
+                                       "' takes raw captures, not prepared probes and enrolled "
+                                       "templates: run it with `mpuface eval` or `mpuface bench`");
+  }
   MatcherOptions m;
   m.device = global.device;
   return make_matcher(o.matcher, m);

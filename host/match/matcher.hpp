@@ -65,13 +65,17 @@ class Matcher {
 // is loaded with its scans. `whole_face`: it works on whole faces ("kdtree-classic", the papers'
 // classic ICP) rather than on the upper-face crops of the templates, so its probes are prepared
 // with ProbeSettings::upper_face_only off and its gallery scans are the whole canonical faces.
-// `in_engine`: offered by the library API and the service.
+// `in_engine`: offered by the library API and the service. `prepare_raw`: set for a matcher that
+// takes the raw captures (scanner frame, no landmarks: "kdtree-centroid", the naive peer), so
+// its probes and gallery scans are the files as read, each through prepare_raw(scan, name)
+// instead of prepare_probe and enrollment's registered scans (the templates are not used).
 struct MatcherInfo {
   std::string_view name;
   std::unique_ptr<Matcher> (*make)(const MatcherOptions& options);
   bool needs_scans = false;
   bool whole_face = false;
   bool in_engine = false;
+  Scan (*prepare_raw)(const Scan& raw, const std::string& name) = nullptr;
 };
 const std::vector<MatcherInfo>& matcher_table();
 // The row of `name`; Error(kUsage) listing the known names for an unknown one.
@@ -84,5 +88,6 @@ std::unique_ptr<Matcher> make_matcher(const std::string& name, const MatcherOpti
 std::vector<std::string> matcher_names(bool engine_only = false);
 bool matcher_needs_scans(const std::string& matcher_name);
 bool matcher_whole_face(const std::string& matcher_name);
+bool matcher_raw_scans(const std::string& matcher_name);  // MatcherInfo::prepare_raw is set
 
 }  // namespace mpuface
