@@ -1,6 +1,7 @@
 // run_eval (eval.hpp): the protocol's gallery enrolled (cached), its probes prepared (cached),
 // every matcher on all (probe, template) pairs from the identity (both are in the canonical
-// frame), and the metrics (metrics.hpp) per category and over all probes.
+// frame; the raw-scan matchers take the raw captures and align them themselves,
+// eval_inputs.hpp), and the metrics (metrics.hpp) per category and over all probes.
 #include "eval/eval.hpp"
 
 #include <omp.h>
@@ -15,6 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/clock.hpp"
+#include "eval/eval_inputs.hpp"
 #include "eval/eval_match.hpp"
 #include "eval/protocol.hpp"
 #include "identify/identify.hpp"
@@ -106,6 +108,7 @@ void add_distractors(BenchGallery& g, const std::filesystem::path& dir, const Ev
     g.sources.push_back(prefix + "/" + std::filesystem::path(d.sources[i]).filename().string());
     g.templates.push_back(std::move(d.templates[i]));
     g.scans.push_back(std::move(d.scans[i]));
+    g.paths.push_back(i < d.paths.size() ? d.paths[i] : std::filesystem::path());
   }
   for (const std::string& why : d.rejected) g.rejected.push_back(prefix + "/" + why);
 }
@@ -145,39 +148,6 @@ BenchGallery enroll_gallery(EvalReport& r, const EvalSettings& s, const Protocol
   return gallery;
 }
 
-// The probes as the matchers take them: the upper-face crops, and the whole faces (probes and
-// gallery scans) when a classic matcher runs.
-struct ProbeSets {
-  std::vector<BenchProbe> cropped, whole, gallery_whole;
-  bool need_crop = false;
-  const std::vector<BenchProbe>& main() const { return need_crop ? cropped : whole; }
-};
-
-ProbeSets prepare_probes(EvalReport& r, const EvalSettings& s, const Protocol& protocol,
-                         const std::filesystem::path& cache, const EvalProgress& progress) {
-  ProbeSets out;
-  out.need_crop = std::any_of(s.matchers.begin(), s.matchers.end(),
-                              [](const std::string& n) { return !matcher_whole_face(n); });
-  const bool need_whole = std::any_of(s.matchers.begin(), s.matchers.end(),
-                                      [](const std::string& n) { return matcher_whole_face(n); });
-  const auto t0 = Clock::now();
-  if (out.need_crop) {
-    out.cropped = load_probe_jobs(protocol.probes, cache, s.probe, progress, "probes");
-  }
-  if (need_whole) {
-    ProbeSettings ws = s.probe;
-    ws.upper_face_only = false;
-    ws.spacing_mm = s.whole_probe_spacing_mm;
-    out.whole = load_probe_jobs(protocol.probes, cache, ws, progress, "probes (whole face)");
-    std::vector<ProbeJob> jobs;
-    for (const EnrollJob& j : protocol.gallery) jobs.push_back({j.subject, "", j.path});
-    ws.spacing_mm = s.whole_gallery_spacing_mm;
-    out.gallery_whole = load_probe_jobs(jobs, cache, ws, progress, "gallery (whole face)");
-  }
-  r.stages.push_back({"probes", seconds_since(t0)});
-  return out;
-}
-
 // One outcome a probe (acquired or not, with a mate in the gallery or not) and the mean points.
 void record_probes(EvalReport& r, const std::vector<BenchProbe>& main,
                    const BenchGallery& gallery) {
@@ -202,28 +172,6 @@ void record_probes(EvalReport& r, const std::vector<BenchProbe>& main,
     r.probes.push_back(std::move(o));
   }
   r.probe_points = acquired ? points / static_cast<double>(acquired) : 0;
-}
-
-// Gallery items: templates with their registered (cropped) scans, or with the whole faces.
-struct GalleryItems {
-  std::vector<GalleryItem> cropped, whole;
-};
-
-GalleryItems gallery_items(const BenchGallery& gallery,
-                           const std::vector<BenchProbe>& gallery_whole) {
-  std::map<std::string, const Scan*> whole_by_path;
-  for (const BenchProbe& g : gallery_whole) {
-    if (g.error.empty()) whole_by_path[std::filesystem::path(g.path).filename().string()] = &g.scan;
-  }
-  static const Scan kEmpty;
-  GalleryItems out;
-  for (std::size_t i = 0; i < gallery.templates.size(); ++i) {
-    out.cropped.push_back({&gallery.templates[i], &gallery.scans[i]});
-    const std::string file = std::filesystem::path(gallery.sources[i]).filename().string();
-    const auto it = whole_by_path.find(file);
-    out.whole.push_back({&gallery.templates[i], it == whole_by_path.end() ? &kEmpty : it->second});
-  }
-  return out;
 }
 
 // The score matrix's labels: a row a probe, a column a template.
@@ -275,21 +223,23 @@ EvalReport run_eval(const EvalSettings& s, const EvalProgress& progress) {
   }
   std::size_t own_templates = 0;
   const BenchGallery gallery = enroll_gallery(r, s, protocol, cache, progress, own_templates);
-  const ProbeSets probes = prepare_probes(r, s, protocol, cache, progress);
+  const ProbeSets probes = prepare_probes(r, s, protocol, gallery, cache, progress);
   record_probes(r, probes.main(), gallery);
-  const GalleryItems items = gallery_items(gallery, probes.gallery_whole);
+  const GalleryItems items = gallery_items(gallery, probes);
   const ScoreMatrix base = labelled_matrix(r, gallery, own_templates);
   for (const std::string& name : s.matchers) {
     MatcherEval m;
     m.name = name;
     m.scores = base;
     const auto t0 = Clock::now();
-    const bool classic = matcher_whole_face(name);
     try {
-      run_matcher(m, s, classic ? items.whole : items.cropped,
-                  classic ? probes.whole : probes.cropped, progress);
+      if (matcher_raw_scans(name) && !items.raw_error.empty()) {
+        throw Error(ErrorKind::kParse, items.raw_error);
+      }
+      run_matcher(m, s, items.of(name), probes.of(name), progress);
       // A probe acquired for one probe set but not the other is a miss for the matcher whose
-      // set lost it: its row stays NaN.
+      // set lost it: its row stays NaN. The raw captures need no landmarks: a probe without
+      // them is still matched by a raw-scan matcher.
       score(m, r, s);
     } catch (const std::exception& e) {
       m.error = e.what();

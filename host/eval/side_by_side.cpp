@@ -1,7 +1,9 @@
 // The side-by-side harness (side_by_side.hpp): every matcher times the same match_batch of
 // (all probes x all gallery items) from the identity (probes and templates are both in the
-// canonical frame), then rank-1 is read off the scores.
+// canonical frame; a raw-scan matcher gets the same pairs made of the raw captures), then rank-1
+// is read off the scores.
 #include "eval/side_by_side.hpp"
+#include "eval/side_by_side_detail.hpp"
 
 #include <omp.h>
 #include <sys/resource.h>
@@ -24,6 +26,8 @@ namespace mpuface {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+using detail::Items;
+using detail::UsedProbes;
 
 // A NaN or infinite score (a broken matcher) ranks last instead of breaking the comparison.
 double rank_key(double score) {
@@ -47,38 +51,6 @@ double peak_rss_mb() {
   return static_cast<double>(u.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB on Linux
 }
 
-// The items the matchers see: the first N templates, or all of them repeated as distinct copies
-// (their own memory, so caches see N different templates) up to N.
-struct Items {
-  std::vector<Template> template_copies;
-  std::vector<Scan> scan_copies;
-  std::vector<GalleryItem> items;
-  std::size_t distinct = 0;
-};
-
-Items make_items(const BenchGallery& g, std::size_t wanted) {
-  Items out;
-  const std::size_t n = g.templates.size();
-  const std::size_t total = wanted == 0 ? n : wanted;
-  out.distinct = std::min(n, total);
-  if (total > n) {
-    out.template_copies.reserve(total - n);
-    out.scan_copies.reserve(total - n);
-    for (std::size_t i = n; i < total; ++i) {
-      out.template_copies.push_back(g.templates[i % n]);
-      out.scan_copies.push_back(g.scans[i % n]);
-    }
-  }
-  for (std::size_t i = 0; i < total; ++i) {
-    if (i < n) {
-      out.items.push_back({&g.templates[i], &g.scans[i]});
-    } else {
-      out.items.push_back({&out.template_copies[i - n], &out.scan_copies[i - n]});
-    }
-  }
-  return out;
-}
-
 // Runs one matcher on the pairs; fills the timing fields. Throws what the matcher throws.
 std::vector<MatchResult> time_matcher(const MatcherFactory& factory, MatcherRow& row,
                                       const SideBySideSettings& s, const Items& items,
@@ -88,7 +60,13 @@ std::vector<MatchResult> time_matcher(const MatcherFactory& factory, MatcherRow&
   const MatcherOptions options{s.device, s.threads};
   auto t0 = Clock::now();
   keep = factory(row.matcher, options);
-  keep->prepare(items.items);
+  const std::vector<GalleryItem>& gallery = items.of(row.matcher);
+  if (gallery.size() != items.items.size()) {
+    throw Error(ErrorKind::kUsage, row.matcher +
+                                       ": the gallery's raw captures are not loaded "
+                                       "(attach_raw_captures, side_by_side.hpp)");
+  }
+  keep->prepare(gallery);
   IcpSettings icp = s.icp;
   icp.normal = row.normal;
   // One warm-up pair outside the timing: lazy set-up (an OpenCL program build, first-touch page
@@ -143,57 +121,6 @@ void score_row(MatcherRow& row, const std::vector<const BenchProbe*>& used,
   }
 }
 
-// The gallery's part of the report: items, subjects, cache, template sizes.
-void describe_gallery(SideBySideReport& rep, const BenchGallery& gallery, const Items& items) {
-  rep.gallery_items = items.items.size();
-  rep.distinct_subjects = items.distinct;
-  rep.repeated_gallery = items.items.size() > items.distinct;
-  rep.gallery_from_cache = gallery.from_cache;
-  rep.enroll_seconds = gallery.enroll_seconds;
-  rep.gallery_rejected = gallery.rejected.size();
-  for (const Template& t : gallery.templates) rep.template_kb += t.grid.payload_bytes() / 1024.0;
-  rep.template_kb /= static_cast<double>(gallery.templates.size());
-}
-
-// Probes of the subjects in the gallery (`used`); the prepared ones are matched (`scans`), the
-// failed ones are misses.
-struct UsedProbes {
-  std::vector<const BenchProbe*> used;
-  std::vector<const Scan*> scans;
-};
-
-UsedProbes collect_probes(SideBySideReport& rep, const BenchGallery& gallery, const Items& items,
-                          const std::vector<BenchProbe>& probes) {
-  const std::set<std::string> in_gallery(gallery.subjects.begin(),
-                                         gallery.subjects.begin() + items.distinct);
-  UsedProbes out;
-  double prep_ms = 0;
-  for (const BenchProbe& p : probes) {
-    if (!in_gallery.count(p.subject)) continue;
-    out.used.push_back(&p);
-    if (std::find(rep.categories.begin(), rep.categories.end(), p.category) ==
-        rep.categories.end()) {
-      rep.categories.push_back(p.category);
-    }
-    if (!p.error.empty()) {
-      ++rep.probe_failures;
-      continue;
-    }
-    const std::size_t n = p.scan.points.size();
-    rep.probe_points += static_cast<double>(n);
-    rep.probe_points_min = out.scans.empty() ? n : std::min(rep.probe_points_min, n);
-    rep.probe_points_max = std::max(rep.probe_points_max, n);
-    prep_ms += p.prep_ms;
-    out.scans.push_back(&p.scan);
-  }
-  rep.probes = out.used.size();
-  if (!out.scans.empty()) {
-    rep.probe_points /= static_cast<double>(out.scans.size());
-    rep.probe_prep_ms = prep_ms / static_cast<double>(out.scans.size());
-  }
-  return out;
-}
-
 // Every matcher row on every pair (and the basin study when asked); a row's error is kept.
 void run_rows(SideBySideReport& rep, const SideBySideSettings& s, const MatcherFactory& factory,
               const BenchGallery& gallery, const Items& items, const UsedProbes& probes,
@@ -211,7 +138,7 @@ void run_rows(SideBySideReport& rep, const SideBySideSettings& s, const MatcherF
     std::unique_ptr<Matcher> m;
     std::vector<MatchResult> results;
     try {
-      results = time_matcher(factory, row, s, items, probes.scans, pairs, m);
+      results = time_matcher(factory, row, s, items, probes.of(row.matcher), pairs, m);
     } catch (const std::exception& e) {
       row.error = e.what();
       if (progress) progress("match " + row.name, 1, 1);
@@ -220,6 +147,11 @@ void run_rows(SideBySideReport& rep, const SideBySideSettings& s, const MatcherF
     if (progress) progress("match " + row.name, 1, 1);
     score_row(row, probes.used, results, items, gallery.subjects);
     if (!s.basin) continue;
+    if (matcher_raw_scans(row.matcher)) {
+      // The basin perturbs canonical gallery scans around the identity: not this one's input.
+      row.basin_error = "not run: the basin study's probes are canonical scans, not raw captures";
+      continue;
+    }
     if (progress) progress("basin " + row.name, 0, 1);
     IcpSettings icp = s.icp;
     icp.normal = row.normal;
@@ -315,10 +247,10 @@ SideBySideReport run_side_by_side(const BenchGallery& gallery,
   rep.threads = s.threads > 0 ? s.threads : omp_get_max_threads();
   rep.iterations = s.icp.max_iterations;
   const MatcherFactory factory = s.factory ? s.factory : MatcherFactory(make_matcher);
-  const Items items = make_items(gallery, s.gallery_size);
-  describe_gallery(rep, gallery, items);
+  const Items items = detail::make_items(gallery, s.gallery_size);
+  detail::describe_gallery(rep, gallery, items);
   rep.basin = s.basin_settings;
-  const UsedProbes used = collect_probes(rep, gallery, items, probes);
+  const UsedProbes used = detail::collect_probes(rep, gallery, items, probes);
   std::vector<MatchPair> pairs;
   for (std::size_t p = 0; p < used.scans.size(); ++p) {
     for (std::size_t i = 0; i < items.items.size(); ++i) pairs.push_back({p, i, {}});

@@ -32,7 +32,11 @@ struct BenchGallery {
   std::vector<std::string> subjects;  // one template a subject, in manifest order
   std::vector<std::string> sources;   // the enrolled scan's file name, item order
   std::vector<Template> templates;
-  std::vector<Scan> scans;            // registered scans (the baselines' targets)
+  std::vector<Scan> scans;                   // registered scans (the baselines' targets)
+  std::vector<std::filesystem::path> paths;  // the enrolled scan files, item order
+  // The gallery captures through the raw-scan matchers' prepare_raw (match/matcher.hpp), item
+  // order; run_bench fills them when such a matcher is listed (an empty scan: it failed).
+  std::vector<Scan> raw;
   std::vector<std::string> rejected;  // gallery scans enrollment refused, "path: reason"
   bool from_cache = false;
   double enroll_seconds = 0;  // 0 when loaded from the cache
@@ -52,6 +56,7 @@ struct BenchProbe {
   std::string landmarks;  // how its frame was found: "hk" or "fallback" (empty on failure)
   double prep_ms = 0;     // prepare_probe's time (when it ran; the cache keeps the first run's)
   bool cached = false;    // read back from DIR/bench_probes/ (same source bytes and settings)
+  Scan raw;  // the capture through prepare_raw, for the raw-scan matchers (see BenchGallery::raw)
 };
 
 // The probes of `categories` whose subject is in `subjects`, prepared in parallel, manifest order;
@@ -80,6 +85,18 @@ std::vector<BenchProbe> load_probe_jobs(const std::vector<ProbeJob>& jobs,
                                         const ProbeSettings& settings,
                                         const BenchProgress& progress,
                                         const std::string& stage = "probes");
+// The captures as a raw-scan matcher takes them: each job's file read and put through the
+// matcher table's prepare_raw of `matcher`, in parallel, job order (the result in `scan`, its
+// time in prep_ms, landmarks "not used"); a file that cannot be read or prepared keeps the
+// reason in `error`. Not cached: it is a small fraction of a probe's landmark preparation.
+std::vector<BenchProbe> load_raw_jobs(const std::vector<ProbeJob>& jobs, const std::string& matcher,
+                                      const BenchProgress& progress,
+                                      const std::string& stage = "raw captures");
+// run_bench's part of it: BenchGallery::raw from the gallery's paths and BenchProbe::raw for
+// every probe, through `matcher`'s prepare_raw (a capture that failed is left empty, and the
+// matcher's row then fails naming the item).
+void attach_raw_captures(const std::string& matcher, BenchGallery& gallery,
+                         std::vector<BenchProbe>& probes, const BenchProgress& progress = {});
 // "opencl: DEVICE (PLATFORM)" for the OpenCL device `device_spec` selects (cl::select_device),
 // or "opencl: unavailable (why)": how the reports name where "adaptive" ran.
 std::string opencl_device_label(const std::string& device_spec);

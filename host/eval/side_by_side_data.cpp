@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <fstream>
+#include <map>
 #include <set>
 #include <sstream>
 
@@ -169,11 +170,15 @@ BenchGallery load_gallery_jobs(const std::vector<EnrollJob>& jobs,
     write_file_bytes(key_file, text);  // written last: an interrupted run re-enrolls
   }
   LoadedGallery loaded = load_gallery(GalleryStore::open(db, false), true);
+  std::map<std::string, std::filesystem::path> path_of;  // the source names enrollment stores
+  for (const EnrollJob& j : jobs) path_of.emplace(j.path.filename().string(), j.path);
   std::set<std::string> have;
   for (std::size_t i = 0; i < loaded.size(); ++i) {
     if (one_per_subject && !have.insert(loaded.subjects[i]).second) continue;
     g.subjects.push_back(loaded.subjects[i]);
     g.sources.push_back(i < loaded.sources.size() ? loaded.sources[i] : std::string());
+    const auto path = path_of.find(g.sources.back());
+    g.paths.push_back(path == path_of.end() ? std::filesystem::path() : path->second);
     g.templates.push_back(std::move(loaded.templates[i]));
     g.scans.push_back(std::move(loaded.scans[i]));
   }

@@ -62,16 +62,21 @@ std::vector<MatcherRow> expand_matchers(const std::vector<std::string>& names,
 }
 
 SideBySideReport run_bench(const BenchRun& run, const BenchProgress& progress) {
-  expand_matchers(run.side.matchers, run.side.normal);  // usage errors before the long parts
+  // Usage errors before the long parts.
+  const std::vector<MatcherRow> rows = expand_matchers(run.side.matchers, run.side.normal);
   if (run.side.threads > 0) omp_set_num_threads(run.side.threads);
-  const BenchGallery gallery =
+  BenchGallery gallery =
       load_bench_gallery(run.dataset, run.gallery_category, run.enroll, progress);
   const std::size_t n = run.side.gallery_size == 0
                             ? gallery.subjects.size()
                             : std::min(run.side.gallery_size, gallery.subjects.size());
   const std::vector<std::string> subjects(gallery.subjects.begin(), gallery.subjects.begin() + n);
-  const std::vector<BenchProbe> probes =
+  std::vector<BenchProbe> probes =
       load_bench_probes(run.dataset, run.probe_categories, subjects, run.probe, progress);
+  // The raw captures for a raw-scan matcher (the naive peer), on the same probes.
+  const auto raw = std::find_if(rows.begin(), rows.end(),
+                                [](const MatcherRow& r) { return matcher_raw_scans(r.matcher); });
+  if (raw != rows.end()) attach_raw_captures(raw->matcher, gallery, probes, progress);
   return run_side_by_side(gallery, probes, run.side, progress);
 }
 

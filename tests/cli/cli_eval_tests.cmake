@@ -1,6 +1,7 @@
 # `mpuface eval`: a 3-subject dataset with a profile that has no landmarks (a failure
 # to acquire, counted as a miss), the JSON with the issue's keys, the table and the report files
-# from the cached gallery, and the usage errors (a synth preset override that does not exist too).
+# from the cached gallery, the naive peer, and the usage errors (a synth preset override that
+# does not exist too).
 # Uses mpuface_cli_test from cli_tests.cmake.
 set(MPUFACE_EVAL_DS ${MPUFACE_CLI_TMP}/eval)
 add_test(NAME cli.eval_clean COMMAND ${CMAKE_COMMAND} -E rm -rf ${MPUFACE_EVAL_DS})
@@ -27,6 +28,19 @@ mpuface_schema_test(schema_eval cli-eval 0 eval --dataset ${MPUFACE_EVAL_DS}/dat
                     --no-plots)
 set_tests_properties(cli.schema_eval PROPERTIES FIXTURES_REQUIRED eval_dataset
                                                 DEPENDS cli.eval_table_cached)
+# The naive peer on the raw captures: the profile without landmarks is matched too (a probe
+# row like the others), and `match` refuses it (it takes raw captures, not prepared probes).
+mpuface_cli_test(eval_naive_peer 0
+                 "\"kdtree-centroid\": {.*\"categories\": {.*\"sonrisa\": {.*\"probes\": 3,.*\"izquierda\": {.*\"probes\": 3,"
+                 ARGS eval --dataset ${MPUFACE_EVAL_DS}/data --matchers kdtree,kdtree-centroid
+                      --probes sonrisa,izquierda --out ${MPUFACE_EVAL_DS}/report_peer --json
+                      --no-plots)
+set_tests_properties(cli.eval_naive_peer PROPERTIES FIXTURES_REQUIRED eval_dataset
+                                                    DEPENDS cli.eval_json)
+mpuface_cli_test(match_naive_peer_refused 2 "matcher 'kdtree-centroid' takes raw captures"
+                 ARGS match ${MPUFACE_EVAL_DS}/data/cara1_sonrisa.ply
+                      ${MPUFACE_EVAL_DS}/data/cara1_frontal1.ply --matcher kdtree-centroid)
+set_tests_properties(cli.match_naive_peer_refused PROPERTIES FIXTURES_REQUIRED eval_dataset)
 mpuface_cli_test(eval_unknown_matcher 2 "unknown matcher 'nope'"
                  ARGS eval --dataset ${MPUFACE_EVAL_DS}/data --matchers kdtree,nope
                       --out ${MPUFACE_EVAL_DS}/bad)

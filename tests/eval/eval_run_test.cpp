@@ -2,7 +2,8 @@
 // frontal1 enrolled; frontal2, sonrisa and a profile as probes): failures to acquire counted as
 // misses, the score matrix and the ranks against a brute-force reading of it, the OpenCL
 // matcher's scores against its CPU oracle, the whole-face classic baseline, the report files,
-// and the scale study (distractors that tie with the mates count against them).
+// the naive peer on the raw captures, and the scale study (distractors that tie with the mates
+// count against them).
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -12,6 +13,7 @@
 
 #include "eval/eval.hpp"
 #include "eval/report.hpp"
+#include "match/matcher.hpp"
 #include "mpuface/error.hpp"
 #include "synth/dataset.hpp"
 #include "test_util.hpp"
@@ -42,8 +44,8 @@ EvalSettings settings(std::vector<std::string> matchers) {
 }
 
 const EvalReport& report() {
-  static const EvalReport r =
-      run_eval(settings({"adaptive", "adaptive-cpu", "kdtree", "kdtree-classic"}));
+  static const EvalReport r = run_eval(
+      settings({"adaptive", "adaptive-cpu", "kdtree", "kdtree-classic", "kdtree-centroid"}));
   return r;
 }
 
@@ -88,7 +90,7 @@ TEST(EvalRun, RanksReadTheScoreMatrixBruteForce) {
     ASSERT_EQ(s.cols(), r.gallery_subjects.size());
     std::size_t hits = 0, genuine = 0, impostor = 0;
     for (std::size_t p = 0; p < s.rows(); ++p) {
-      if (!r.probes[p].acquired && m.name != "kdtree-classic") {
+      if (!r.probes[p].acquired && m.name != "kdtree-classic" && !matcher_raw_scans(m.name)) {
         for (std::size_t g = 0; g < s.cols(); ++g) EXPECT_TRUE(std::isnan(s.at(p, g)));
       }
       if (std::isnan(s.at(p, 0))) {
@@ -141,6 +143,31 @@ TEST(EvalRun, ClassicBaselineMatchesWholeFaces) {
   EXPECT_GT(differ, 1e-3);
 }
 
+TEST(EvalRun, NaivePeerMatchesTheRawCapturesOfEveryProbe) {
+  // No landmarks: the profiles the others cannot acquire are matched too, and on the whole a
+  // genuine pair scores above an impostor.
+  const EvalReport& r = report();
+  const MatcherEval& peer = matcher("kdtree-centroid");
+  ASSERT_TRUE(peer.error.empty()) << peer.error;
+  const ScoreMatrix& s = peer.scores;
+  double genuine = 0, impostor = 0;
+  std::size_t ng = 0, ni = 0;
+  for (std::size_t p = 0; p < s.rows(); ++p) {
+    for (std::size_t g = 0; g < s.cols(); ++g) {
+      ASSERT_TRUE(std::isfinite(s.at(p, g))) << s.probe_labels[p];
+      const bool mate = s.gallery_subjects[g] == s.probe_subjects[p];
+      (mate ? genuine : impostor) += s.at(p, g);
+      ++(mate ? ng : ni);
+    }
+  }
+  EXPECT_EQ(peer.pairs, r.probes.size() * r.gallery_subjects.size());
+  EXPECT_GT(genuine / static_cast<double>(ng), impostor / static_cast<double>(ni));
+  EXPECT_GE(peer.categories.at("frontal2").hits, 3u);
+  bool staged = false;
+  for (const StageTime& t : r.stages) staged = staged || t.stage == "raw captures";
+  EXPECT_TRUE(staged);
+}
+
 TEST(EvalRun, WritesTheReportAndItsScoreFiles) {
   const std::filesystem::path out = dataset() / "report";
   const WrittenReport w = write_report(report(), out, false);
@@ -158,17 +185,22 @@ TEST(EvalRun, WritesTheReportAndItsScoreFiles) {
 TEST(EvalRun, DistractorsThatTieWithTheMatesCountAgainstThem) {
   // The dataset as its own distractors: every template gets an identical copy under another
   // name, so with both in the gallery no probe is first any more.
-  EvalSettings s = settings({"adaptive"});
+  // The naive peer's distractors are their raw captures: the same ties.
+  EvalSettings s = settings({"adaptive", "kdtree-centroid"});
   s.distractors = {dataset() / "data"};
   s.gallery_sizes = {5, 10};
   const EvalReport r = run_eval(s);
   EXPECT_EQ(r.distractor_templates, r.gallery_subjects.size() / 2);
-  ASSERT_EQ(r.scale.size(), 2u);
-  EXPECT_EQ(r.scale[0].gallery_size, 5u);
-  EXPECT_EQ(r.scale[0].id.hits, matcher("adaptive").all.hits);
-  EXPECT_EQ(r.scale[1].gallery_size, 10u);
-  EXPECT_EQ(r.scale[1].id.hits, 0u);
-  EXPECT_NEAR(r.scale[1].ms_per_probe, 2 * r.scale[0].ms_per_probe, 1e-9);
+  ASSERT_EQ(r.scale.size(), 4u);
+  for (const std::string name : {"adaptive", "kdtree-centroid"}) {
+    const std::size_t k = name == "adaptive" ? 0 : 2;
+    ASSERT_EQ(r.scale[k].matcher, name);
+    EXPECT_EQ(r.scale[k].gallery_size, 5u);
+    EXPECT_EQ(r.scale[k].id.hits, matcher(name).all.hits) << name;
+    EXPECT_EQ(r.scale[k + 1].gallery_size, 10u);
+    EXPECT_EQ(r.scale[k + 1].id.hits, 0u) << name;
+    EXPECT_NEAR(r.scale[k + 1].ms_per_probe, 2 * r.scale[k].ms_per_probe, 1e-9);
+  }
 }
 
 TEST(EvalRun, UsageErrors) {

@@ -179,6 +179,27 @@ TEST(MatchSideBySide, NormalVariantsAndBasinRows) {
   EXPECT_NE(bench_table(r).find("convergence basin"), std::string::npos);
 }
 
+TEST(MatchSideBySide, NaivePeerOnTheRawCapturesOfTheSamePairs) {
+  BenchRun run;
+  run.dataset = dataset();
+  run.probe_categories = {"frontal2", "sonrisa"};
+  run.side.matchers = {"kdtree", "kdtree-centroid"};
+  const SideBySideReport r = run_bench(run);
+  ASSERT_EQ(r.rows.size(), 2u);
+  const MatcherRow& peer = r.rows[1];
+  ASSERT_TRUE(peer.error.empty()) << peer.error;
+  EXPECT_EQ(peer.pairs, r.rows[0].pairs);  // the same pairs as the kd-tree's
+  EXPECT_EQ(peer.rank1.total, 4u);
+  EXPECT_EQ(peer.per_category.at("frontal2").hits, 2u);
+  EXPECT_GT(peer.ratio_vs_kdtree, 0);
+  EXPECT_GT(peer.mean_inlier_fraction, 0.5);
+  // Without the raw captures (run_side_by_side on the plain loaders) it is an error row.
+  const SideBySideReport bare =
+      run_side_by_side(gallery(), probes(), settings({"kdtree-centroid"}));
+  EXPECT_NE(bare.rows[0].error.find("raw captures are not loaded"), std::string::npos)
+      << bare.rows[0].error;
+}
+
 // Fails in prepare(): the harness must show an error row and carry on with the others.
 class BrokenMatcher final : public Matcher {
  public:
