@@ -1,4 +1,4 @@
-// mpuface bench --dataset DIR --matchers LIST [--gallery-size N] [--probes CATS] [--json]
+// mpuface bench --dataset DIR [--matchers LIST] [--gallery-size N] [--probes CATS] [--json]
 //   [--normal gradient|probe|both] [--basin] [--threads 2]: the side-by-side harness
 // (host/match/side_by_side.hpp); this file parses options, shows progress and prints.
 #include <cstdio>
@@ -25,7 +25,7 @@ std::vector<std::string> split_list(const std::string& text) {
 namespace {
 
 struct BenchOptions {
-  std::string dataset, matchers, probes, normal = "gradient";
+  std::string dataset, matchers = "adaptive,kdtree,kdtree-centroid", probes, normal = "gradient";
   std::size_t gallery_size = 0;
   int threads = 2;
   bool json = false, basin = false;
@@ -67,8 +67,8 @@ void add_bench_command(CLI::App& app, const GlobalOptions& global, Handler& hand
   cmd->add_option("--dataset", o->dataset, "A `mpuface synth` dataset (manifest.csv)")->required();
   cmd->add_option("--matchers", o->matchers,
                   "Comma-separated matcher names (adaptive, adaptive-cpu, kdtree, embree-closest, "
-                  "embree-ray, ...; NAME[probe] pins the probe normal)")
-      ->required();
+                  "embree-ray, kdtree-centroid, ...; NAME[probe] pins the probe normal)")
+      ->capture_default_str();
   cmd->add_option("--gallery-size", o->gallery_size,
                   "Gallery items: the first N subjects; more than the subjects repeats the "
                   "templates as copies (throughput; rank-1 over the distinct ones)");

@@ -15,7 +15,8 @@ namespace mpuface::cli {
 namespace {
 
 struct EvalOptions {
-  std::string dataset, matchers = "adaptive,kdtree", probes, gallery_category, sizes;
+  std::string dataset, matchers = "adaptive,kdtree,kdtree-centroid", probes, gallery_category,
+                       sizes;
   std::filesystem::path out;
   int threads = 2;
   bool json = false, no_plots = false;
@@ -96,7 +97,7 @@ void add_eval_command(CLI::App& app, const GlobalOptions& global, Handler& handl
       ->required();
   cmd->add_option("--matchers", o->matchers,
                   "Comma-separated matcher names (adaptive, adaptive-cpu, kdtree, "
-                  "kdtree-classic, embree-closest, embree-ray, ...)")
+                  "kdtree-classic, kdtree-centroid, embree-closest, embree-ray, ...)")
       ->capture_default_str();
   cmd->add_option("--out", o->out, "Report folder (report.md, report.json, plots, score files)")
       ->required();

@@ -34,7 +34,8 @@ std::string category_label(const std::string& category);  // the category itself
 
 struct EvalSettings {
   std::filesystem::path dataset;
-  std::vector<std::string> matchers = {"adaptive", "kdtree"};
+  // Ours, our kd-tree baseline and the naive peer (what a point-cloud library user runs).
+  std::vector<std::string> matchers = {"adaptive", "kdtree", "kdtree-centroid"};
   std::string gallery_category = "frontal1";  // default protocol only
   std::vector<std::string> probe_categories;  // empty = every non-gallery category present
   bool use_manifest_roles = true;   // false: gallery_category decides even when roles exist
