@@ -115,8 +115,8 @@ mpuface_module(bake DIR gallery/bake DEPS mpu
   PUBLIC_LIBS mpuface_kernel_headers)
 mpuface_module(match DIR host/match DEPS bake cl embree registration
   SOURCES adaptive_cpu.cpp adaptive_ocl.cpp adaptive_ocl_apron.cpp adaptive_ocl_batch.cpp
-          adaptive_ocl_device.cpp embree_matcher.cpp kdtree_matcher.cpp matcher.cpp
-          matcher_registry.cpp)
+          adaptive_ocl_device.cpp embree_matcher.cpp kdtree_centroid.cpp kdtree_matcher.cpp
+          matcher.cpp matcher_registry.cpp)
 mpuface_module(identify DIR host/identify DEPS match SOURCES identify.cpp)
 mpuface_module(store DIR gallery/store DEPS identify
   SOURCES gallery_load.cpp gallery_store.cpp sqlite_db.cpp PUBLIC_LIBS SQLite::SQLite3)
@@ -140,11 +140,12 @@ mpuface_module(synth DIR host/synth DEPS face embree
 mpuface_embed(MPUFACE_EVAL_SCRIPTS_CPP eval_embedded host/eval/
               ${CMAKE_SOURCE_DIR}/host/eval/plot_eval.py)
 mpuface_module(eval DIR host/eval DEPS enroll synth
-  SOURCES basin.cpp clopper_pearson.cpp deviation_colors.cpp eval.cpp eval_match.cpp
-          landmark_eval.cpp
-          metrics.cpp plots.cpp protocol.cpp report.cpp report_json.cpp report_markdown.cpp
-          score_files.cpp side_by_side.cpp side_by_side_data.cpp side_by_side_report.cpp
-          side_by_side_setup.cpp ${MPUFACE_EVAL_SCRIPTS_CPP}
+  SOURCES basin.cpp clopper_pearson.cpp deviation_colors.cpp eval.cpp eval_inputs.cpp
+          eval_match.cpp landmark_eval.cpp
+          metrics.cpp plots.cpp protocol.cpp raw_captures.cpp report.cpp report_json.cpp
+          report_markdown.cpp score_files.cpp side_by_side.cpp side_by_side_data.cpp
+          side_by_side_items.cpp side_by_side_report.cpp side_by_side_setup.cpp
+          ${MPUFACE_EVAL_SCRIPTS_CPP}
   PUBLIC_LIBS nlohmann_json::nlohmann_json)
 
 file(WRITE ${CMAKE_BINARY_DIR}/modules.txt.tmp
