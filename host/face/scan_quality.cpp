@@ -34,7 +34,10 @@ double depth_step(const Scan& scan) {
   for (std::size_t i = 1; i < z.size(); ++i) {
     if (z[i] - z[i - 1] >= 0.05) gaps.push_back(z[i] - z[i - 1]);
   }
-  return median(gaps);
+  // Steps under half a millimetre change no threshold, and noise on continuous depth leaves
+  // small gaps that are no steps (rounding to the micrometre merges close depths).
+  const double step = median(gaps);
+  return step >= 0.5 ? step : 0.0;
 }
 
 }  // namespace
@@ -80,7 +83,9 @@ FaceSettings adapt_face_settings(const FaceSettings& in, const ScanQuality& q) {
   // Normals: a PCA over a neighbourhood wide enough to average the noise and the depth steps
   // (Mitra & Nguyen 2003: the error of PCA normals grows with noise / neighbourhood radius).
   if (noise > 0.4f) s.normals.k = std::max(s.normals.k, std::min(40, int(std::lround(40 * noise))));
-  if (noise > s.smooth_above_noise_mm) {
+  // Depth steps count as noise even where a point's nearest neighbours share its step (the
+  // local-plane residual then underrates them): uniform quantisation of step q has RMS q/sqrt(12).
+  if (noise > s.smooth_above_noise_mm || step / std::sqrt(12.0f) > s.smooth_above_noise_mm) {
     s.smooth = true;
     s.smoothing.k = std::max(s.smoothing.k, s.normals.k);
   }

@@ -78,19 +78,10 @@ TEST(FacePrepareDepth, RoughPointsOnlyCaptureIsSmoothed) {
   EXPECT_LT(acq::angle_between(f.to_canonical, acq::truth_frame(c)), 10.0);
 }
 
-// BUG (host/face/scan_quality.cpp measure_scan and adapt_face_settings): a depth camera's 4 mm
-// steps hide its noise from the roughness measure, so the scan is not smoothed. The 12 nearest
-// neighbours in 3-D of a point lie mostly on its own depth step (1.4 mm apart in x/y, 4 mm
-// apart in z), whose plane fits them almost exactly. A plane z = 0.5 x on a 1 mm grid with
-// N(0, 1 mm) in z, then 4 mm steps, measures noise_mm 0.17, though its points lie ~1.5 mm RMS
-// off the plane (1 mm of noise, 4 / sqrt(12) mm of rounding). Quantising subject 2's 1 mm-noise
-// capture lowers its measured noise from 0.590 to 0.468 mm (subject 1: 0.608 -> 0.495), under
-// smooth_above_noise_mm (0.5), and adapt_face_settings turns smoothing on by the noise alone,
-// never by the step. The cleaned scan stays as rough as the raw one (measured 0.466 vs 0.468),
-// although smooth.cpp is there to "average a depth camera's noise and depth steps". Expected:
-// smoothing runs on a scan with 4 mm steps and 1 mm noise, the clean scan's noise below the
-// raw's.
-TEST(FacePrepareDepth, DISABLED_QuantisedCaptureIsSmoothed) {
+// A capture in 4 mm steps with 1 mm noise is smoothed although its measured local-plane noise
+// can fall under smooth_above_noise_mm (neighbours on one step fit a plane almost exactly:
+// 0.590 -> 0.468 mm for subject 2): the steps' rounding (4 / sqrt(12) mm RMS) turns it on.
+TEST(FacePrepareDepth, QuantisedCaptureIsSmoothed) {
   const Scan& raw = quantised_points();
   const PreparedFace f = prepare_face(raw, "depth2.xyz", FaceSettings{});
   EXPECT_TRUE(adapt_face_settings(FaceSettings{}, f.quality).smooth)

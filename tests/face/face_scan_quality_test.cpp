@@ -80,16 +80,10 @@ TEST(FaceScanQuality, GaussianNoiseOnAPlaneGivesTheExpectedPlaneResidual) {
   }
 }
 
-// BUG (host/face/scan_quality.cpp depth_step): continuous depth read as quantised. Depths are
-// rounded to 1 um and the scan counts as quantised when it has fewer than a quarter as many
-// distinct depths as points; a dense scan over a shallow depth range passes that test (6,400
-// points within +-0.75 mm give fewer than 1,600 distinct micrometres), and the median is then
-// taken over the few gaps >= 0.05 mm, which lie in the noise's sparse tails. Measured: this
-// plane (80 x 80 at 2 mm, N(0, 0.25 mm) in z, seed 17) gives depth_step_mm 0.054; the face-only
-// capture of subject 2 in front of a wall (face_acquisition_fixture.hpp in_a_room, 1 mm noise,
-// no quantisation) 0.080. Expected 0 (not quantised). The value then enters every threshold
-// adapt_face_settings raises by the step.
-TEST(FaceScanQuality, DISABLED_ContinuousNoiseIsNoDepthStep) {
+// Continuous depth is no depth step: a dense scan over a shallow depth range has few distinct
+// micrometres (6,400 points within +-0.75 mm), and the gaps of the noise's sparse tails
+// (measured 0.054 mm on this plane, 0.080 on a face in a room) must not pass for a step.
+TEST(FaceScanQuality, ContinuousNoiseIsNoDepthStep) {
   for (const float sigma : {0.1f, 0.25f, 0.5f}) {
     SCOPED_TRACE(sigma);
     EXPECT_EQ(measure_scan(quality_grid(80, 2.0f, flat_z, sigma, 0, 17)).depth_step_mm, 0.0);
@@ -229,7 +223,9 @@ TEST(FaceAdaptSettings, NeverLowersBelowTheGivenSettings) {
         EXPECT_GE(s.normals.k, d.normals.k);
         EXPECT_LE(s.normals.k, 40);
         EXPECT_GE(s.smoothing.k, d.smoothing.k);
-        EXPECT_EQ(s.smooth, noise > d.smooth_above_noise_mm);
+        // Smoothing follows the noise and the depth steps' rounding (RMS step / sqrt(12)).
+        EXPECT_EQ(s.smooth, noise > d.smooth_above_noise_mm ||
+                                step / std::sqrt(12.0) > d.smooth_above_noise_mm);
         EXPECT_GE(s.spikes.max_offset_mm, d.spikes.max_offset_mm);
         EXPECT_GE(s.mpu.epsilon_mm, d.mpu.epsilon_mm);
         EXPECT_GE(s.landmarks.sample_spacing_mm, d.landmarks.sample_spacing_mm);

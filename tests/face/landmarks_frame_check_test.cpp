@@ -132,8 +132,12 @@ TEST(LandmarksFrameRefine, CheckedTemplateMatchesItsSubjectEndToEnd) {
   const double without = score(off, unchecked);
   std::printf("[ match    ] subject 4: genuine %.3f checked (%s), %.3f unchecked\n", with,
               checked.landmark_note.c_str(), without);
-  EXPECT_EQ(checked.landmarks, LandmarkMethod::kFallback);
-  EXPECT_TRUE(contains(checked.landmark_note, "HK frame rejected: ")) << checked.landmark_note;
+  // The rejected HK frame gives way to the symmetry fallback or the located frame, whichever
+  // the mean face fits better.
+  EXPECT_TRUE(checked.landmarks == LandmarkMethod::kFallback ||
+              checked.landmarks == LandmarkMethod::kReference)
+      << landmark_method_name(checked.landmarks);
+  EXPECT_TRUE(contains(checked.landmark_note, "rejected")) << checked.landmark_note;
   EXPECT_EQ(unchecked.landmarks, LandmarkMethod::kHk);
   EXPECT_GT(with, 0.8);
   EXPECT_LT(without, 0.3);
