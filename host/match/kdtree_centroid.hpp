@@ -27,9 +27,10 @@ struct CentroidSettings {
   float voxel_mm = 2.5f;          // voxel grid edge; one centroid (and mean normal) a voxel
   // Open3D's max_correspondence_distance: a nearest neighbour further than this (Euclidean) is
   // no correspondence. Users pass ~10 mm for faces in millimetres, or 1.5-2 voxels as Open3D's
-  // registration tutorials do; 5 mm (2 voxels) ranked best of 5, 10 and 20 mm on three
-  // 10-subject synthetic sets (built-in face; gavabdb seeds 1 and 2, kinect seed 1: rank-1 over
-  // 240 probes 67.5 %, 63.8 % and 64.6 %), so the peer gets 5 mm.
+  // registration tutorials do. On three 10-subject synthetic sets of the built-in face (gavabdb
+  // seeds 1 and 2, kinect head scene seed 1; 240 probes) 5, 10 and 20 mm gave rank-1 61.7 %,
+  // 60.0 % and 60.0 %, a few probes apart (10 mm was ahead on the kinect set alone): 5 mm (2
+  // voxels) is not worse than what users pass, and the peer gets it.
   double max_correspondence_mm = 5.0;
   int iterations = 30;           // ICP iterations at most (Open3D's max_iteration default)
   std::size_t min_points = 100;  // fewer after the cut and the grid: Error(kParse)
