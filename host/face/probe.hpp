@@ -10,6 +10,9 @@
 
 #include "face/face_settings.hpp"
 #include "face/landmarks.hpp"
+#include "face/locate_face.hpp"
+#include "face/scan_quality.hpp"
+#include "mpuface/quality.hpp"
 #include "mpuface/scan.hpp"
 
 namespace mpuface {
@@ -21,11 +24,20 @@ struct ProbeSettings {
 };
 
 struct PreparedProbe {
-  Scan scan;  // canonical frame, upper face, resampled; points with normals
-  LandmarkResult landmarks;
+  Scan scan;                 // canonical frame, upper face, resampled; points with normals
+  LandmarkResult landmarks;  // its method and confidence say how the frame was found
   Eigen::Isometry3d to_canonical = Eigen::Isometry3d::Identity();  // input scan -> canonical
-  double ms = 0;  // wall time of the whole preparation
+  ScanQuality quality;                                             // of the raw scan (prepare_face)
+  FaceLocation location;  // the landmark-free search (found = false when off)
+  double ms = 0;          // wall time of the whole preparation
 };
+
+// The public quality record of a prepared scan (mpuface/quality.hpp), weak by its rule.
+AcquisitionQuality acquisition_quality(const ScanQuality& quality, const FaceLocation& location,
+                                       const LandmarkResult& landmarks);
+inline AcquisitionQuality acquisition_quality(const PreparedProbe& p) {
+  return acquisition_quality(p.quality, p.location, p.landmarks);
+}
 
 // prepare_face with FaceFit::kCoarse and the settings' crop and spacing; its errors.
 PreparedProbe prepare_probe(const Scan& raw, const std::string& source_name,
