@@ -9,32 +9,25 @@
 
 #include "mpuface/error.hpp"
 #include "mpuface/scan_io.hpp"
+#include "store/gallery_schema.hpp"
 #include "store/sqlite_db.hpp"
 
 namespace mpuface {
 
 namespace {
 
-constexpr const char* kApplication = "mpuface-gallery";
 constexpr const char* kNow = "strftime('%Y-%m-%dT%H:%M:%SZ', 'now')";
 
-constexpr const char* kSchema = R"sql(
-CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT);
-CREATE TABLE subjects(id INTEGER PRIMARY KEY, label TEXT UNIQUE NOT NULL, created TEXT NOT NULL);
-CREATE TABLE templates(id INTEGER PRIMARY KEY,
-                       subject_id INTEGER NOT NULL REFERENCES subjects(id) ON DELETE CASCADE,
-                       blob BLOB NOT NULL, checksum INTEGER NOT NULL, created TEXT NOT NULL,
-                       source_name TEXT);
-CREATE INDEX templates_subject ON templates(subject_id);
-CREATE TABLE scans(template_id INTEGER PRIMARY KEY REFERENCES templates(id) ON DELETE CASCADE,
-                   ply BLOB NOT NULL, points INTEGER, checksum INTEGER);
-)sql";
+// Columns 0-6 as read_row() reads them, 7-16 the quality (NULLs in a version 1 file), then 17:
+// the blob where asked for.
+constexpr int kQualityColumn = 7;
+constexpr int kBlobColumn = kQualityColumn + gallery_schema::kQualityColumnCount;
 
-// Columns 0-6 as read_row() reads them, then 7: the blob where asked for.
-std::string template_query(bool with_blob) {
+std::string template_query(const sqlite::Database& db, bool with_blob) {
   return std::string(
              "SELECT t.id, t.subject_id, s.label, ifnull(t.source_name, ''), t.created, "
-             "t.checksum, length(t.blob)") +
+             "t.checksum, length(t.blob), ") +
+         gallery_schema::quality_select(gallery_schema::version(db)) +
          (with_blob ? ", t.blob" : "") +
          " FROM templates t JOIN subjects s ON s.id = t.subject_id ORDER BY t.id";
 }
@@ -48,6 +41,7 @@ TemplateRow read_row(const sqlite::Statement& st) {
   row.created = st.text(4);
   row.checksum = static_cast<std::uint32_t>(st.integer(5));
   row.bytes = static_cast<std::size_t>(st.integer(6));
+  row.quality = gallery_schema::read_quality(st, kQualityColumn);
   return row;
 }
 
@@ -57,57 +51,11 @@ std::string hex(std::uint32_t v) {
   return "0x" + std::string(buffer, r.ptr);
 }
 
-[[noreturn]] void not_a_gallery(const std::string& file) {
-  throw Error(ErrorKind::kUsage, file + " is not an mpuface gallery");
-}
-
-std::string meta_value(const sqlite::Database& db, const std::string& key) {
-  auto st = db.prepare("SELECT value FROM meta WHERE key = ?1");
-  st.bind(1, key);
-  return st.step() ? st.text(0) : std::string();
-}
-
-std::int64_t schema_objects(const sqlite::Database& db) {
-  auto st = db.prepare("SELECT count(*) FROM sqlite_master");
-  return st.step() ? st.integer(0) : 0;
-}
-
 std::optional<std::int64_t> subject_id(const sqlite::Database& db, const std::string& label) {
   auto st = db.prepare("SELECT id FROM subjects WHERE label = ?1");
   st.bind(1, label);
   if (!st.step()) return std::nullopt;
   return st.integer(0);
-}
-
-// Creates the tables in an empty database; refuses anything that is not our gallery.
-void initialise_or_verify(const sqlite::Database& db, bool create) {
-  const std::string& file = db.file();
-  if (!db.is_database()) not_a_gallery(file);
-  if (create && schema_objects(db) == 0) {
-    db.exec("PRAGMA journal_mode = WAL");
-    sqlite::Transaction tx(db);
-    if (schema_objects(db) == 0) {  // no other process created it meanwhile
-      db.exec(kSchema);
-      db.exec("INSERT INTO meta(key, value) VALUES ('application', '" + std::string(kApplication) +
-              "'), ('schema_version', '" + std::to_string(kGallerySchemaVersion) + "')");
-    }
-    tx.commit();
-  }
-  if (!db.has_table("meta") || meta_value(db, "application") != kApplication) {
-    not_a_gallery(file);
-  }
-  const std::string version = meta_value(db, "schema_version");
-  int schema = 0;
-  const auto r = std::from_chars(version.data(), version.data() + version.size(), schema);
-  if (r.ec != std::errc() || r.ptr != version.data() + version.size() || schema < 1) {
-    throw Error(ErrorKind::kUsage,
-                file + " is not an mpuface gallery (schema_version '" + version + "')");
-  }
-  if (schema > kGallerySchemaVersion) {
-    throw Error(ErrorKind::kUsage, file + " was written by a newer mpuface (schema " +
-                                       std::to_string(schema) + " > " +
-                                       std::to_string(kGallerySchemaVersion) + ")");
-  }
 }
 
 }  // namespace
@@ -136,7 +84,7 @@ GalleryStore GalleryStore::open(const std::filesystem::path& path, bool create) 
     throw Error(ErrorKind::kIo, path.string() + ": is a directory, not a gallery");
   }
   sqlite::Database db(path, create);
-  initialise_or_verify(db, create);
+  gallery_schema::open(db, create);
   db.exec("PRAGMA journal_mode = WAL");
   db.exec("PRAGMA foreign_keys = ON");
   db.exec("PRAGMA synchronous = FULL");
@@ -144,7 +92,8 @@ GalleryStore GalleryStore::open(const std::filesystem::path& path, bool create) 
 }
 
 std::int64_t GalleryStore::enroll(const std::string& subject, const Template& t,
-                                  const Scan& registered) {
+                                  const Scan& registered,
+                                  const std::optional<AcquisitionQuality>& quality) {
   const sqlite::Database& db = impl_->db;
   if (subject.empty()) throw Error(ErrorKind::kUsage, "enroll: the subject label is empty");
   // Everything that can fail outside SQLite happens before the transaction.
@@ -153,17 +102,25 @@ std::int64_t GalleryStore::enroll(const std::string& subject, const Template& t,
   const std::string ply = format_scan(registered, ScanFormat::kPly);
 
   sqlite::Transaction tx(db);
+  gallery_schema::migrate(db);  // an older gallery gains the quality columns
   auto add_subject = db.prepare(std::string("INSERT OR IGNORE INTO subjects(label, created) ") +
                                 "VALUES (?1, " + kNow + ")");
   add_subject.bind(1, subject).run();
   const auto sid = subject_id(db, subject);
   if (!sid) throw Error(ErrorKind::kInternal, "enroll: subject row missing");
 
-  auto add_template = db.prepare(
-      std::string("INSERT INTO templates(subject_id, blob, checksum, created, source_name) ") +
-      "VALUES (?1, ?2, ?3, " + kNow + ", ?4)");
+  std::string params;
+  for (int i = 0; i < gallery_schema::kQualityColumnCount; ++i) {
+    params += ", ?" + std::to_string(5 + i);
+  }
+  auto add_template =
+      db.prepare("INSERT INTO templates(subject_id, blob, checksum, created, source_name, " +
+                 gallery_schema::quality_insert_columns() + ") VALUES (?1, ?2, ?3, " + kNow +
+                 ", ?4" + params + ")");
   add_template.bind(1, *sid).bind_blob(2, blob).bind(3, std::int64_t{crc32(blob)});
-  add_template.bind(4, t.meta.source_name).run();
+  add_template.bind(4, t.meta.source_name);
+  if (quality) gallery_schema::bind_quality(add_template, 5, *quality);  // else NULLs
+  add_template.run();
   const std::int64_t template_id = db.last_insert_rowid();
 
   auto add_scan =
@@ -188,7 +145,7 @@ std::vector<SubjectRow> GalleryStore::subjects() const {
 }
 
 std::vector<TemplateRow> GalleryStore::templates() const {
-  auto st = impl_->db.prepare(template_query(false));
+  auto st = impl_->db.prepare(template_query(impl_->db, false));
   std::vector<TemplateRow> rows;
   while (st.step()) rows.push_back(read_row(st));
   return rows;
@@ -206,10 +163,10 @@ CheckReport GalleryStore::check() const {
     report.problems.push_back("database: " + fk.text(0) + " row " + std::to_string(fk.integer(1)) +
                               " refers to a missing " + fk.text(2) + " row");
   }
-  auto st = db.prepare(template_query(true));
+  auto st = db.prepare(template_query(db, true));
   while (st.step()) {
     const TemplateRow row = read_row(st);
-    const std::string_view blob = st.blob(7);
+    const std::string_view blob = st.blob(kBlobColumn);
     const std::string name = "template " + std::to_string(row.id) + " (" + row.subject + ")";
     ++report.templates;
     const std::uint32_t actual = crc32(blob);
@@ -268,11 +225,11 @@ std::size_t GalleryStore::remove_subject(const std::string& subject) {
 }
 
 std::vector<GalleryStore::Loaded> GalleryStore::load_templates() const {
-  auto st = impl_->db.prepare(template_query(true));
+  auto st = impl_->db.prepare(template_query(impl_->db, true));
   std::vector<Loaded> out;
   while (st.step()) {
     TemplateRow row = read_row(st);
-    const std::string_view blob = st.blob(7);
+    const std::string_view blob = st.blob(kBlobColumn);
     const std::string name = impl_->path.string() + ": template " + std::to_string(row.id);
     if (crc32(blob) != row.checksum) throw_parse(name, "checksum mismatch");
     Template tmpl = deserialize_template(blob, name);

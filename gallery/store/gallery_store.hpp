@@ -1,20 +1,23 @@
 // The persistent gallery: one SQLite database (WAL mode) holding subjects, templates (binary
-// blobs of bake/template.hpp) and, for the baseline matchers, each enrolled scan's registered
-// points, normals and mesh. Enrollment of one template is one transaction.
+// blobs of bake/template.hpp) with their scan's acquisition quality and, for the baseline
+// matchers, each enrolled scan's registered points, normals and mesh. Enrollment of one template
+// is one transaction. The schema's versions and how older galleries are read: gallery_schema.hpp.
 #pragma once
 
 #include <cstdint>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "bake/template.hpp"
+#include "mpuface/quality.hpp"
 #include "mpuface/scan.hpp"
 
 namespace mpuface {
 
-inline constexpr int kGallerySchemaVersion = 1;
+inline constexpr int kGallerySchemaVersion = 2;
 
 struct SubjectRow {
   std::int64_t id = 0;
@@ -31,6 +34,7 @@ struct TemplateRow {
   std::string created;
   std::uint32_t checksum = 0;  // CRC32 of the blob
   std::size_t bytes = 0;
+  std::optional<AcquisitionQuality> quality;  // of the enrolled scan; none before schema 2
 };
 
 struct CheckReport {
@@ -46,15 +50,17 @@ class GalleryStore {
  public:
   // Opens (create = true: creates when missing) a gallery. A file that is not an mpuface
   // gallery, or has a newer schema, gives Error(kUsage) naming the file; SQLite failures give
-  // Error(kIo) with SQLite's message.
+  // Error(kIo) with SQLite's message. An older schema is read as it is (nothing is written).
   static GalleryStore open(const std::filesystem::path& path, bool create);
   ~GalleryStore();
   GalleryStore(GalleryStore&&) noexcept;
   GalleryStore& operator=(GalleryStore&&) noexcept;
 
-  // One transaction: the subject (created if new), the template and its registered scan.
-  // Returns the template id.
-  std::int64_t enroll(const std::string& subject, const Template& t, const Scan& registered);
+  // One transaction: the subject (created if new), the template, its registered scan and the
+  // scan's quality (none: stored as NULL). Migrates an older gallery first. Returns the
+  // template id.
+  std::int64_t enroll(const std::string& subject, const Template& t, const Scan& registered,
+                      const std::optional<AcquisitionQuality>& quality = std::nullopt);
 
   std::vector<SubjectRow> subjects() const;
   std::vector<TemplateRow> templates() const;

@@ -115,6 +115,12 @@ Statement& Statement::bind(int index, const std::string& text) {
   return *this;
 }
 
+Statement& Statement::bind_real(int index, double value) {
+  const int rc = sqlite3_bind_double(stmt_, index, value);
+  if (rc != SQLITE_OK) db_->fail(rc, sql_);
+  return *this;
+}
+
 Statement& Statement::bind_blob(int index, std::string_view bytes) {
   // A zero-length blob needs a non-null pointer, else SQLite binds NULL.
   static const char kEmpty = 0;
@@ -147,6 +153,10 @@ bool Statement::is_null(int column) const {
 
 std::int64_t Statement::integer(int column) const {
   return sqlite3_column_int64(stmt_, column);
+}
+
+double Statement::real(int column) const {
+  return sqlite3_column_double(stmt_, column);
 }
 
 std::string Statement::text(int column) const {

@@ -55,6 +55,7 @@ class Statement {
   // Parameters are 1-based, as in SQLite.
   Statement& bind(int index, std::int64_t value);
   Statement& bind(int index, const std::string& text);
+  Statement& bind_real(int index, double value);
   Statement& bind_blob(int index, std::string_view bytes);
 
   bool step();  // true: a row is ready; false: done
@@ -64,6 +65,7 @@ class Statement {
   // Columns are 0-based.
   bool is_null(int column) const;
   std::int64_t integer(int column) const;
+  double real(int column) const;
   std::string text(int column) const;
   std::string_view blob(int column) const;  // valid until the next step/reset
 

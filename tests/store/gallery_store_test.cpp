@@ -221,8 +221,9 @@ TEST(GalleryStore, RefusesMissingFilesAndFilesThatAreNotGalleries) {
 TEST(GalleryStore, RefusesNewerSchema) {
   Fixture f(temp_dir(""));
   sqlite::Database(f.file, false).exec("UPDATE meta SET value = '7' WHERE key = 'schema_version'");
-  expect_error([&] { (void)GalleryStore::open(f.file, false); }, ErrorKind::kUsage,
-               "was written by a newer mpuface (schema 7 > 1)");
+  expect_error(
+      [&] { (void)GalleryStore::open(f.file, false); }, ErrorKind::kUsage,
+      "was written by a newer mpuface (schema 7 > " + std::to_string(kGallerySchemaVersion) + ")");
 }
 
 TEST(GalleryStore, FailedEnrollWritesNothing) {

@@ -1,0 +1,162 @@
+#include "store/gallery_schema.hpp"
+
+#include <array>
+#include <charconv>
+#include <system_error>
+
+#include "mpuface/error.hpp"
+#include "store/gallery_store.hpp"
+
+namespace mpuface::gallery_schema {
+
+namespace {
+
+constexpr const char* kApplication = "mpuface-gallery";
+
+// Version 1, as every gallery was first created; later versions are migrations from it.
+constexpr const char* kSchemaV1 = R"sql(
+CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT);
+CREATE TABLE subjects(id INTEGER PRIMARY KEY, label TEXT UNIQUE NOT NULL, created TEXT NOT NULL);
+CREATE TABLE templates(id INTEGER PRIMARY KEY,
+                       subject_id INTEGER NOT NULL REFERENCES subjects(id) ON DELETE CASCADE,
+                       blob BLOB NOT NULL, checksum INTEGER NOT NULL, created TEXT NOT NULL,
+                       source_name TEXT);
+CREATE INDEX templates_subject ON templates(subject_id);
+CREATE TABLE scans(template_id INTEGER PRIMARY KEY REFERENCES templates(id) ON DELETE CASCADE,
+                   ply BLOB NOT NULL, points INTEGER, checksum INTEGER);
+)sql";
+
+struct Column {
+  const char* name;
+  const char* type;
+};
+
+// Version 2: the acquisition quality of the enrolled scan, in this order everywhere.
+constexpr std::array<Column, kQualityColumnCount> kQualityColumns{{
+    {"landmark_method", "TEXT"},
+    {"landmark_confidence", "REAL"},
+    {"fallback_used", "INTEGER"},
+    {"face_located", "INTEGER"},
+    {"location_confidence", "REAL"},
+    {"spacing_mm", "REAL"},
+    {"depth_step_mm", "REAL"},
+    {"noise_mm", "REAL"},
+    {"scan_points", "INTEGER"},
+    {"weak", "INTEGER"},
+}};
+
+[[noreturn]] void not_a_gallery(const std::string& file) {
+  throw Error(ErrorKind::kUsage, file + " is not an mpuface gallery");
+}
+
+std::string meta_value(const sqlite::Database& db, const std::string& key) {
+  auto st = db.prepare("SELECT value FROM meta WHERE key = ?1");
+  st.bind(1, key);
+  return st.step() ? st.text(0) : std::string();
+}
+
+std::int64_t schema_objects(const sqlite::Database& db) {
+  auto st = db.prepare("SELECT count(*) FROM sqlite_master");
+  return st.step() ? st.integer(0) : 0;
+}
+
+void set_version(const sqlite::Database& db, int v) {
+  db.prepare("UPDATE meta SET value = ?1 WHERE key = 'schema_version'")
+      .bind(1, std::to_string(v))
+      .run();
+}
+
+}  // namespace
+
+int version(const sqlite::Database& db) {
+  const std::string& file = db.file();
+  const std::string text = meta_value(db, "schema_version");
+  int schema = 0;
+  const auto r = std::from_chars(text.data(), text.data() + text.size(), schema);
+  if (r.ec != std::errc() || r.ptr != text.data() + text.size() || schema < 1) {
+    throw Error(ErrorKind::kUsage,
+                file + " is not an mpuface gallery (schema_version '" + text + "')");
+  }
+  if (schema > kGallerySchemaVersion) {
+    throw Error(ErrorKind::kUsage, file + " was written by a newer mpuface (schema " +
+                                       std::to_string(schema) + " > " +
+                                       std::to_string(kGallerySchemaVersion) + ")");
+  }
+  return schema;
+}
+
+void open(const sqlite::Database& db, bool create) {
+  const std::string& file = db.file();
+  if (!db.is_database()) not_a_gallery(file);
+  if (create && schema_objects(db) == 0) {
+    db.exec("PRAGMA journal_mode = WAL");
+    sqlite::Transaction tx(db);
+    if (schema_objects(db) == 0) {  // no other process created it meanwhile
+      db.exec(kSchemaV1);
+      db.exec("INSERT INTO meta(key, value) VALUES ('application', '" + std::string(kApplication) +
+              "'), ('schema_version', '1')");
+      migrate(db);
+    }
+    tx.commit();
+  }
+  if (!db.has_table("meta") || meta_value(db, "application") != kApplication) {
+    not_a_gallery(file);
+  }
+  (void)version(db);
+}
+
+void migrate(const sqlite::Database& db) {
+  const int from = version(db);
+  if (from < 2) {
+    for (const Column& c : kQualityColumns) {
+      db.exec(std::string("ALTER TABLE templates ADD COLUMN ") + c.name + " " + c.type);
+    }
+    set_version(db, 2);
+  }
+}
+
+std::string quality_select(int schema) {
+  std::string out;
+  for (const Column& c : kQualityColumns) {
+    out += out.empty() ? "" : ", ";
+    out += schema >= 2 ? std::string("t.") + c.name : std::string("NULL");
+  }
+  return out;
+}
+
+std::string quality_insert_columns() {
+  std::string out;
+  for (const Column& c : kQualityColumns) out += std::string(out.empty() ? "" : ", ") + c.name;
+  return out;
+}
+
+void bind_quality(sqlite::Statement& st, int first, const AcquisitionQuality& q) {
+  st.bind(first, q.landmark_method);
+  st.bind_real(first + 1, q.landmark_confidence);
+  st.bind(first + 2, std::int64_t{q.fallback_used});
+  st.bind(first + 3, std::int64_t{q.face_located});
+  st.bind_real(first + 4, q.location_confidence);
+  st.bind_real(first + 5, q.spacing_mm);
+  st.bind_real(first + 6, q.depth_step_mm);
+  st.bind_real(first + 7, q.noise_mm);
+  st.bind(first + 8, static_cast<std::int64_t>(q.points));
+  st.bind(first + 9, std::int64_t{q.weak});
+}
+
+std::optional<AcquisitionQuality> read_quality(const sqlite::Statement& st, int first) {
+  if (st.is_null(first)) return std::nullopt;
+  AcquisitionQuality q;
+  q.landmark_method = st.text(first);
+  q.landmark_confidence = st.real(first + 1);
+  q.fallback_used = st.integer(first + 2) != 0;
+  q.face_located = st.integer(first + 3) != 0;
+  q.location_confidence = st.real(first + 4);
+  q.spacing_mm = st.real(first + 5);
+  q.depth_step_mm = st.real(first + 6);
+  q.noise_mm = st.real(first + 7);
+  q.points = static_cast<std::size_t>(st.integer(first + 8));
+  q.weak = st.integer(first + 9) != 0;
+  return q;
+}
+
+}  // namespace mpuface::gallery_schema

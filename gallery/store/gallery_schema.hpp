@@ -1,0 +1,40 @@
+// The gallery's SQLite schema and its versions (meta.schema_version):
+//   1  subjects, templates (blob, checksum, source name), scans (the registered points);
+//   2  each template also keeps its scan's acquisition quality (mpuface/quality.hpp), in columns
+//      of `templates` that are NULL for templates enrolled before.
+// A new gallery is created at version 1 and migrated at once, so that every gallery goes through
+// the same steps. An older gallery is read as it is (its templates have no quality) and migrated
+// by its first enrollment, in that enrollment's transaction: listing, checking and matching leave
+// its schema as it was, so the mpuface that wrote it keeps opening it until then.
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include "mpuface/quality.hpp"
+#include "store/sqlite_db.hpp"
+
+namespace mpuface::gallery_schema {
+
+// Creates the tables in an empty database (create = true) and checks that the file is an
+// mpuface gallery this version can read: Error(kUsage) naming the file otherwise.
+void open(const sqlite::Database& db, bool create);
+
+// The file's schema version, read now (another connection may have migrated it).
+int version(const sqlite::Database& db);
+
+// Brings the schema to kGallerySchemaVersion; nothing when it is there. Runs inside the caller's
+// write transaction (BEGIN IMMEDIATE), so that concurrent writers migrate once.
+void migrate(const sqlite::Database& db);
+
+// The quality columns of `templates` for a SELECT over `templates t` (kQualityColumnCount of
+// them): the columns at `schema` >= 2, NULLs before.
+inline constexpr int kQualityColumnCount = 10;
+std::string quality_select(int schema);
+// The same names for an INSERT's column list, and their values bound from parameter `first` on.
+std::string quality_insert_columns();
+void bind_quality(sqlite::Statement& st, int first, const AcquisitionQuality& q);
+// Read from column `first` on; nullopt for a template without quality (NULL method).
+std::optional<AcquisitionQuality> read_quality(const sqlite::Statement& st, int first);
+
+}  // namespace mpuface::gallery_schema
