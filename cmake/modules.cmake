@@ -123,7 +123,8 @@ mpuface_module(store DIR gallery/store DEPS identify
   PUBLIC_LIBS SQLite::SQLite3)
 mpuface_module(enroll DIR gallery/enroll DEPS store face SOURCES enroll.cpp enroll_batch.cpp)
 mpuface_module(api DIR host/api DEPS enroll
-  SOURCES batcher.cpp c_api.cpp engine.cpp engine_gallery.cpp status.cpp version.cpp
+  SOURCES batcher.cpp c_api.cpp c_api_results.cpp engine.cpp engine_gallery.cpp status.cpp
+          version.cpp
   PUBLIC_LIBS Threads::Threads)
 mpuface_module(service DIR host/service DEPS api
   SOURCES http_errors.cpp metrics.cpp routes.cpp routes_admin.cpp routes_scan.cpp scan_body.cpp

@@ -34,12 +34,13 @@ set(MPUFACE_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/mpuface)
 install(TARGETS mpuface_shared EXPORT mpufaceTargets
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-# Only the public headers of the API (engine.hpp includes defaults.hpp, scan.hpp and
+# Only the public headers of the API (engine.hpp includes defaults.hpp, quality.hpp, scan.hpp and
 # scan_options.hpp):
 # error.hpp, scan_io.hpp, manifest.hpp are internal.
 install(FILES ${CMAKE_SOURCE_DIR}/host/include/mpuface/mpuface.h
               ${CMAKE_SOURCE_DIR}/host/include/mpuface/engine.hpp
               ${CMAKE_SOURCE_DIR}/host/include/mpuface/defaults.hpp
+              ${CMAKE_SOURCE_DIR}/host/include/mpuface/quality.hpp
               ${CMAKE_SOURCE_DIR}/host/include/mpuface/scan.hpp
               ${CMAKE_SOURCE_DIR}/host/include/mpuface/scan_options.hpp
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/mpuface)

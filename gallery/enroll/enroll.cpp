@@ -4,6 +4,7 @@
 #include <utility>
 
 #include "core/clock.hpp"
+#include "face/probe.hpp"
 
 namespace mpuface {
 
@@ -21,6 +22,7 @@ EnrollResult build_template(const Scan& scan, const std::string& source_name,
   const LandmarkResult& lm = face.landmarks;
   result.landmarks = lm.method;
   result.landmark_note = lm.reason;
+  result.quality = acquisition_quality(face.quality, face.location, lm);
 
   // Bake only the upper face, in the canonical frame (the fit moves with it, no refit).
   const auto t = std::chrono::steady_clock::now();

@@ -13,6 +13,7 @@
 #include "face/face_settings.hpp"
 #include "face/landmarks.hpp"
 #include "face/prepare_face.hpp"
+#include "mpuface/quality.hpp"
 #include "mpuface/scan.hpp"
 
 namespace mpuface {
@@ -40,8 +41,9 @@ struct EnrollResult {
   EnrollTimings timings;
   std::size_t removed_points = 0;
   MpuStats mpu;
-  LandmarkMethod landmarks = LandmarkMethod::kNone;  // hk or fallback
+  LandmarkMethod landmarks = LandmarkMethod::kNone;  // hk, fallback or reference
   std::string landmark_note;                         // why the fallback was used
+  AcquisitionQuality quality;  // of the gallery scan, stored with the template
 };
 
 // Throws Error(kParse) naming `source_name` with the reason when the scan is not usable, and

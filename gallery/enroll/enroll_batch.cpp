@@ -70,11 +70,12 @@ EnrollBatchReport enroll_batch(GalleryStore& store, const std::vector<EnrollJob>
       } else {
         const EnrollResult& r = *out.result;
         EnrolledTemplate t;
-        t.id = store.enroll(jobs[i].subject, r.tmpl, r.registered);
+        t.id = store.enroll(jobs[i].subject, r.tmpl, r.registered, r.quality);
         t.job = jobs[i];
         t.bytes = r.tmpl.grid.payload_bytes();
         t.bricks = r.tmpl.grid.brick_count();
         t.timings = r.timings;
+        t.quality = r.quality;
         report.total.preprocess_ms += r.timings.preprocess_ms;
         report.total.fit_ms += r.timings.fit_ms;
         report.total.bake_ms += r.timings.bake_ms;

@@ -24,6 +24,7 @@ struct EnrolledTemplate {
   EnrollJob job;
   std::size_t bytes = 0, bricks = 0;
   EnrollTimings timings;
+  AcquisitionQuality quality;  // of the scan, as stored with the template
 };
 
 struct EnrollBatchReport {

@@ -2,17 +2,13 @@
 // everything, turns it into a status and keeps the message in a thread-local string, so that no
 // exception and no abort reaches a C caller.
 #include <cstddef>
-#include <cstdlib>
-#include <cstring>
-#include <exception>
 #include <initializer_list>
 #include <memory>
-#include <new>
 #include <string>
 #include <string_view>
 #include <utility>
 
-#include "api/status.hpp"
+#include "api/c_api_glue.hpp"
 #include "mpuface/engine.hpp"
 #include "mpuface/mpuface.h"
 
@@ -25,6 +21,11 @@ namespace {
 
 using mpuface::Status;
 using mpuface::StatusCode;
+using mpuface::c_api::Arg;
+using mpuface::c_api::fail;
+using mpuface::c_api::finish;
+using mpuface::c_api::guarded;
+using mpuface::c_api::remember_quality;
 
 // The C enum is a copy of StatusCode; a value added to one must be added to the other.
 static_assert(MPUFACE_OK == static_cast<int>(StatusCode::kOk));
@@ -36,43 +37,6 @@ static_assert(MPUFACE_DEVICE_ERROR == static_cast<int>(StatusCode::kDeviceError)
 static_assert(MPUFACE_INVALID_ARGUMENT == static_cast<int>(StatusCode::kInvalidArgument));
 static_assert(MPUFACE_IO_ERROR == static_cast<int>(StatusCode::kIoError));
 static_assert(MPUFACE_INTERNAL == static_cast<int>(StatusCode::kInternal));
-
-thread_local std::string last_error;
-
-mpuface_status fail(mpuface_status code, std::string message) {
-  last_error = std::move(message);
-  return code;
-}
-
-mpuface_status finish(const Status& status) {
-  if (status.ok()) return MPUFACE_OK;
-  return fail(static_cast<mpuface_status>(status.code), status.message);
-}
-
-struct Arg {
-  const void* pointer;
-  const char* name;
-};
-
-// Runs `body` (which returns an mpuface_status) once every pointer argument is non-null (else the
-// first null one is named in the message). The Engine throws nothing; what the glue here may throw
-// (bad_alloc above all) goes through the Engine's one translation, api::status_of.
-template <typename Body>
-mpuface_status guarded(const char* function, std::initializer_list<Arg> args,
-                       Body&& body) noexcept {
-  try {
-    for (const Arg& a : args) {
-      if (a.pointer == nullptr) {
-        return fail(MPUFACE_INVALID_ARGUMENT, std::string(function) + ": " + a.name + " is NULL");
-      }
-    }
-    return body();
-  } catch (...) {
-    Status status = mpuface::api::status_of(std::current_exception());
-    status.message = std::string(function) + ": " + status.message;
-    return finish(status);
-  }
-}
 
 // The first version's fields end with max_preparations; a caller's struct_size below that is
 // not a struct from mpuface_settings_init (or from a header older than the field).
@@ -130,51 +94,34 @@ mpuface_status scan_from_points(const mpuface_engine* engine, const float* xyz,
   return MPUFACE_OK;
 }
 
+// The guard of the calls that prepare a scan: the thread's last quality is cleared first, and set
+// again only when the call succeeds (mpuface_last_quality).
+template <typename Body>
+mpuface_status scan_call(const char* function, std::initializer_list<Arg> args,
+                         Body&& body) noexcept {
+  remember_quality(nullptr);
+  return guarded(function, args, std::forward<Body>(body));
+}
+
 mpuface_status enroll_scan(mpuface_engine* engine, const char* subject, const mpuface::Scan& scan,
                            const std::string& name, int64_t* template_id) {
   mpuface::Enrollment enrollment;
   const mpuface_status status = finish(engine->engine->enroll(scan, subject, enrollment, name));
-  if (status == MPUFACE_OK) *template_id = enrollment.template_id;
-  return status;
-}
-
-// One allocation holds the result, its candidates and their subject strings, so that
-// mpuface_identify_result_free is a single free() and a C caller can copy the struct freely.
-mpuface_identify_result* pack(const mpuface::IdentifyResult& r) {
-  const std::size_t head = sizeof(mpuface_identify_result);
-  const std::size_t align = alignof(mpuface_candidate);
-  const std::size_t cand_at = (head + align - 1) / align * align;
-  std::size_t text_at = cand_at + r.candidates.size() * sizeof(mpuface_candidate);
-  std::size_t total = text_at;
-  for (const mpuface::RankedCandidate& c : r.candidates) total += c.subject.size() + 1;
-  char* block = static_cast<char*>(std::malloc(total));
-  if (block == nullptr) throw std::bad_alloc();
-  auto* out = new (block) mpuface_identify_result{};
-  out->count = r.candidates.size();
-  out->candidates =
-      out->count == 0 ? nullptr : reinterpret_cast<mpuface_candidate*>(block + cand_at);
-  out->templates = r.templates;
-  out->batch_probes = r.batch_probes;
-  out->total_ms = r.total_ms;
-  out->prepare_ms = r.prepare_ms;
-  out->queue_ms = r.queue_ms;
-  out->match_ms = r.match_ms;
-  for (std::size_t i = 0; i < r.candidates.size(); ++i) {
-    const mpuface::RankedCandidate& c = r.candidates[i];
-    char* text = block + text_at;
-    std::memcpy(text, c.subject.c_str(), c.subject.size() + 1);
-    text_at += c.subject.size() + 1;
-    new (&out->candidates[i])
-        mpuface_candidate{c.rank, text, c.template_id, c.score, c.mse_mm2, c.inlier_fraction};
+  if (status == MPUFACE_OK) {
+    *template_id = enrollment.template_id;
+    remember_quality(&enrollment.quality);
   }
-  return out;
+  return status;
 }
 
 mpuface_status identify_scan(mpuface_engine* engine, const mpuface::Scan& scan, std::size_t k,
                              const std::string& name, mpuface_identify_result** out) {
   mpuface::IdentifyResult result;
   const mpuface_status status = finish(engine->engine->identify(scan, k, result, name));
-  if (status == MPUFACE_OK) *out = pack(result);
+  if (status == MPUFACE_OK) {
+    *out = mpuface::c_api::pack(result);
+    remember_quality(&result.quality);
+  }
   return status;
 }
 
@@ -185,6 +132,7 @@ mpuface_status verify_scan(mpuface_engine* engine, const char* subject, const mp
   if (status == MPUFACE_OK) {
     *out =
         mpuface_verify_result{r.score, r.threshold, r.accepted ? 1 : 0, r.template_id, r.total_ms};
+    remember_quality(&r.quality);
   }
   return status;
 }
@@ -200,10 +148,6 @@ const char* mpuface_version(void) {
 const char* mpuface_status_name(mpuface_status status) {
   if (status < MPUFACE_OK || status > MPUFACE_INTERNAL) return "unknown status";
   return mpuface::status_code_name(static_cast<StatusCode>(status));
-}
-
-const char* mpuface_last_error(void) {
-  return last_error.c_str();
 }
 
 void mpuface_settings_init(mpuface_settings* settings) {
@@ -245,7 +189,7 @@ mpuface_status mpuface_enroll_file(mpuface_engine* engine, const char* subject, 
                                    int64_t* template_id) {
   const std::initializer_list<Arg> args = {
       {engine, "engine"}, {subject, "subject"}, {path, "path"}, {template_id, "template_id"}};
-  return guarded("mpuface_enroll_file", args, [&] {
+  return scan_call("mpuface_enroll_file", args, [&] {
     mpuface::Scan scan;
     const mpuface_status status = finish(mpuface::read_scan_file(path, scan));
     return status != MPUFACE_OK ? status : enroll_scan(engine, subject, scan, path, template_id);
@@ -256,7 +200,7 @@ mpuface_status mpuface_enroll_bytes(mpuface_engine* engine, const char* subject,
                                     size_t size, const char* format, int64_t* template_id) {
   const std::initializer_list<Arg> args = {
       {engine, "engine"}, {subject, "subject"}, {bytes, "bytes"}, {template_id, "template_id"}};
-  return guarded("mpuface_enroll_bytes", args, [&] {
+  return scan_call("mpuface_enroll_bytes", args, [&] {
     mpuface::Scan scan;
     const mpuface_status status = scan_from_bytes(bytes, size, format, scan);
     return status != MPUFACE_OK ? status
@@ -268,7 +212,7 @@ mpuface_status mpuface_enroll_points(mpuface_engine* engine, const char* subject
                                      const float* normals, size_t n, int64_t* template_id) {
   const std::initializer_list<Arg> args = {
       {engine, "engine"}, {subject, "subject"}, {xyz, "xyz"}, {template_id, "template_id"}};
-  return guarded("mpuface_enroll_points", args, [&] {
+  return scan_call("mpuface_enroll_points", args, [&] {
     mpuface::Scan scan;
     const mpuface_status status = scan_from_points(engine, xyz, normals, n, scan);
     return status != MPUFACE_OK ? status
@@ -288,18 +232,19 @@ mpuface_status mpuface_remove(mpuface_engine* engine, const char* subject, size_
 mpuface_status mpuface_identify_file(mpuface_engine* engine, const char* path, size_t k,
                                      mpuface_identify_result** out) {
   if (out != nullptr) *out = nullptr;
-  return guarded("mpuface_identify_file", {{engine, "engine"}, {path, "path"}, {out, "out"}}, [&] {
-    mpuface::Scan scan;
-    const mpuface_status status = finish(mpuface::read_scan_file(path, scan));
-    return status != MPUFACE_OK ? status : identify_scan(engine, scan, k, path, out);
-  });
+  return scan_call(
+      "mpuface_identify_file", {{engine, "engine"}, {path, "path"}, {out, "out"}}, [&] {
+        mpuface::Scan scan;
+        const mpuface_status status = finish(mpuface::read_scan_file(path, scan));
+        return status != MPUFACE_OK ? status : identify_scan(engine, scan, k, path, out);
+      });
 }
 
 mpuface_status mpuface_identify_bytes(mpuface_engine* engine, const void* bytes, size_t size,
                                       const char* format, size_t k, mpuface_identify_result** out) {
   if (out != nullptr) *out = nullptr;
   const std::initializer_list<Arg> args = {{engine, "engine"}, {bytes, "bytes"}, {out, "out"}};
-  return guarded("mpuface_identify_bytes", args, [&] {
+  return scan_call("mpuface_identify_bytes", args, [&] {
     mpuface::Scan scan;
     const mpuface_status status = scan_from_bytes(bytes, size, format, scan);
     return status != MPUFACE_OK ? status : identify_scan(engine, scan, k, "<bytes>", out);
@@ -311,22 +256,18 @@ mpuface_status mpuface_identify_points(mpuface_engine* engine, const float* xyz,
                                        mpuface_identify_result** out) {
   if (out != nullptr) *out = nullptr;
   const std::initializer_list<Arg> args = {{engine, "engine"}, {xyz, "xyz"}, {out, "out"}};
-  return guarded("mpuface_identify_points", args, [&] {
+  return scan_call("mpuface_identify_points", args, [&] {
     mpuface::Scan scan;
     const mpuface_status status = scan_from_points(engine, xyz, normals, n, scan);
     return status != MPUFACE_OK ? status : identify_scan(engine, scan, k, "<points>", out);
   });
 }
 
-void mpuface_identify_result_free(mpuface_identify_result* result) {
-  std::free(result);
-}
-
 mpuface_status mpuface_verify_file(mpuface_engine* engine, const char* subject, const char* path,
                                    mpuface_verify_result* out) {
   const std::initializer_list<Arg> args = {
       {engine, "engine"}, {subject, "subject"}, {path, "path"}, {out, "out"}};
-  return guarded("mpuface_verify_file", args, [&] {
+  return scan_call("mpuface_verify_file", args, [&] {
     mpuface::Scan scan;
     const mpuface_status status = finish(mpuface::read_scan_file(path, scan));
     return status != MPUFACE_OK ? status : verify_scan(engine, subject, scan, path, out);
@@ -337,7 +278,7 @@ mpuface_status mpuface_verify_bytes(mpuface_engine* engine, const char* subject,
                                     size_t size, const char* format, mpuface_verify_result* out) {
   const std::initializer_list<Arg> args = {
       {engine, "engine"}, {subject, "subject"}, {bytes, "bytes"}, {out, "out"}};
-  return guarded("mpuface_verify_bytes", args, [&] {
+  return scan_call("mpuface_verify_bytes", args, [&] {
     mpuface::Scan scan;
     const mpuface_status status = scan_from_bytes(bytes, size, format, scan);
     return status != MPUFACE_OK ? status : verify_scan(engine, subject, scan, "<bytes>", out);

@@ -119,6 +119,7 @@ Status Engine::identify(const Scan& probe, std::size_t k, IdentifyResult& out,
     check_scan(probe, source_name, m.settings.max_points);
     const PreparedProbe p = m.prepared([&] { return prepare_probe(probe, source_name, m.probe); });
     out.prepare_ms = p.ms;
+    out.quality = acquisition_quality(p);
     api::BatchOutcome o = m.batcher->submit(p.scan);
     const std::size_t n = k == 0 ? o.candidates.size() : std::min(k, o.candidates.size());
     for (std::size_t i = 0; i < n; ++i) out.candidates.push_back(ranked(o.candidates[i]));
@@ -158,6 +159,7 @@ Status Engine::verify(const Scan& probe, const std::string& subject, VerifyResul
     out.threshold = v.threshold;
     out.accepted = v.accepted;
     out.template_id = v.best.template_id;
+    out.quality = acquisition_quality(p);
     out.total_ms = ms_since(t0);
     ++m.verifies;
   }));

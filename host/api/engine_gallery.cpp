@@ -76,7 +76,7 @@ Status Engine::enroll(const Scan& scan, const std::string& subject, Enrollment& 
     EnrollResult r =
         m.prepared([&] { return build_template(scan, source_name, scan_hash(scan), m.enroll); });
     std::lock_guard<std::mutex> lock(m.write_mutex);
-    const std::int64_t id = m.store.enroll(subject, r.tmpl, r.registered);
+    const std::int64_t id = m.store.enroll(subject, r.tmpl, r.registered, r.quality);
     auto next = std::make_shared<GalleryVersion>(*m.snapshot());
     next->index.subjects.push_back(subject);
     next->index.template_ids.push_back(id);
@@ -87,8 +87,21 @@ Status Engine::enroll(const Scan& scan, const std::string& subject, Enrollment& 
     ++m.enrolls;
     out.template_id = id;
     out.landmarks = landmark_method_name(r.landmarks);
+    out.quality = r.quality;
     out.ms = ms_since(t0);
   }));
+}
+
+Status Engine::templates(std::vector<TemplateInfo>& out) const {
+  Impl& m = *impl_;
+  return api::guarded([&] {
+    out.clear();
+    std::lock_guard<std::mutex> lock(m.write_mutex);
+    for (TemplateRow& row : m.store.templates()) {
+      out.push_back({row.id, std::move(row.subject), std::move(row.source_name),
+                     std::move(row.created), std::move(row.quality)});
+    }
+  });
 }
 
 Status Engine::remove(const std::string& subject, std::size_t* templates_removed) {

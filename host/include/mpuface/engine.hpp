@@ -16,11 +16,13 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
 
 #include "mpuface/defaults.hpp"
+#include "mpuface/quality.hpp"
 #include "mpuface/scan.hpp"
 #include "mpuface/scan_options.hpp"
 
@@ -93,6 +95,7 @@ struct IdentifyResult {
   double queue_ms = 0;                      // waiting for the batch to start
   double match_ms = 0;                      // the batch's matching
   double total_ms = 0;                      // the whole call
+  AcquisitionQuality quality;               // of the probe: weak = a less reliable answer
 };
 
 struct VerifyResult {
@@ -102,12 +105,24 @@ struct VerifyResult {
   bool accepted = false;         // score >= threshold
   std::int64_t template_id = 0;  // the best template
   double total_ms = 0;
+  AcquisitionQuality quality;  // of the probe: weak = a less reliable answer
 };
 
 struct Enrollment {
   std::int64_t template_id = 0;
-  std::string landmarks;  // "hk" or "fallback": how the face frame was found
+  std::string landmarks;  // "hk", "fallback" or "reference": how the face frame was found
   double ms = 0;
+  AcquisitionQuality quality;  // of the scan, stored with the template
+};
+
+// One stored template, as Engine::templates() lists them.
+struct TemplateInfo {
+  std::int64_t template_id = 0;
+  std::string subject;
+  std::string source_name;  // the scan's name at enrollment
+  std::string created;      // ISO 8601 UTC
+  // Of the enrolled scan; none for templates enrolled before mpuface kept it.
+  std::optional<AcquisitionQuality> quality;
 };
 
 struct EngineStats {
@@ -145,6 +160,8 @@ class Engine {
   Status verify(const Scan& probe, const std::string& subject, VerifyResult& out,
                 const std::string& source_name = "probe");
   EngineStats stats() const;
+  // Every stored template in id order, with its scan's quality.
+  Status templates(std::vector<TemplateInfo>& out) const;
   // Every template's checksum and decoding (the CLI's `gallery check`); problems in the message.
   Status check() const;
 

@@ -73,17 +73,39 @@ typedef struct mpuface_candidate {
   double inlier_fraction;
 } mpuface_candidate;
 
+/* mpuface::AcquisitionQuality (mpuface/quality.hpp): how far a result can be trusted, from the
+ * scan the library prepared. weak is non-zero when the face frame did not come from the HK
+ * landmark detector (fallback_used) or noise_mm is above 1.0 (the measurements: quality.hpp):
+ * the result is an answer, but a less reliable one (a caller may ask for another capture).
+ * struct_size versions it as it does mpuface_settings: later versions only append fields. */
+typedef struct mpuface_quality {
+  size_t struct_size;          /* sizeof(mpuface_quality) of the side that allocated it */
+  const char* landmark_method; /* "hk", "fallback" (symmetry), "reference" (mean face); static */
+  double landmark_confidence;  /* 0..1 */
+  int fallback_used;           /* landmark_method is "fallback" or "reference" */
+  int face_located;            /* the landmark-free face search found the face */
+  double location_confidence;  /* 0..1 (0 when not found) */
+  double spacing_mm;           /* median distance to the nearest other point */
+  double depth_step_mm;        /* median step between distinct depths; 0 = not quantised */
+  double noise_mm;             /* RMS distance to the local plane of 12 neighbours */
+  size_t points;               /* of the scan as given */
+  int weak;
+} mpuface_quality;
+
 typedef struct mpuface_identify_result {
   size_t count; /* candidates, descending score */
   mpuface_candidate* candidates;
-  size_t templates;    /* templates matched */
-  size_t batch_probes; /* probes in the batch this one was matched in */
-  double total_ms;     /* the whole call */
-  double prepare_ms;   /* probe preparation (cleaning, landmarks, crop) */
-  double queue_ms;     /* waiting for the batch to start */
-  double match_ms;     /* the batch's matching */
+  size_t templates;               /* templates matched */
+  size_t batch_probes;            /* probes in the batch this one was matched in */
+  double total_ms;                /* the whole call */
+  double prepare_ms;              /* probe preparation (cleaning, landmarks, crop) */
+  double queue_ms;                /* waiting for the batch to start */
+  double match_ms;                /* the batch's matching */
+  const mpuface_quality* quality; /* the probe's; in this result's memory, freed with it */
 } mpuface_identify_result;
 
+/* The caller allocates it, so it cannot grow without breaking programs built against this
+ * header: the probe's quality is mpuface_last_quality's. */
 typedef struct mpuface_verify_result {
   double score;
   double threshold;
@@ -139,6 +161,11 @@ MPUFACE_API mpuface_status mpuface_verify_file(mpuface_engine* engine, const cha
 MPUFACE_API mpuface_status mpuface_verify_bytes(mpuface_engine* engine, const char* subject,
                                                 const void* bytes, size_t size, const char* format,
                                                 mpuface_verify_result* out);
+
+/* The quality of the scan that this thread's last enroll, identify or verify call prepared. Set
+ * out->struct_size = sizeof *out first: the library fills no more than that and sets struct_size
+ * to what it filled. MPUFACE_NOT_FOUND when that call failed or there was none. */
+MPUFACE_API mpuface_status mpuface_last_quality(mpuface_quality* out);
 
 MPUFACE_API mpuface_status mpuface_stats_get(const mpuface_engine* engine, mpuface_stats* out);
 /* Every template's checksum and decoding (Engine::check, the CLI's `gallery check`): MPUFACE_OK,
