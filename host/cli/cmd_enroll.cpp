@@ -9,6 +9,7 @@
 #include "cli/scan_options_cli.hpp"
 #include "enroll/enroll_batch.hpp"
 #include "mpuface/error.hpp"
+#include "service/quality_json.hpp"
 #include "store/gallery_store.hpp"
 
 namespace mpuface::cli {
@@ -59,7 +60,8 @@ void enroll_print_summary(const EnrollOptions& o, std::size_t scans, const Enrol
                                   {"bytes", t.bytes},
                                   {"bricks", t.bricks},
                                   {"fit_ms", t.timings.fit_ms},
-                                  {"bake_ms", t.timings.bake_ms}});
+                                  {"bake_ms", t.timings.bake_ms},
+                                  {"quality", service::quality_json(t.quality)}});
     }
     std::printf("%s\n", out.dump(2).c_str());
   } else {

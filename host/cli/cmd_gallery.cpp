@@ -10,6 +10,7 @@
 #include "cli/commands.hpp"
 #include "mpuface/error.hpp"
 #include "mpuface/scan_io.hpp"
+#include "service/quality_json.hpp"
 #include "store/gallery_store.hpp"
 
 namespace mpuface::cli {
@@ -75,15 +76,17 @@ int run_list(const GalleryOptions& o) {
                                  {"bytes", subject_bytes(s.id)},
                                  {"created", s.created}});
     }
-    if (!o.subject.empty()) {
-      out["template_rows"] = nlohmann::json::array();
-      for (const TemplateRow& t : templates) {
-        out["template_rows"].push_back({{"id", t.id},
-                                        {"source_name", t.source_name},
-                                        {"created", t.created},
-                                        {"bytes", t.bytes},
-                                        {"checksum", t.checksum}});
-      }
+    // Every template listed (--subject: that subject's), with its scan's quality (null for one
+    // enrolled before the gallery kept it).
+    out["template_rows"] = nlohmann::json::array();
+    for (const TemplateRow& t : templates) {
+      out["template_rows"].push_back({{"id", t.id},
+                                      {"subject", t.subject},
+                                      {"source_name", t.source_name},
+                                      {"created", t.created},
+                                      {"bytes", t.bytes},
+                                      {"checksum", t.checksum},
+                                      {"quality", service::quality_json(t.quality)}});
     }
     std::printf("%s\n", out.dump(2).c_str());
     return 0;

@@ -48,6 +48,7 @@ void print_identify_json(const IdentifyOptions& o, const IdentifyRun& run, const
                         {"matcher", matcher.name()},
                         {"normal", normal_name(icp.normal)},
                         {"probe_points", probe.prepared.scan.points.size()},
+                        {"quality", quality_json(probe)},
                         {"gallery", o.gallery},
                         {"templates", templates},
                         {"subjects", run.subjects}};

@@ -13,8 +13,10 @@
 #include "cli/scan_options_cli.hpp"
 #include "eval/landmark_eval.hpp"
 #include "face/prepare_face.hpp"
+#include "face/probe.hpp"
 #include "mpuface/error.hpp"
 #include "mpuface/scan_io.hpp"
+#include "service/quality_json.hpp"
 
 namespace mpuface::cli {
 
@@ -61,15 +63,11 @@ int run_scan(const Options& o) {
                           {"ms", r.ms},
                           {"clean_ms", clean_ms},
                           {"points", clean.points.size()},
-                          {"quality",
-                           {{"spacing_mm", q.spacing_mm},
-                            {"depth_step_mm", q.depth_step_mm},
-                            {"noise_mm", q.noise_mm},
-                            {"face_located", prepared.location.found},
-                            {"location_confidence", prepared.location.confidence},
-                            {"region_points", prepared.region_points}}},
+                          {"quality", service::quality_json(acquisition_quality(
+                                          q, prepared.location, prepared.landmarks))},
                           {"landmarks", nlohmann::json::object()},
                           {"to_canonical", nullptr}};
+    out["quality"]["region_points"] = prepared.region_points;
     for (std::size_t k = 0; k < found.size(); ++k) {
       out["landmarks"][kEvalLandmarks[k]] = {{"found", found[k]->found},
                                              {"position", vec(found[k]->position)},

@@ -82,6 +82,8 @@ int run_match(const MatchCommandOptions& o, const GlobalOptions& global) {
     out["matcher"] = matcher->name();
     out["normal"] = normal_name(icp.normal);
     out["probe_points"] = probe.points.size();
+    out["quality"] = quality_json(a);                           // the probe's (A)
+    out["gallery_quality"] = service::quality_json(b.quality);  // B's, as enrolled
     out["probe_ms"] = a.ms;
     out["enroll_ms"] = enroll_ms;
     out["match_ms"] = match_ms;

@@ -49,6 +49,7 @@ int run_verify(const VerifyOptions& o, const GlobalOptions& global) {
                                 {"iterations", r.iterations},
                                 {"converged", r.converged},
                                 {"matcher", matcher->name()},
+                                {"quality", quality_json(probe)},
                                 {"timings_ms",
                                  {{"prepare", probe.ms},
                                   {"matcher_setup", prepare_ms},

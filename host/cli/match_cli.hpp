@@ -15,6 +15,7 @@
 #include "core/clock.hpp"
 #include "face/probe.hpp"
 #include "identify/identify.hpp"
+#include "service/quality_json.hpp"
 
 namespace mpuface::cli {
 
@@ -44,6 +45,11 @@ struct CliProbe {
   double ms = 0;
 };
 CliProbe load_probe(const std::string& path, const ScanReadOptions& read);
+
+// The probe's "quality" object (service/quality_json.hpp).
+inline nlohmann::json quality_json(const CliProbe& probe) {
+  return service::quality_json(acquisition_quality(probe.prepared));
+}
 
 // The gallery for a matcher: templates, and the registered scans when the matcher needs them.
 // Error(kIo) for a missing file, Error(kUsage) for a file that is not a gallery (GalleryStore).

@@ -6,6 +6,7 @@
 
 #include "core/clock.hpp"
 #include "service/http_errors.hpp"
+#include "service/quality_json.hpp"
 #include "service/routes.hpp"
 #include "service/scan_body.hpp"
 
@@ -57,6 +58,7 @@ void enroll(ServiceContext& ctx, const httplib::Request& req, const std::string&
             {{"subject", *subject},
              {"template_id", e.template_id},
              {"landmarks", e.landmarks},
+             {"quality", quality_json(e.quality)},
              {"timings_ms", {{"total", ms_since(t0)}}},
              {"ms", ms_since(t0)}});  // deprecated alias of timings_ms.total
 }
@@ -99,6 +101,7 @@ void identify(ServiceContext& ctx, const httplib::Request& req, const std::strin
             {{"candidates", std::move(candidates)},
              {"templates", r.templates},
              {"batch_probes", r.batch_probes},
+             {"quality", quality_json(r.quality)},
              {"timings_ms", timings},
              {"ms", timings}});  // "ms": the earlier name of timings_ms, a deprecated alias
 }
@@ -118,6 +121,7 @@ void verify(ServiceContext& ctx, const httplib::Request& req, const std::string&
              {"threshold", v.threshold},
              {"accepted", v.accepted},
              {"template_id", v.template_id},
+             {"quality", quality_json(v.quality)},
              {"timings_ms", {{"total", ms_since(t0)}}},
              {"ms", ms_since(t0)}});  // deprecated alias of timings_ms.total
 }

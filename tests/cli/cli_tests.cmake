@@ -293,12 +293,15 @@ mpuface_schema_test(schema_gallery_remove cli-gallery-remove 0
 set_tests_properties(cli.schema_gallery_remove PROPERTIES DEPENDS cli.schema_enroll)
 mpuface_schema_test(schema_gallery_list cli-gallery-list 0
     gallery list --gallery ${MPUFACE_IDN_DB} --json)
+mpuface_schema_test(schema_gallery_list_subject cli-gallery-list 0
+    gallery list --gallery ${MPUFACE_IDN_DB} --subject cara1 --json)
 mpuface_schema_test(schema_gallery_check cli-gallery-check 0
     gallery check --gallery ${MPUFACE_IDN_DB} --json)
 set(MPUFACE_IDN_TESTS ${MPUFACE_IDN_TESTS} cli.schema_identify cli.schema_verify cli.schema_match
                       cli.schema_error_no_landmarks cli.schema_error_missing_file
                       cli.schema_landmarks cli.schema_landmarks_eval cli.schema_enroll
-                      cli.schema_gallery_remove cli.schema_gallery_list cli.schema_gallery_check)
+                      cli.schema_gallery_remove cli.schema_gallery_list
+                      cli.schema_gallery_list_subject cli.schema_gallery_check)
 mpuface_schema_test(schema_devices cli-devices 0 devices --json)
 mpuface_schema_test(schema_info cli-info 0 info ${MPUFACE_SAMPLE} --json)
 mpuface_identify_test(identify_json_error_on_stdout 4

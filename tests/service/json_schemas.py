@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """service.json_schemas: the service's bodies against docs/schemas/ (the vocabulary the CLI's
---json shares, docs/json.md): a 200 identify and the errors of a bad body, an unknown subject and
-a scan without landmarks.
+--json shares, docs/json.md): a 201 enroll, a 200 identify and verify, each with the scan's
+quality, and the errors of a bad body, an unknown subject and a scan without landmarks.
 
 usage: json_schemas.py --mpuface BIN --schemas DIR
 """
@@ -34,17 +34,26 @@ def main():
         data = os.path.join(tmp, "data")
         scans = synth(args.mpuface, data, 2, categories="frontal1,frontal2,derecha")
         gallery, log = os.path.join(tmp, "gallery.db"), os.path.join(tmp, "serve.log")
-        for n in (1, 2):
-            subprocess.run([args.mpuface, "enroll", "--gallery", gallery, "--subject", f"cara{n}",
-                            scans[(n, "frontal1")]],
-                           check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        # cara1 by the command line, cara2 through the service (its enroll body is checked).
+        subprocess.run([args.mpuface, "enroll", "--gallery", gallery, "--subject", "cara1",
+                        scans[(1, "frontal1")]],
+                       check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         with Server(args.mpuface, gallery, log).start() as server:
             try:
+                doc = expect(server.port, "PUT", "/v1/subjects/cara2/templates", 201,
+                             read_bytes(scans[(2, "frontal1")]), PLY)
+                valid(args.schemas, "service-enroll", doc, "PUT /v1/subjects/cara2/templates")
+                check(doc["quality"]["landmark_method"] == doc["landmarks"], f"method: {doc}")
+                check(doc["quality"]["points"] > 0, f"quality: {doc}")
                 doc = expect(server.port, "POST", "/v1/identify?k=2", 200,
                              read_bytes(scans[(2, "frontal2")]), PLY)
                 valid(args.schemas, "service-identify", doc, "POST /v1/identify")
                 check(doc["candidates"][0]["subject"] == "cara2", f"rank 1: {doc['candidates']}")
                 check(doc["ms"] == doc["timings_ms"], "the deprecated 'ms' equals timings_ms")
+                check(doc["quality"]["spacing_mm"] > 0, f"quality: {doc['quality']}")
+                doc = expect(server.port, "POST", "/v1/verify/cara1", 200,
+                             read_bytes(scans[(1, "frontal2")]), PLY)
+                valid(args.schemas, "service-verify", doc, "POST /v1/verify/cara1")
                 doc = expect(server.port, "POST", "/v1/identify", 400, b"ply\nnot really", PLY)
                 valid(args.schemas, "error", doc, "POST /v1/identify with a bad body")
                 doc = expect(server.port, "POST", "/v1/verify/nobody", 404,
