@@ -1,7 +1,7 @@
 // prepare_probe (face/probe.hpp) on a 10,000-point capture: what identifying one depth-camera
 // frame costs before any matching (checks and cleaning, the coarse MPU fit, landmarks, the
 // canonical frame, the upper-face crop and the 2 mm resampling). The capture is the built-in
-// face (and the Surrey Face Model, when ../shared/data/sfm3448 is there) through the synthetic
+// face (and the Surrey Face Model, when the shared data folder holds it) through the synthetic
 // scanner's kinect preset, thinned evenly to 10,000 points; set MPUFACE_PREP_SCAN=FILE to time a
 // real capture instead (any format read_scan reads, as is). Single runs, repeated: the median is
 // the figure (the target is under 300 ms on 2 cores).
@@ -79,7 +79,7 @@ void BM_PrepareProbe(benchmark::State& state) {
 }
 
 // The Surrey Face Model (built from real scans) through the same capture (registered only when
-// ../shared/data/sfm3448 is present and no MPUFACE_PREP_SCAN is given).
+// the shared sfm3448 model is present and no MPUFACE_PREP_SCAN is given).
 void BM_PrepareProbeSfm3448(benchmark::State& state) {
   static const Scan scan = kinect_capture(synth::subdivide(synth::load_fmm(kSfm)));
   time_prepare(state, scan, "sfm3448_kinect_frontal2");
