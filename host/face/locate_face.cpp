@@ -34,6 +34,7 @@ struct Trial {
   MatchResult r;
   int candidate = -1;
   bool plausible = false;
+  bool preferred = true;  // its candidate lies near the top of its surface (a head's nose)
 };
 
 // Upright (the face's +y within max_tilt of the scan's +y) and facing the viewer.
@@ -44,6 +45,7 @@ bool plausible(const Eigen::Isometry3d& pose, float max_tilt_deg) {
 
 bool better(const Trial& a, const Trial& b) {
   if (a.plausible != b.plausible) return a.plausible;
+  if (a.preferred != b.preferred) return a.preferred;
   if (a.r.inlier_fraction != b.r.inlier_fraction) return a.r.inlier_fraction > b.r.inlier_fraction;
   return a.r.mse_mm2 < b.r.mse_mm2;
 }
@@ -127,35 +129,76 @@ FaceLocation locate_face(const Scan& scan, const ScanQuality& quality,
   quick.max_iterations = s.search_iterations;
   quick.schedule_iterations = s.search_iterations;
 
-  // Every (candidate, start) pair is independent: the trials run in parallel, each ICP on one
-  // thread (OpenMP does not nest by default), and the order of `trials` is fixed.
-  const std::size_t n_candidates =
-      std::min(candidates.size(), static_cast<std::size_t>(std::max(1, s.max_candidates)));
-  std::vector<Trial> trials(n_candidates * s.start_yaw_deg.size() * s.start_pitch_deg.size());
+  // The (candidate, start) pairs: every start for a candidate along the view direction, the
+  // starts near its own direction for a pitched one.
+  struct Start {
+    std::size_t candidate, yaw, pitch;
+  };
+  std::vector<Start> starts;
+  std::size_t n_candidates = 0;
+  int frontal = 0;
+  for (std::size_t c = 0; c < candidates.size(); ++c) {
+    const bool pitched = candidates[c].view_pitch_deg != 0.0f;
+    if (!pitched && frontal++ >= std::max(1, s.max_candidates)) continue;
+    ++n_candidates;
+    for (std::size_t yaw = 0; yaw < s.start_yaw_deg.size(); ++yaw) {
+      for (std::size_t pitch = 0; pitch < s.start_pitch_deg.size(); ++pitch) {
+        if (pitched && std::abs(s.start_pitch_deg[pitch] - candidates[c].view_pitch_deg) >
+                           s.pitched_start_window_deg) {
+          continue;
+        }
+        starts.push_back({c, yaw, pitch});
+      }
+    }
+  }
+  // Every start is independent: the trials run in parallel, each ICP on one thread (OpenMP
+  // does not nest by default), and the order of `trials` is fixed.
+  std::vector<Trial> trials(starts.size());
   const long n_trials = static_cast<long>(trials.size());
 #pragma omp parallel for schedule(dynamic)
   for (long i = 0; i < n_trials; ++i) {
-    const std::size_t k = static_cast<std::size_t>(i);
-    const std::size_t pitch = k % s.start_pitch_deg.size();
-    const std::size_t yaw = (k / s.start_pitch_deg.size()) % s.start_yaw_deg.size();
-    const std::size_t c = k / (s.start_pitch_deg.size() * s.start_yaw_deg.size());
-    Trial& t = trials[k];
-    t.candidate = static_cast<int>(c);
-    t.r = run_icp(
-        search.points, search.normals, step,
-        start_pose(candidates[c].position, s.start_yaw_deg[yaw], s.start_pitch_deg[pitch]), quick);
+    const Start& st = starts[static_cast<std::size_t>(i)];
+    Trial& t = trials[static_cast<std::size_t>(i)];
+    t.candidate = static_cast<int>(st.candidate);
+    t.preferred = !candidates[st.candidate].far_below_top;
+    t.r = run_icp(search.points, search.normals, step,
+                  start_pose(candidates[st.candidate].position, s.start_yaw_deg[st.yaw],
+                             s.start_pitch_deg[st.pitch]),
+                  quick);
     t.plausible = plausible(t.r.pose, s.max_tilt_deg);
   }
   std::stable_sort(trials.begin(), trials.end(), better);
+  // The finalists: the best start of each of the best candidates, so that one wrong place that
+  // many starts reach (a smooth forehead, a shoulder) cannot take every place. Each is refined
+  // and must then be face-like, a nose at its tip included: the mean face registered onto a
+  // face whose nose it missed can cover as much of the surface as the right registration.
   IcpSettings final_icp = icp;
   final_icp.tolerance_start_mm = std::min(icp.tolerance_start_mm, 3.0 * icp.tolerance_end_mm);
+  const double min_protrusion = std::max(0.5 * s.min_nose_protrusion_mm,
+                                         s.min_nose_protrusion_mm - 0.5 * quality.depth_step_mm);
+  std::vector<int> taken;
   Trial best;
-  for (int i = 0; i < std::min<int>(s.finalists, static_cast<int>(trials.size())); ++i) {
-    if (!trials[static_cast<std::size_t>(i)].plausible) break;
-    Trial t = trials[static_cast<std::size_t>(i)];
+  double best_protrusion = 0;
+  bool best_face_like = false;
+  for (const Trial& quick_trial : trials) {
+    if (static_cast<int>(taken.size()) >= s.finalists || !quick_trial.plausible) break;
+    if (std::find(taken.begin(), taken.end(), quick_trial.candidate) != taken.end()) continue;
+    taken.push_back(quick_trial.candidate);
+    Trial t = quick_trial;
     t.r = run_icp(fine.points, fine.normals, step, t.r.pose, final_icp);
     t.plausible = plausible(t.r.pose, s.max_tilt_deg);
-    if (best.candidate < 0 || better(t, best)) best = std::move(t);
+    const double protrusion = t.plausible ? located_protrusion(scan, t.r.pose.inverse()) : 0.0;
+    const bool face_like =
+        t.plausible && t.r.inlier_fraction >= s.min_inlier_fraction && protrusion >= min_protrusion;
+    // The first face-like finalist in the search's order wins: the refined fits of different
+    // places do not compare (a shoulder under the mean face can cover as much of it as the face
+    // after refinement, measured 0.84 against 0.83 on a depth camera's capture).
+    if (best.candidate < 0 || (face_like && !best_face_like)) {
+      best = std::move(t);
+      best_protrusion = protrusion;
+      best_face_like = face_like;
+    }
+    if (best_face_like) break;
   }
   const std::string what = std::to_string(n_candidates) + " nose candidates, " +
                            std::to_string(trials.size()) +
@@ -174,12 +217,9 @@ FaceLocation locate_face(const Scan& scan, const ScanQuality& quality,
         "no face-like surface: " + what + " (need " + fixed(s.min_inlier_fraction, 2) + ")";
     return out;
   }
-  const double protrusion = located_protrusion(scan, best.r.pose.inverse());
-  const double min_protrusion = std::max(0.5 * s.min_nose_protrusion_mm,
-                                         s.min_nose_protrusion_mm - 0.5 * quality.depth_step_mm);
-  if (protrusion < min_protrusion) {
+  if (!best_face_like) {
     out.reason =
-        "no face-like surface: the located nose tip stands " + fixed(protrusion, 1) +
+        "no face-like surface: the located nose tip stands " + fixed(best_protrusion, 1) +
         " mm out of the surface 25-40 mm around it (a nose: >= " + fixed(min_protrusion, 1) +
         " mm); " + what;
     return out;

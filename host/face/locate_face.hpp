@@ -10,6 +10,7 @@
 // viewer), as our scans and depth cameras' camera frames are (docs/formats.md).
 #pragma once
 
+#include <array>
 #include <string>
 #include <vector>
 
@@ -36,11 +37,26 @@ struct NoseSearchSettings {
   // Candidates further than this behind the capture's front (its nearest points) are the room,
   // not the subject: a nose lies within a head's depth (~200 mm) of the nearest point.
   float max_behind_front_mm = 150.0f;
+  // A nose lies below the top of its head by at most max_below_top_mm: the highest surface
+  // point within head_window_mm across and head_depth_mm in depth of a candidate. Measured on
+  // the built-in head scenes, sfm3448 faces: true tips 180-245 mm (hair, heads pitched down by
+  // 40 deg), the shoulders that pass the nose tests 295-345 mm. Candidates further below come
+  // last (far_below_top), not never: a tall hat or a hand raised above the head is no shoulder.
+  float max_below_top_mm = 265.0f;
+  float head_window_mm = 80.0f, head_depth_mm = 120.0f;
+  // The peaks are also sought along directions pitched by these angles (deg, < 0 looking down):
+  // a whole head looking down by 35-40 deg shows its nose ridge nearer the sensor than its tip.
+  // At most max_pitched_candidates of each join, those further than suppression_mm from the
+  // others.
+  std::array<float, 2> view_pitch_deg{-35.0f, 35.0f};  // 0 turns a direction off
+  int max_pitched_candidates = 2;
 };
 
 struct NoseCandidatePoint {
   Eigen::Vector3f position = Eigen::Vector3f::Zero();
   float protrusion_mm = 0;
+  float view_pitch_deg = 0;    // the direction it stands out along (0: the view direction)
+  bool far_below_top = false;  // more than max_below_top_mm below the top of its surface
 };
 
 // The candidates, most protruding first; the point nearest the viewer (largest z) that is not a
@@ -65,12 +81,15 @@ struct LocateFaceSettings {
   // looks up). Frontal to ~40 deg off, which the registration's basin (~15-20 deg) covers.
   std::vector<float> start_yaw_deg{-30.0f, 0.0f, 30.0f};
   std::vector<float> start_pitch_deg{-45.0f, -20.0f, 0.0f, 20.0f, 45.0f};
-  int max_candidates = 5;       // nose candidates registered, most protruding first
+  int max_candidates = 5;  // candidates along the view direction registered, most protruding first
+  // (every pitched one is: nose.max_pitched_candidates bounds them); a pitched candidate is
+  // registered only from the start pitches within this of its direction.
+  float pitched_start_window_deg = 30.0f;
   float search_grid_mm = 3.0f;  // the scan resampled to this grid (at least its spacing)
   int search_points = 150;      // reference points in the search (every k-th)
-  int search_iterations = 6;    // per start; then the best `finalists` go on ...
-  int finalists = 3;
-  int final_points = 600;                        // ... with this many points
+  int search_iterations = 6;    // per start; then the best start of each of the best
+  int finalists = 4;            // `finalists` candidates goes on ...
+  int final_points = 600;       // ... with this many points
   IcpSettings icp = locate_face_icp_settings();  // the schedule of every start
   // Face-like: at least this share of the mean face's points on the scan (correct frames on
   // laser and depth-camera faces: 0.85-1.0; wrong ones on pitched faces 0.6-0.8; a plane or a

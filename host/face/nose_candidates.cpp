@@ -51,19 +51,11 @@ float median_of(std::vector<float>& v) {
   return *mid;
 }
 
-}  // namespace
-
-std::vector<NoseCandidatePoint> nose_tip_candidates(const Scan& scan, const ScanQuality& quality,
-                                                    const NoseSearchSettings& s) {
-  std::vector<NoseCandidatePoint> out;
-  if (scan.points.empty()) return out;
-  const float voxel = std::max(s.voxel_mm, static_cast<float>(quality.spacing_mm));
-  Scan grid_scan;
-  grid_scan.points = scan.points;
-  const Scan coarse = resample_uniform(grid_scan, voxel);
-  const std::vector<Eigen::Vector3f>& p = coarse.points;
+// The candidates seen along one view direction: `p` is the coarse scan turned so that the
+// direction is +z, `position`s come back in that turned frame.
+std::vector<NoseCandidatePoint> candidates_along(const std::vector<Eigen::Vector3f>& p, float step,
+                                                 const NoseSearchSettings& s) {
   const XyGrid grid(p, 5.0f);
-  const float step = static_cast<float>(quality.depth_step_mm);
   std::vector<NoseCandidatePoint> all;
   std::vector<std::vector<float>> sector(8);
   for (std::uint32_t i = 0; i < p.size(); ++i) {
@@ -98,6 +90,30 @@ std::vector<NoseCandidatePoint> nose_tip_candidates(const Scan& scan, const Scan
     if (protrusion + 0.5f * step < s.min_protrusion_mm) continue;
     all.push_back({c, protrusion});
   }
+  std::stable_sort(all.begin(), all.end(),
+                   [](const auto& a, const auto& b) { return a.protrusion_mm > b.protrusion_mm; });
+  return all;
+}
+
+Eigen::Matrix3f pitched_view(float pitch_deg) {
+  // Turns the scan so that the direction a face pitched by `pitch_deg` looks along becomes +z
+  // (a face looking down, pitch < 0, looks along (0, sin(pitch), cos(pitch))).
+  return Eigen::AngleAxisf(pitch_deg * 3.14159265f / 180.0f, Eigen::Vector3f::UnitX())
+      .toRotationMatrix();
+}
+
+}  // namespace
+
+std::vector<NoseCandidatePoint> nose_tip_candidates(const Scan& scan, const ScanQuality& quality,
+                                                    const NoseSearchSettings& s) {
+  std::vector<NoseCandidatePoint> out;
+  if (scan.points.empty()) return out;
+  const float voxel = std::max(s.voxel_mm, static_cast<float>(quality.spacing_mm));
+  Scan grid_scan;
+  grid_scan.points = scan.points;
+  const Scan coarse = resample_uniform(grid_scan, voxel);
+  const std::vector<Eigen::Vector3f>& p = coarse.points;
+  const float step = static_cast<float>(quality.depth_step_mm);
   // A depth camera's subject is nearer than the room behind it: peaks far behind the nearest
   // point of the capture (chairs, doors, a wall's fixtures) are no nose. The front is the 99.5th
   // percentile of depth, so that a few spikes do not set it.
@@ -107,25 +123,39 @@ std::vector<NoseCandidatePoint> nose_tip_candidates(const Scan& scan, const Scan
   const auto front_it = zs.begin() + static_cast<std::ptrdiff_t>(0.995 * (zs.size() - 1));
   std::nth_element(zs.begin(), front_it, zs.end());
   const float front = *front_it;
-  all.erase(std::remove_if(all.begin(), all.end(),
-                           [&](const NoseCandidatePoint& c) {
-                             return c.position.z() < front - s.max_behind_front_mm;
-                           }),
-            all.end());
-  std::stable_sort(all.begin(), all.end(),
-                   [](const auto& a, const auto& b) { return a.protrusion_mm > b.protrusion_mm; });
   const auto add = [&](const NoseCandidatePoint& c) {
     for (const NoseCandidatePoint& o : out) {
-      if ((o.position - c.position).norm() < s.suppression_mm) return;
+      if ((o.position - c.position).norm() < s.suppression_mm) return false;
     }
     out.push_back(c);
+    return true;
   };
-  for (const NoseCandidatePoint& c : all) {
+  // A nose lies near the top of its head, a shoulder or a chest far below it: how far the
+  // highest point of the surface above a candidate (within head_window_mm across and
+  // head_depth_mm in depth) is above it (scans are upright, +y up).
+  const auto below_top = [&](const Eigen::Vector3f& c) {
+    float top = c.y();
+    for (const Eigen::Vector3f& q : p) {
+      if (std::abs(q.x() - c.x()) <= s.head_window_mm && q.z() >= c.z() - s.head_depth_mm &&
+          q.z() <= c.z() + s.head_depth_mm) {
+        top = std::max(top, q.y());
+      }
+    }
+    return top - c.y();
+  };
+  const auto in_front = [&](NoseCandidatePoint& c) {
+    c.far_below_top = below_top(c.position) > s.max_below_top_mm;
+    return c.position.z() >= front - s.max_behind_front_mm;
+  };
+
+  // Along the view direction: the most protruding peaks ...
+  for (NoseCandidatePoint c : candidates_along(p, step, s)) {
     if (static_cast<int>(out.size()) >= s.max_candidates) break;
-    add(c);
+    if (in_front(c)) add(c);
   }
-  // The point nearest the viewer that is no lone spike (>= 5 neighbours within 10 mm) joins
-  // the candidates even where its ring test failed (a nose in a hole-ridden capture).
+  // ... and the point nearest the viewer that is no lone spike (>= 5 neighbours within 10 mm),
+  // which joins the candidates even where its ring test failed (a nose in a hole-ridden capture).
+  const XyGrid grid(p, 5.0f);
   int best = -1;
   for (std::uint32_t i = 0; i < p.size(); ++i) {
     if (best >= 0 && p[i].z() <= p[static_cast<std::size_t>(best)].z()) continue;
@@ -135,7 +165,28 @@ std::vector<NoseCandidatePoint> nose_tip_candidates(const Scan& scan, const Scan
     });
     if (near >= 5) best = static_cast<int>(i);
   }
-  if (best >= 0) add({p[static_cast<std::size_t>(best)], 0.0f});
+  if (best >= 0) {
+    NoseCandidatePoint nearest{p[static_cast<std::size_t>(best)], 0.0f};
+    in_front(nearest);
+    add(nearest);
+  }
+
+  // Along pitched directions: a whole head looking down shows its nose ridge, not its tip,
+  // nearest the sensor, so that the tip is no peak along the view direction; along the face's
+  // own direction it is again. The peaks found there that no earlier candidate covers join.
+  for (const float pitch : s.view_pitch_deg) {
+    if (pitch == 0.0f) continue;
+    const Eigen::Matrix3f turn = pitched_view(pitch);
+    std::vector<Eigen::Vector3f> turned(p.size());
+    for (std::size_t i = 0; i < p.size(); ++i) turned[i] = turn * p[i];
+    int added = 0;
+    for (NoseCandidatePoint c : candidates_along(turned, step, s)) {
+      if (added >= s.max_pitched_candidates) break;
+      c.position = turn.transpose() * c.position;
+      c.view_pitch_deg = pitch;
+      if (in_front(c) && add(c)) ++added;
+    }
+  }
   return out;
 }
 

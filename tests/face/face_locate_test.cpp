@@ -49,7 +49,8 @@ TEST(FaceLocate, FrontalCaptureCandidatesAndFrame) {
     const std::vector<NoseCandidatePoint> candidates = nose_tip_candidates(c.scan, q);
     ASSERT_FALSE(candidates.empty());
     const NoseSearchSettings ns;
-    EXPECT_LE(candidates.size(), static_cast<std::size_t>(ns.max_candidates + 1));
+    EXPECT_LE(candidates.size(), static_cast<std::size_t>(ns.max_candidates + 1) +
+                                     ns.view_pitch_deg.size() * ns.max_pitched_candidates);
     for (std::size_t i = 1; i < candidates.size(); ++i) {
       for (std::size_t j = 0; j < i; ++j) {  // non-maximum suppression
         EXPECT_GE((candidates[i].position - candidates[j].position).norm(), ns.suppression_mm);
@@ -178,17 +179,17 @@ TEST(FaceLocate, TurnedCapturesAreFoundInTheTurnedFrame) {
 }
 
 // Yaw +25, pitch -35 (looking down and to its left) for subjects 2 and 6: looking down brings
-// the brow forward of the nose tip, and no nose candidate lies near the tip (nearest 38.0 and
-// 80.5 mm). At dd9d741 the multi-start ICP settled on the face shifted along itself, 0.87 /
-// 0.84 of the mean face within 4 mm, and locate_face reported it found (confidence 0.77 /
-// 0.71) with the true tip 44.1 / 57.4 mm from the origin. Since 4402b2f (min_inlier_fraction
-// 0.7 and the located tip's protrusion) it reports no face instead; prepare_face then relies on
-// the detectors. A wrong frame marked found must not come back.
-TEST(FaceLocate, TurnedDownAndLeftIsNeverFoundAtTheWrongPlace) {
+// the brow forward of the nose tip, and along the view direction no nose candidate lies near
+// the tip (nearest 38.0 and 80.5 mm). At dd9d741 the multi-start ICP settled on the face shifted
+// along itself (0.87 / 0.84 of the mean face within 4 mm) and reported it found, the true tip
+// 44.1 / 57.4 mm from the origin; later the nose test refused it. The candidates sought along
+// pitched directions hold the tip: measured found, 0.30 / 0.26 deg from the turned frontal
+// frame, the tip 2.2 / 2.1 mm from the origin.
+TEST(FaceLocate, TurnedDownAndLeftIsFoundInTheRightPlace) {
   for (const int subject : {2, 6}) {
     SCOPED_TRACE(subject);
     const TurnedLocation t = locate_turned(subject, 25.0f, -35.0f);
-    if (!t.loc.found) continue;  // refusing is acceptable, a wrong frame is not
+    ASSERT_TRUE(t.loc.found) << t.loc.reason;
     EXPECT_LT(t.tip_mm, 6.0);
     EXPECT_LT(t.deg_vs_frontal, 10.0);
   }
@@ -206,11 +207,24 @@ TEST(FaceLocate, Kinect2HeadCapturesAreLocatedAndCut) {
     const Eigen::Vector3d tip = acq::truth(c, "nose_tip");
     const ScanQuality q = measure_scan(c.scan);
     EXPECT_NEAR(q.depth_step_mm, 4.0, 1e-6);
+    // The nose is near the top of the head, the shoulders are far below it: candidates there
+    // come last.
+    int body = 0;
+    for (const NoseCandidatePoint& k : nose_tip_candidates(c.scan, q)) {
+      if ((k.position.cast<double>() - tip).norm() < 10.0) {
+        EXPECT_FALSE(k.far_below_top);
+      }
+      if (k.position.y() < tip.y() - 200.0) {
+        EXPECT_TRUE(k.far_below_top) << k.position.transpose();
+        ++body;
+      }
+    }
     const FaceLocation loc = locate_face(c.scan, q);
     ASSERT_TRUE(loc.found) << loc.reason;
     EXPECT_LT((loc.to_canonical * tip).norm(), 6.0);
     EXPECT_LT(acq::angle_between(loc.to_canonical, acq::truth_frame(c)), 8.0);
     const Scan cut = cut_face_region(c.scan, loc, {});
+    std::printf("[ locate   ] kinect2 subject %d: %d candidates on the body\n", subject, body);
     std::printf("[ locate   ] kinect2 subject %d: tip %.2f mm, %.2f deg, region %zu of %zu\n",
                 subject, (loc.to_canonical * tip).norm(),
                 acq::angle_between(loc.to_canonical, acq::truth_frame(c)), cut.points.size(),
@@ -229,6 +243,66 @@ TEST(FaceLocate, Kinect2HeadCapturesAreLocatedAndCut) {
       EXPECT_EQ(cut_face_region(one, loc, {}).points.size(), 1u) << name;
     }
   }
+}
+
+// Whole heads (ears, neck, shoulders) looking down and up by 35-40 deg (gavabdb-head abajo,
+// arriba): looking down, the nose ridge is nearer the sensor than the tip, and only the
+// candidates sought along pitched directions come near it. Measured: the nearest candidate
+// 1.8-5.2 mm from the tip (21.0 mm for subject 4 looking down, within the registration's
+// reach), the tip 1.9-4.5 mm from the origin, the frame 0.2-4.9 deg from the truth.
+TEST(FaceLocate, WholeHeadsPitchedDownAndUpAreLocated) {
+  for (const char* category : {"abajo", "arriba"}) {
+    for (const int subject : kFrontalSubjects) {
+      SCOPED_TRACE(::testing::Message() << category << " subject " << subject);
+      const synth::Capture& c = acq::depth_capture(subject, category, "gavabdb-head");
+      const Eigen::Vector3d tip = acq::truth(c, "nose_tip");
+      const ScanQuality q = measure_scan(c.scan);
+      const std::vector<NoseCandidatePoint> candidates = nose_tip_candidates(c.scan, q);
+      const double nearest = nearest_candidate_mm(candidates, tip);
+      const FaceLocation loc = locate_face(c.scan, q);
+      const double tip_mm = (loc.to_canonical * tip).norm();
+      const double deg = acq::angle_between(loc.to_canonical, acq::truth_frame(c));
+      std::printf(
+          "[ locate   ] gavabdb-head %s subject %d: %zu candidates, nearest %.1f mm; found %d, "
+          "inliers %.3f, tip %.2f mm, frame %.2f deg from the truth\n",
+          category, subject, candidates.size(), nearest, loc.found, loc.inlier_fraction, tip_mm,
+          deg);
+      EXPECT_LT(nearest, 25.0);
+      ASSERT_TRUE(loc.found) << loc.reason;
+      EXPECT_LT(tip_mm, 6.0);
+      EXPECT_LT(deg, 8.0);
+    }
+  }
+}
+
+// Two copies of one face capture, one 300 mm below the other (a stand-in for a shoulder that
+// passes the nose tests, as sfm3448 heads' shoulders did on depth-camera captures: 295-345 mm
+// below the top of the head). The lower copy's candidates lie far below the top of the surface
+// and come last; the upper face is the one located, though both fit the mean face alike.
+TEST(FaceLocate, OfTwoFacesOneAboveTheOtherTheUpperIsLocated) {
+  const synth::Capture& c = acq::depth_capture(4, "frontal1");
+  const Eigen::Vector3d tip = acq::truth(c, "nose_tip");
+  Eigen::Isometry3d down = Eigen::Isometry3d::Identity();
+  down.translation() = Eigen::Vector3d(0.0, -300.0, 0.0);
+  const Scan lower = acq::moved(c.scan, down);
+  Scan two;
+  two.points = c.scan.points;
+  two.points.insert(two.points.end(), lower.points.begin(), lower.points.end());
+  if (c.scan.has_normals()) {
+    two.normals = c.scan.normals;
+    two.normals.insert(two.normals.end(), lower.normals.begin(), lower.normals.end());
+  }
+  const ScanQuality q = measure_scan(two);
+  const std::vector<NoseCandidatePoint> candidates = nose_tip_candidates(two, q);
+  const Eigen::Vector3d lower_tip = down * tip;
+  EXPECT_LT(nearest_candidate_mm(candidates, tip), 10.0);
+  EXPECT_LT(nearest_candidate_mm(candidates, lower_tip), 10.0);
+  for (const NoseCandidatePoint& k : candidates) {
+    EXPECT_EQ(k.far_below_top, k.position.y() < tip.y() - 150.0) << k.position.transpose();
+  }
+  const FaceLocation loc = locate_face(two, q);
+  ASSERT_TRUE(loc.found) << loc.reason;
+  EXPECT_LT((loc.to_canonical * tip).norm(), 6.0);
 }
 
 // Nothing to register: no candidate at all, or a sphere too flat for the mean face (r 150 mm:
