@@ -106,4 +106,9 @@ Eigen::Isometry3d refine_frame_by_symmetry(const std::vector<SurfaceSample>& fin
 bool symmetry_fallback(const std::vector<SurfaceSample>& fine, const Eigen::Vector3d& forward,
                        const LandmarkSettings& s, LandmarkResult& r, std::string& why);
 
+// A frame without eye corners of its own (the symmetry fallback's, the located mean face's):
+// the inner eye corners are placeholders at fixed canonical coordinates (mm; an adult's inner
+// canthi ~33 mm apart, 30 mm above and 30 mm behind the nose tip), marked not found.
+void place_eye_placeholders(LandmarkResult& r);
+
 }  // namespace mpuface::landmarks_detail

@@ -31,7 +31,8 @@ struct FaceSettings {
   std::size_t min_points = 1000;  // fewer: rejected ("too few points")
   float min_extent_mm = 50.0f;    // the largest bounding-box side of a face scan must lie
   float max_extent_mm = 3000.0f;  // between these (catches metres, or a room)
-  // Follow the measured spacing, depth step and noise of each scan (adapt_face_settings).
+  // Follow the measured spacing, depth step and noise of each scan (adapt_face_settings, which
+  // returns settings with this off: they are the scan's own, and adapting them again keeps them).
   bool adapt_to_scan = true;
   // Find the face first (locate_face.hpp): cut the scan to the face's region, and give a frame
   // where the landmark detector finds none.

@@ -83,12 +83,16 @@ void fallback_frame(const Eigen::Vector3d& nose, const Eigen::Vector3d& up,
   r.to_canonical.setIdentity();
   r.to_canonical.linear() = rot;
   r.to_canonical.translation() = -(rot * nose);
+  place_eye_placeholders(r);
+}
+
+}  // namespace
+
+void place_eye_placeholders(LandmarkResult& r) {
   const Eigen::Isometry3d back = r.to_canonical.inverse();
   r.right_eye_inner = {back * Eigen::Vector3d(-16.5, 30, -30), 0, false};
   r.left_eye_inner = {back * Eigen::Vector3d(16.5, 30, -30), 0, false};
 }
-
-}  // namespace
 
 bool symmetry_fallback(const std::vector<SurfaceSample>& fine, const Eigen::Vector3d& forward,
                        const LandmarkSettings& s, LandmarkResult& r, std::string& why) {

@@ -215,8 +215,7 @@ void confirm_or_replace_frame(LandmarkResult& lm, const FaceLocation& location,
   best.lm.to_canonical = location.to_canonical;
   const Eigen::Isometry3d back = location.to_canonical.inverse();
   best.lm.nose_tip = {back.translation(), location.confidence, true};
-  best.lm.right_eye_inner = {back * Eigen::Vector3d(-16.5, 30, -30), 0, false};
-  best.lm.left_eye_inner = {back * Eigen::Vector3d(16.5, 30, -30), 0, false};
+  landmarks_detail::place_eye_placeholders(best.lm);
   best.lm.confidence = location.confidence;
   best.f = refine_frame_to_reference(clean, location.to_canonical, s);
   apply_refinement(best);

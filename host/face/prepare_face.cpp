@@ -66,7 +66,7 @@ PreparedFace prepare_face(const Scan& raw, const std::string& source_name,
   check_face_sized(raw, source_name, given);
   out.quality = measure_scan(raw);
   const FaceSettings settings =
-      given.adapt_to_scan ? adapt_face_settings(given, out.quality) : given;
+      adapt_face_settings(given, out.quality);  // kept as given where adapt_to_scan is off
   // The face first: a depth camera sees hair, neck, shoulders and the room too.
   const Scan* face = &raw;
   Scan region;

@@ -76,7 +76,11 @@ ScanQuality measure_scan(const Scan& scan) {
 }
 
 FaceSettings adapt_face_settings(const FaceSettings& in, const ScanQuality& q) {
+  // Settings already adapted (or told not to adapt) stay: adapting is not repeated, so that the
+  // limits lowered by a depth step are lowered once.
+  if (!in.adapt_to_scan) return in;
   FaceSettings s = in;
+  s.adapt_to_scan = false;
   const float spacing = static_cast<float>(q.spacing_mm);
   const float noise = static_cast<float>(q.noise_mm);
   const float step = static_cast<float>(q.depth_step_mm);

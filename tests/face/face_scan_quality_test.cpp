@@ -240,5 +240,24 @@ TEST(FaceAdaptSettings, NeverLowersBelowTheGivenSettings) {
   }
 }
 
+// Adapting is done once: the adapted settings say so, and adapting them again (to any scan)
+// keeps them, so that the limits lowered by a depth step (the fallback's protrusion) are not
+// lowered twice. Settings told not to adapt are kept as they are.
+TEST(FaceAdaptSettings, AdaptingTwiceIsAdaptingOnce) {
+  const FaceSettings defaults;
+  const FaceSettings once = adapt_face_settings(defaults, quality_of(2.3, 1.0, 4.0));
+  EXPECT_FALSE(once.adapt_to_scan);
+  EXPECT_LT(once.landmarks.fallback_min_protrusion_mm,
+            defaults.landmarks.fallback_min_protrusion_mm);
+  const FaceSettings twice = adapt_face_settings(once, quality_of(2.3, 1.0, 4.0));
+  expect_same_thresholds(twice, once);
+  EXPECT_EQ(twice.landmarks.fallback_min_protrusion_mm, once.landmarks.fallback_min_protrusion_mm);
+  expect_same_thresholds(adapt_face_settings(once, quality_of(3.0, 2.0, 8.0)), once);
+  FaceSettings fixed_settings;
+  fixed_settings.adapt_to_scan = false;
+  expect_same_thresholds(adapt_face_settings(fixed_settings, quality_of(2.3, 1.0, 4.0)),
+                         fixed_settings);
+}
+
 }  // namespace
 }  // namespace mpuface
