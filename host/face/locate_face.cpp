@@ -176,29 +176,53 @@ FaceLocation locate_face(const Scan& scan, const ScanQuality& quality,
   final_icp.tolerance_start_mm = std::min(icp.tolerance_start_mm, 3.0 * icp.tolerance_end_mm);
   const double min_protrusion = std::max(0.5 * s.min_nose_protrusion_mm,
                                          s.min_nose_protrusion_mm - 0.5 * quality.depth_step_mm);
-  std::vector<int> taken;
+  struct Finalist {
+    Trial t;
+    double protrusion = 0;
+    bool face_like = false;
+  };
+  std::vector<Finalist> finalists;
+  for (const Trial& quick_trial : trials) {
+    if (static_cast<int>(finalists.size()) >= s.finalists || !quick_trial.plausible) break;
+    if (std::any_of(finalists.begin(), finalists.end(),
+                    [&](const Finalist& f) { return f.t.candidate == quick_trial.candidate; })) {
+      continue;
+    }
+    // Refined, or as the search left it where that fits the fine points better: trimmed ICP
+    // lowers the residual of its inliers, not always their share (an unusual face slides off
+    // the mean face, measured 0.83 of it at the search's pose, 0.69 refined).
+    Finalist f{quick_trial};
+    IcpSettings evaluate_only = final_icp;
+    evaluate_only.max_iterations = 0;
+    const MatchResult as_found =
+        run_icp(fine.points, fine.normals, step, quick_trial.r.pose, evaluate_only);
+    f.t.r = run_icp(fine.points, fine.normals, step, quick_trial.r.pose, final_icp);
+    if (as_found.inlier_fraction > f.t.r.inlier_fraction) f.t.r = as_found;
+    f.t.plausible = plausible(f.t.r.pose, s.max_tilt_deg);
+    f.protrusion = f.t.plausible ? located_protrusion(scan, f.t.r.pose.inverse()) : 0.0;
+    f.face_like = f.t.plausible && f.t.r.inlier_fraction >= s.min_inlier_fraction &&
+                  f.protrusion >= min_protrusion;
+    finalists.push_back(std::move(f));
+  }
+  // The winner: the first face-like finalist in the search's order (which puts candidates near
+  // the top of their surface first), else the first. The refined fits of different places do
+  // not compare: a shoulder under the mean face can cover as much of it as the face (0.84
+  // against 0.83 measured on a depth camera's capture), the mean face slid down an unusual
+  // face onto its upper lip more than on its nose (0.84 against 0.81).
+  const Finalist* pick = finalists.empty() ? nullptr : &finalists.front();
+  for (const Finalist& f : finalists) {
+    if (f.face_like) {
+      pick = &f;
+      break;
+    }
+  }
   Trial best;
   double best_protrusion = 0;
   bool best_face_like = false;
-  for (const Trial& quick_trial : trials) {
-    if (static_cast<int>(taken.size()) >= s.finalists || !quick_trial.plausible) break;
-    if (std::find(taken.begin(), taken.end(), quick_trial.candidate) != taken.end()) continue;
-    taken.push_back(quick_trial.candidate);
-    Trial t = quick_trial;
-    t.r = run_icp(fine.points, fine.normals, step, t.r.pose, final_icp);
-    t.plausible = plausible(t.r.pose, s.max_tilt_deg);
-    const double protrusion = t.plausible ? located_protrusion(scan, t.r.pose.inverse()) : 0.0;
-    const bool face_like =
-        t.plausible && t.r.inlier_fraction >= s.min_inlier_fraction && protrusion >= min_protrusion;
-    // The first face-like finalist in the search's order wins: the refined fits of different
-    // places do not compare (a shoulder under the mean face can cover as much of it as the face
-    // after refinement, measured 0.84 against 0.83 on a depth camera's capture).
-    if (best.candidate < 0 || (face_like && !best_face_like)) {
-      best = std::move(t);
-      best_protrusion = protrusion;
-      best_face_like = face_like;
-    }
-    if (best_face_like) break;
+  if (pick) {
+    best = pick->t;
+    best_protrusion = pick->protrusion;
+    best_face_like = pick->face_like;
   }
   const std::string what = std::to_string(n_candidates) + " nose candidates, " +
                            std::to_string(trials.size()) +
