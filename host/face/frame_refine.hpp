@@ -66,6 +66,11 @@ struct FrameRefineSettings {
   // (14 built-in scans; 26.3 where the ICP found only 6 % inliers); one frame 21 deg off, 25.0.
   // 20 deg lies mid-gap, >= 6 deg from both sides; 25-30 would keep the 25.0 and 26.3 cases.
   double hk_max_rotation_deg = 20.0;
+  // Where the face was located, an HK frame over that limit still stays unless the best other
+  // frame fits the mean face (fit_mean_face) better by more than this share: on sfm3448 faces
+  // unlike the mean face, right HK frames measured 22-37 deg from it and the mean face's
+  // registrations slid 15-40 mm along them, fitting 0.04-0.12 better than the HK frames.
+  double hk_keep_margin = 0.15;
 };
 
 struct FrameRefinement {
@@ -106,7 +111,8 @@ void check_and_refine_frame(LandmarkResult& lm, const Scan& clean, const FaceSet
 
 // The same decision where the face was located (locate_face.hpp). An HK result is kept when the
 // mean face turns it by no more than s.hk_max_rotation_deg, or when the mean face fits the scan
-// from it (fit_mean_face) about as well as from the best other frame. The other frames: the
+// from it (fit_mean_face) within s.hk_keep_margin of the best other frame, or when the mean
+// face's refinement could not confirm that frame (too few inliers). The other frames: the
 // located one (method kReference; the eye corners are the mean face's, found = false) and the
 // symmetry fallback's, each refined against the mean face; the better fit wins. A scan the
 // detector found nothing on takes the better of the two.

@@ -136,6 +136,18 @@ TEST(FaceConfirmFrame, HkFrameTurned40DegIsReplaced) {
   confirm_or_replace_frame(kept, d.location, d.quality, d.clean, unchecked);
   EXPECT_EQ(kept.method, LandmarkMethod::kHk);
   EXPECT_TRUE(kept.to_canonical.matrix() == before);
+
+  // The margin decides between an HK frame over the limit and a better-fitting other frame: at
+  // the default (0.15) the turned frame fits too much worse and goes (above); with a margin no
+  // fit difference can exceed, it stays as it is, and the reason says why.
+  FrameRefineSettings lenient;
+  lenient.hk_keep_margin = 1.0;
+  LandmarkResult stays = d.hk;
+  stays.to_canonical = turned_about_origin(d.hk.to_canonical, 1, 40.0);
+  confirm_or_replace_frame(stays, d.location, d.quality, d.clean, d.settings, lenient);
+  EXPECT_EQ(stays.method, LandmarkMethod::kHk);
+  EXPECT_TRUE(stays.to_canonical.matrix() == before);
+  EXPECT_TRUE(confirm_mentions(stays.reason, ", kept: it fits ")) << stays.reason;
 }
 
 // A detector that found nothing takes the located frame (or the fallback where the mean face
