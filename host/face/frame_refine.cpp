@@ -236,8 +236,7 @@ void confirm_or_replace_frame(LandmarkResult& lm, const FaceLocation& location,
   // An HK frame the mean face fits about as well as the best offer stays: its landmarks are the
   // subject's own, the offers' the mean face's.
   // So does one whose best other frame the mean face's refinement could not confirm (too few
-  // inliers): measured on sfm3448 faces unlike the mean face, whose HK frames were 22-29 deg
-  // from it and right, and whose located frames were 15 mm off.
+  // inliers). Both guard faces unlike the mean face (hk_keep_margin in frame_refine.hpp).
   if (hk &&
       (hk_fit.inlier_fraction >= best.fit.inlier_fraction - s.hk_keep_margin || !best.f.accepted)) {
     lm.reason += (lm.reason.empty() ? "" : "; ") + why + ", kept: it fits " + fit_text(hk_fit) +
