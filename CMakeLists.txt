@@ -57,15 +57,22 @@ if(MPUFACE_FUZZ)
   return()
 endif()
 
-# The version reports carry: the project version and the commit the build was configured at.
-execute_process(COMMAND git describe --always --dirty WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
-                OUTPUT_VARIABLE MPUFACE_GIT_DESCRIBE OUTPUT_STRIP_TRAILING_WHITESPACE
-                ERROR_QUIET)
-if(NOT MPUFACE_GIT_DESCRIBE)
-  set(MPUFACE_GIT_DESCRIBE "unknown commit")
-endif()
+# The version reports carry: the project version and the commit the build is of, in a header
+# regenerated at every build (cmake/git_describe.cmake; written at configure time too, so that
+# it exists before the first build).
+set(MPUFACE_GIT_HEADER_DIR ${CMAKE_BINARY_DIR}/generated)
+set(MPUFACE_GIT_DESCRIBE_ARGS -DSRC=${CMAKE_SOURCE_DIR}
+                              -DOUT=${MPUFACE_GIT_HEADER_DIR}/mpuface_git_describe.h -P
+                              ${CMAKE_SOURCE_DIR}/cmake/git_describe.cmake)
+execute_process(COMMAND ${CMAKE_COMMAND} ${MPUFACE_GIT_DESCRIBE_ARGS})
+add_custom_target(mpuface_git_describe ALL COMMAND ${CMAKE_COMMAND} ${MPUFACE_GIT_DESCRIBE_ARGS}
+                  BYPRODUCTS ${MPUFACE_GIT_HEADER_DIR}/mpuface_git_describe.h VERBATIM)
 set_property(SOURCE host/eval/eval.cpp host/api/version.cpp APPEND PROPERTY COMPILE_DEFINITIONS
-             MPUFACE_VERSION="${PROJECT_VERSION}" MPUFACE_GIT_DESCRIBE="${MPUFACE_GIT_DESCRIBE}")
+             MPUFACE_VERSION="${PROJECT_VERSION}")
+foreach(target mpuface_eval mpuface_api)
+  add_dependencies(${target} mpuface_git_describe)
+  target_include_directories(${target} PRIVATE ${MPUFACE_GIT_HEADER_DIR})
+endforeach()
 
 # Every module, for the command line, the tests and the benchmarks.
 add_library(mpuface_all INTERFACE)

@@ -4,6 +4,8 @@
 // eval_inputs.hpp), and the metrics (metrics.hpp) per category and over all probes.
 #include "eval/eval.hpp"
 
+#include "mpuface_git_describe.h"  // MPUFACE_GIT_DESCRIBE, generated at build time
+
 #include <omp.h>
 
 #include <algorithm>
