@@ -216,14 +216,8 @@ FaceLocation locate_face(const Scan& scan, const ScanQuality& quality,
       break;
     }
   }
-  Trial best;
-  double best_protrusion = 0;
-  bool best_face_like = false;
-  if (pick) {
-    best = pick->t;
-    best_protrusion = pick->protrusion;
-    best_face_like = pick->face_like;
-  }
+  const Finalist chosen = pick ? *pick : Finalist{};  // none: candidate -1, not plausible
+  const Trial& best = chosen.t;
   const std::string what = std::to_string(n_candidates) + " nose candidates, " +
                            std::to_string(trials.size()) +
                            " starts; best: " + fixed(best.r.inlier_fraction, 2) +
@@ -241,9 +235,9 @@ FaceLocation locate_face(const Scan& scan, const ScanQuality& quality,
         "no face-like surface: " + what + " (need " + fixed(s.min_inlier_fraction, 2) + ")";
     return out;
   }
-  if (!best_face_like) {
+  if (!chosen.face_like) {
     out.reason =
-        "no face-like surface: the located nose tip stands " + fixed(best_protrusion, 1) +
+        "no face-like surface: the located nose tip stands " + fixed(chosen.protrusion, 1) +
         " mm out of the surface 25-40 mm around it (a nose: >= " + fixed(min_protrusion, 1) +
         " mm); " + what;
     return out;

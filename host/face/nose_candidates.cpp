@@ -123,13 +123,6 @@ std::vector<NoseCandidatePoint> nose_tip_candidates(const Scan& scan, const Scan
   const auto front_it = zs.begin() + static_cast<std::ptrdiff_t>(0.995 * (zs.size() - 1));
   std::nth_element(zs.begin(), front_it, zs.end());
   const float front = *front_it;
-  const auto add = [&](const NoseCandidatePoint& c) {
-    for (const NoseCandidatePoint& o : out) {
-      if ((o.position - c.position).norm() < s.suppression_mm) return false;
-    }
-    out.push_back(c);
-    return true;
-  };
   // A nose lies near the top of its head, a shoulder or a chest far below it: how far the
   // highest point of the surface above a candidate (within head_window_mm across and
   // head_depth_mm in depth) is above it (scans are upright, +y up).
@@ -143,13 +136,21 @@ std::vector<NoseCandidatePoint> nose_tip_candidates(const Scan& scan, const Scan
     }
     return top - c.y();
   };
-  const auto in_front = [&](NoseCandidatePoint& c) {
-    c.far_below_top = below_top(c.position) > s.max_below_top_mm;
+  const auto in_front = [&](const NoseCandidatePoint& c) {
     return c.position.z() >= front - s.max_behind_front_mm;
+  };
+  // Non-maximum suppression; a kept candidate is marked where it lies far below the top.
+  const auto add = [&](NoseCandidatePoint c) {
+    for (const NoseCandidatePoint& o : out) {
+      if ((o.position - c.position).norm() < s.suppression_mm) return false;
+    }
+    c.far_below_top = below_top(c.position) > s.max_below_top_mm;
+    out.push_back(c);
+    return true;
   };
 
   // Along the view direction: the most protruding peaks ...
-  for (NoseCandidatePoint c : candidates_along(p, step, s)) {
+  for (const NoseCandidatePoint& c : candidates_along(p, step, s)) {
     if (static_cast<int>(out.size()) >= s.max_candidates) break;
     if (in_front(c)) add(c);
   }
@@ -165,11 +166,7 @@ std::vector<NoseCandidatePoint> nose_tip_candidates(const Scan& scan, const Scan
     });
     if (near >= 5) best = static_cast<int>(i);
   }
-  if (best >= 0) {
-    NoseCandidatePoint nearest{p[static_cast<std::size_t>(best)], 0.0f};
-    in_front(nearest);
-    add(nearest);
-  }
+  if (best >= 0) add({p[static_cast<std::size_t>(best)], 0.0f});
 
   // Along pitched directions: a whole head looking down shows its nose ridge, not its tip,
   // nearest the sensor, so that the tip is no peak along the view direction; along the face's
