@@ -16,10 +16,10 @@
 //     (Ben Amor Sect. 4).
 // MPU_LANES = 1: a work-item samples one point at a time (GPUs); 4, 8 or 16: MPU_LANES
 // consecutive points at once in vector types (CPU SIMD; MPU_BLOCKS lane groups in flight). Probe
-// points and normals are planes of floats: x, y, z, nx, ny, nz, each `plane` long (padded by 64
-// past the last probe). Output record per pair: MPU_ICP_RECORD words (pose, iterations,
-// converged, inliers, sum d^2, sum |d|: the MPU_REC_* indices of mpu_abi.h), then `bins`
-// histogram counts.
+// points and normals are planes of floats: x, y, z, nx, ny, nz and the point's weight w (the
+// host's HeightWeighting), each `plane` long (padded by 64 past the last probe). Output record
+// per pair: MPU_ICP_RECORD words (pose, iterations, converged, inliers, sum d^2, sum |d|, sum w,
+// sum w d^2: the MPU_REC_* indices of mpu_abi.h), then `bins` histogram counts.
 #include "mpu_config.h"  // first: the -D defaults (MPU_ICP_WG, MPU_LANES, MPU_BLOCKS)
 
 #include "apron_sample.h"
@@ -48,8 +48,10 @@ typedef struct {
   __global const float* nx;
   __global const float* ny;
   __global const float* nz;
+  __global const float* w; /* the points' weights */
   int n;
   int probe_normal;
+  int weight_alignment; /* 1: J and r scaled by sqrt(w) in the normal equations */
 } MpuPair;
 
 #include "icp_passes.h"
@@ -92,8 +94,10 @@ __kernel __attribute__((reqd_work_group_size(MPU_ICP_WG, 1, 1))) void icp_batch(
   pr.nx = pr.z + plane;
   pr.ny = pr.nx + plane;
   pr.nz = pr.ny + plane;
+  pr.w = pr.nz + plane;
   pr.n = (int)range.y;
   pr.probe_normal = probe_normal;
+  pr.weight_alignment = prm.weight_alignment;
 
   for (int i = lid; i < 12; i += MPU_ICP_WG) pose[i] = pair_initial[pair * 12 + i];
   if (lid == 0) state[0] = 0, state[1] = 0, state[2] = 0;
@@ -103,6 +107,8 @@ __kernel __attribute__((reqd_work_group_size(MPU_ICP_WG, 1, 1))) void icp_batch(
     float m[12];
     for (int i = 0; i < 12; ++i) m[i] = pose[i];
     float acc[MPU_ICP_TERMS];
+    // Weighted once the tolerance schedule has ended (run_icp's rule): uniform over the group.
+    pr.weight_alignment = prm.weight_alignment && k + 1 >= schedule_iterations;
     cnt[lid] = mpu_normal_equations(&pr, m, tolerances[k], lid, acc);
     for (int t = 0; t < MPU_ICP_TERMS; ++t) red[t * MPU_ICP_WG + lid] = acc[t];
     barrier(CLK_LOCAL_MEM_FENCE);
@@ -134,12 +140,11 @@ __kernel __attribute__((reqd_work_group_size(MPU_ICP_WG, 1, 1))) void icp_batch(
   for (int i = 0; i < 12; ++i) m[i] = pose[i];
   for (int b = lid; b < bins; b += MPU_ICP_WG) hist[b] = 0;
   barrier(CLK_LOCAL_MEM_FENCE);
-  float sums[2];
+  float sums[4];
   cnt[lid] = mpu_deviations(&pr, m, tolerance_end, lid, bins, per_bin, hist, sums);
-  red[lid] = sums[0];
-  red[MPU_ICP_WG + lid] = sums[1];
+  for (int t = 0; t < 4; ++t) red[t * MPU_ICP_WG + lid] = sums[t];
   barrier(CLK_LOCAL_MEM_FENCE);
-  mpu_group_sum(red, cnt, 2, lid);
+  mpu_group_sum(red, cnt, 4, lid);
 
   __global uint* rec = out + (ulong)pair * (MPU_ICP_RECORD + bins);
   if (lid == 0) {
@@ -149,6 +154,8 @@ __kernel __attribute__((reqd_work_group_size(MPU_ICP_WG, 1, 1))) void icp_batch(
     rec[MPU_REC_INLIERS] = cnt[0];
     rec[MPU_REC_SUM_D2] = as_uint(red[0]);
     rec[MPU_REC_SUM_ABS] = as_uint(red[MPU_ICP_WG]);
+    rec[MPU_REC_SUM_W] = as_uint(red[2 * MPU_ICP_WG]);
+    rec[MPU_REC_SUM_WD2] = as_uint(red[3 * MPU_ICP_WG]);
   }
   for (int b = lid; b < bins; b += MPU_ICP_WG) rec[MPU_ICP_RECORD + b] = hist[b];
 }

@@ -1,7 +1,9 @@
 /* The two passes of icp_batch.cl over one work-item's share of a probe, at pose m (R row-major,
  * then t): the point-to-plane normal equations of an ICP step at tolerance `tol`, and the
- * deviation statistics of the final pose. Each returns the work-item's inlier count; its sums
- * are in a fixed order (points in order, then lanes pairwise), so runs repeat bit for bit.
+ * deviation statistics of the final pose (with the weighted sums sum w, sum w d^2 of the
+ * score). With pr->weight_alignment, J and r are scaled by sqrt(w) (weighted least squares).
+ * Each returns the work-item's inlier count; its sums are in a fixed order (points in order,
+ * then lanes pairwise), so runs repeat bit for bit.
  * The correspondence is adaptive_cpu.cpp's: a valid sample, n = grad f / |grad f| (or the rotated
  * probe normal) with |n| > 1e-6, r = f, and |f| <= T (Ben Amor's tolerance rejection). */
 #ifndef MPU_ICP_PASSES_H
@@ -50,6 +52,11 @@ MPU_HOT uint mpu_normal_equations(const MpuPair* pr, const float* m, const float
     j[3] = n[0];
     j[4] = n[1];
     j[5] = n[2];
+    if (pr->weight_alignment) {
+      const float sw = sqrt(pr->w[i]);
+      for (int u = 0; u < 6; ++u) j[u] *= sw;
+      f *= sw;
+    }
     int t = 0;
     for (int u = 0; u < 6; ++u) {
       for (int v = u; v < 6; ++v) acc[t++] += j[u] * j[v];
@@ -62,19 +69,24 @@ MPU_HOT uint mpu_normal_equations(const MpuPair* pr, const float* m, const float
 
 MPU_HOT uint mpu_deviations(const MpuPair* pr, const float* m, const float tol, const int lid,
                             const int bins, const float per_bin, __local uint* hist, float* sums) {
-  float sum_d2 = 0.0f, sum_abs = 0.0f;
+  float sum_d2 = 0.0f, sum_abs = 0.0f, sum_w = 0.0f, sum_wd2 = 0.0f;
   uint inliers = 0;
   for (int i = lid; i < pr->n; i += MPU_ICP_WG) {
     float p[3], n[3], f;
     if (!mpu_inlier(pr, m, tol, i, p, n, &f)) continue;
     const float d = fabs(f);
+    const float w = pr->w[i];
     ++inliers;
     sum_d2 += d * d;
     sum_abs += d;
+    sum_w += w;
+    sum_wd2 += w * d * d;
     atomic_inc(&hist[(int)fmin(d * per_bin, (float)(bins - 1))]);  // integer counts: order-free
   }
   sums[0] = sum_d2;
   sums[1] = sum_abs;
+  sums[2] = sum_w;
+  sums[3] = sum_wd2;
   return inliers;
 }
 
@@ -175,11 +187,15 @@ MPU_HOT uint mpu_normal_equations(const MpuPair* pr, const float* m, const float
       const MpuSamples s = mpu_interpolate_lanes(&pr->grid, &cell[b], &k[b]);
       mpu_correspond_lanes(pr, m, tol, base + b * MPU_LANES, &s, &o[b]);
       // J = [p x n, n] (see the one-point version), zero on rejected lanes.
-      const mpu_f j0 = select((mpu_f)(0.0f), o[b].py * o[b].nz - o[b].pz * o[b].ny, o[b].ok);
-      const mpu_f j1 = select((mpu_f)(0.0f), o[b].pz * o[b].nx - o[b].px * o[b].nz, o[b].ok);
-      const mpu_f j2 = select((mpu_f)(0.0f), o[b].px * o[b].ny - o[b].py * o[b].nx, o[b].ok);
-      const mpu_f j3 = o[b].nx, j4 = o[b].ny, j5 = o[b].nz;
-      const mpu_f f = o[b].f;
+      mpu_f j0 = select((mpu_f)(0.0f), o[b].py * o[b].nz - o[b].pz * o[b].ny, o[b].ok);
+      mpu_f j1 = select((mpu_f)(0.0f), o[b].pz * o[b].nx - o[b].px * o[b].nz, o[b].ok);
+      mpu_f j2 = select((mpu_f)(0.0f), o[b].px * o[b].ny - o[b].py * o[b].nx, o[b].ok);
+      mpu_f j3 = o[b].nx, j4 = o[b].ny, j5 = o[b].nz;
+      mpu_f f = o[b].f;
+      if (pr->weight_alignment) {  // uniform across the group
+        const mpu_f sw = sqrt(MPU_VLOAD(0, pr->w + base + b * MPU_LANES));
+        j0 *= sw, j1 *= sw, j2 *= sw, j3 *= sw, j4 *= sw, j5 *= sw, f *= sw;
+      }
 #define MPU_ADD3(t, u, v) a##t += MPU_FOLD(j##u, j##v);
 #define MPU_ADD2(t, u) a##t += MPU_FOLD(j##u, f);
       MPU_JTJ(MPU_ADD3)
@@ -197,12 +213,16 @@ MPU_HOT uint mpu_normal_equations(const MpuPair* pr, const float* m, const float
 MPU_HOT uint mpu_deviations(const MpuPair* pr, const float* m, const float tol, const int lid,
                             const int bins, const float per_bin, __local uint* hist, float* sums) {
   mpu_f sum_d2 = (mpu_f)(0.0f), sum_abs = (mpu_f)(0.0f);
+  mpu_f sum_w = (mpu_f)(0.0f), sum_wd2 = (mpu_f)(0.0f);
   mpu_i count = (mpu_i)(0);
   for (int base = lid * MPU_LANES; base < pr->n; base += MPU_ICP_WG * MPU_LANES) {
     const MpuLanes o = mpu_inlier_lanes(pr, m, tol, base);
     const mpu_f d = fabs(o.f);  // 0 on rejected lanes
+    const mpu_f w = select((mpu_f)(0.0f), MPU_VLOAD(0, pr->w + base), o.ok);
     sum_d2 += d * d;
     sum_abs += d;
+    sum_w += w;
+    sum_wd2 += w * d * d;
     count += o.ok & 1;
     const mpu_i bin = MPU_CONVERT_I(fmin(d * per_bin, (float)(bins - 1)));
 #define MPU_HIST_LANE(l, i) \
@@ -212,6 +232,8 @@ MPU_HOT uint mpu_deviations(const MpuPair* pr, const float* m, const float tol, 
   }
   sums[0] = MPU_HSUM(sum_d2);
   sums[1] = MPU_HSUM(sum_abs);
+  sums[2] = MPU_HSUM(sum_w);
+  sums[3] = MPU_HSUM(sum_wd2);
   return (uint)MPU_HSUM(count);
 }
 

@@ -38,6 +38,7 @@ typedef struct {
   float tolerance_end;         /* mm: the final tolerance of the statistics pass */
   mpu_i32 bins;                /* deviation histogram bins */
   float per_bin;               /* bins per mm */
+  mpu_i32 weight_alignment;    /* 1: the normal equations weight each point by its weight plane */
 } MpuIcpParams;
 
 /* Terms of the normal equations a work-item accumulates: 21 of J^T J (the upper triangle, row by
@@ -51,6 +52,8 @@ typedef struct {
 #define MPU_REC_INLIERS 14
 #define MPU_REC_SUM_D2 15  /* sum of squared deviations of the inliers (float bits) */
 #define MPU_REC_SUM_ABS 16 /* sum of absolute deviations of the inliers (float bits) */
-#define MPU_ICP_RECORD 17
+#define MPU_REC_SUM_W 17   /* sum of the inliers' weights (float bits) */
+#define MPU_REC_SUM_WD2 18 /* sum of the inliers' weighted squared deviations (float bits) */
+#define MPU_ICP_RECORD 19
 
 #endif

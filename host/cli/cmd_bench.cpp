@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "cli/commands.hpp"
+#include "cli/match_cli.hpp"
 #include "cli/progress.hpp"
 #include "eval/side_by_side.hpp"
 #include "mpuface/error.hpp"
@@ -82,6 +83,7 @@ void add_bench_command(CLI::App& app, const GlobalOptions& global, Handler& hand
                   "Basin trials per (angle, offset) cell")
       ->check(CLI::Range(1, 1000))
       ->capture_default_str();
+  add_weighting_option(cmd, o->run.side.icp.weighting);
   cmd->add_option("--iterations", o->run.side.icp.max_iterations, "ICP iterations at most")
       ->check(CLI::Range(1, 1000))
       ->capture_default_str();

@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "cli/commands.hpp"
+#include "cli/match_cli.hpp"
 #include "cli/progress.hpp"
 #include "eval/eval.hpp"
 #include "eval/report.hpp"
@@ -119,6 +120,7 @@ void add_eval_command(CLI::App& app, const GlobalOptions& global, Handler& handl
                   "kdtree-classic: spacing of its whole-face gallery scans (mm)")
       ->check(CLI::Range(0.5, 10.0))
       ->capture_default_str();
+  add_weighting_option(cmd, o->settings.icp.weighting);
   cmd->add_option("--iterations", o->settings.icp.max_iterations, "ICP iterations at most")
       ->check(CLI::Range(1, 1000))
       ->capture_default_str();

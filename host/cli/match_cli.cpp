@@ -16,8 +16,18 @@ void add_match_cli_options(CLI::App* cmd, MatchCliOptions& o) {
                               "gradient (the template's) or probe (the paper's) [default: ") +
                       normal_name(IcpSettings{}.normal) + "]")
       ->check(CLI::IsMember({"gradient", "probe"}));
+  add_weighting_option(cmd, o.weighting);
   cmd->add_flag("--json", o.json, "Machine-readable output");
   add_scan_read_options(cmd, o.read);
+}
+
+void add_weighting_option(CLI::App* cmd, HeightWeighting& w) {
+  cmd->add_option_function<std::string>(
+         "--weighting", [&w](const std::string& name) { w = weighting_from_name(name, w); },
+         std::string("Height weighting of the probe points (adaptive, kdtree, embree matchers): "
+                     "off, score (the score only) or full (score and alignment) [default: ") +
+             weighting_name(HeightWeighting{}) + "]")
+      ->check(CLI::IsMember({"off", "score", "full"}));
 }
 
 const char* normal_name(CorrespondenceNormal n) {
@@ -28,6 +38,7 @@ IcpSettings icp_settings(const MatchCliOptions& o) {
   IcpSettings s;
   if (o.normal == "gradient") s.normal = CorrespondenceNormal::kSdfGradient;
   if (o.normal == "probe") s.normal = CorrespondenceNormal::kProbeNormal;
+  s.weighting = o.weighting;
   return s;
 }
 
@@ -78,6 +89,9 @@ nlohmann::json result_json(const MatchResult& r, const IcpSettings& icp) {
           {"histogram", r.histogram},
           {"histogram_max_mm", icp.histogram_max_mm},
           {"tolerance_mm", icp.tolerance_end_mm},
+          {"weighting", weighting_name(icp.weighting)},
+          {"weighted_fraction", r.weighted_fraction},
+          {"weighted_mse_mm2", r.weighted_mse_mm2},
           {"score", r.score}};
 }
 

@@ -28,6 +28,7 @@ using Clock = std::chrono::steady_clock;
 struct MatchCliOptions {
   std::string matcher = "adaptive";  // make_matcher name
   std::string normal;                // "gradient" | "probe"; empty = IcpSettings' default
+  HeightWeighting weighting;         // --weighting
   bool json = false;
   ScanOptionsCli read;  // how the scans are read
 };
@@ -35,6 +36,8 @@ struct MatchCliOptions {
 // --matcher, --normal, --json and the scan-reading options (add_scan_read_options).
 void add_match_cli_options(CLI::App* cmd, MatchCliOptions& o);
 IcpSettings icp_settings(const MatchCliOptions& o);
+// --weighting off|score|full: the matchers' height weighting (registration/icp.hpp), into `w`.
+void add_weighting_option(CLI::App* cmd, HeightWeighting& w);
 const char* normal_name(CorrespondenceNormal n);
 // make_matcher(o.matcher) on the global --device.
 std::unique_ptr<Matcher> make_cli_matcher(const MatchCliOptions& o, const GlobalOptions& global);

@@ -214,6 +214,7 @@ EvalReport run_eval(const EvalSettings& s, const EvalProgress& progress) {
   r.started_utc = utc_now();
   r.version = std::string("mpuface ") + MPUFACE_VERSION + " (" + MPUFACE_GIT_DESCRIBE + ")";
   r.threads = s.threads > 0 ? s.threads : omp_get_max_threads();
+  r.weighting = weighting_name(s.icp.weighting);
   read_dataset_json(s.dataset, r);
   const Protocol protocol =
       make_protocol(s.dataset, s.gallery_category, s.probe_categories, s.use_manifest_roles);

@@ -99,6 +99,7 @@ struct EvalReport {
   std::string started_utc;
   std::string device;
   int threads = 0;
+  std::string weighting;                      // the matchers' height weighting (weighting_name)
   std::vector<std::string> gallery_subjects;  // enrolled, column order
   std::vector<std::string> failed_to_enroll;  // "path: reason"
   std::size_t gallery_scans = 0;              // attempted

@@ -86,6 +86,7 @@ std::string report_json(const EvalReport& report) {
                     {"started_utc", report.started_utc},
                     {"device", report.device},
                     {"threads", report.threads},
+                    {"weighting", report.weighting},
                     {"gallery",
                      {{"scans", report.gallery_scans},
                       {"subjects", report.gallery_subjects.size()},

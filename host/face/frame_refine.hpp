@@ -36,6 +36,7 @@ inline IcpSettings frame_refine_icp_settings() {
   s.tolerance_end_mm = 2.0;
   s.schedule_iterations = 12;
   s.max_iterations = 40;
+  s.weighting = {false, false};  // every point of the crop counts alike against the mean face
   return s;
 }
 

@@ -71,6 +71,7 @@ inline IcpSettings locate_face_icp_settings() {
   s.schedule_iterations = 10;
   s.max_iterations = 20;
   s.normal = CorrespondenceNormal::kProbeNormal;
+  s.weighting = {false, false};  // a search in the scan's frame: no canonical heights
   return s;
 }
 

@@ -23,8 +23,9 @@ namespace {
 
 constexpr std::size_t kRecord = MPU_ICP_RECORD;  // words before the histogram (mpu_abi.h)
 // The kernel argument is the struct itself: its layout must be the OpenCL compiler's.
-static_assert(sizeof(MpuIcpParams) == 40 && offsetof(MpuIcpParams, min_inliers) == 20 &&
-                  offsetof(MpuIcpParams, per_bin) == 36,
+static_assert(sizeof(MpuIcpParams) == 44 && offsetof(MpuIcpParams, min_inliers) == 20 &&
+                  offsetof(MpuIcpParams, per_bin) == 36 &&
+                  offsetof(MpuIcpParams, weight_alignment) == 40,
               "MpuIcpParams: 4-byte fields without padding, as OpenCL C lays them out");
 constexpr std::size_t kTerms = MPU_ICP_TERMS;
 // Zero points past the last probe in each plane: a work-item's lanes x blocks may read past a
@@ -104,17 +105,19 @@ OclIcpKernel::OclIcpKernel(cl::Runtime& runtime, const OclIcpTuning& tuning) : r
 
 namespace {
 
-// Probes back to back in planes x, y, z, nx, ny, nz (structure of arrays: a work-item's lanes
+// Probes back to back in planes x, y, z, nx, ny, nz, w (structure of arrays: a work-item's lanes
 // load consecutive points at once), each plane padded by kPlanePad so that the lanes past a
 // probe's last point stay inside the buffer. A probe without normals gets zero normals (unused
-// by the SDF-gradient normal).
+// by the SDF-gradient normal). w is each point's HeightWeighting weight (1 when it is off), and
+// total_weight each probe's sum of them (the denominator of the weighted inlier fraction).
 struct PackedProbes {
   std::size_t plane = 0;         // the length of each plane
-  std::vector<float> planes;     // 6 planes
+  std::vector<float> planes;     // 7 planes
   std::vector<cl_uint2> ranges;  // probe i: (first point, points)
+  std::vector<double> total_weight;
 };
 
-PackedProbes pack_probes(const std::vector<const Scan*>& probes) {
+PackedProbes pack_probes(const std::vector<const Scan*>& probes, const HeightWeighting& weighting) {
   std::size_t total = 0;
   for (const Scan* p : probes) total += p ? p->points.size() : 0;
   if (total > std::numeric_limits<cl_uint>::max() - kPlanePad) {
@@ -124,8 +127,9 @@ PackedProbes pack_probes(const std::vector<const Scan*>& probes) {
   PackedProbes out;
   out.plane = total + kPlanePad;
   const std::size_t plane = out.plane;
-  out.planes.assign(plane * 6, 0.0f);
+  out.planes.assign(plane * 7, 0.0f);
   out.ranges.assign(probes.size(), cl_uint2{{0, 0}});
+  out.total_weight.assign(probes.size(), 0.0);
   std::size_t first = 0;
   for (std::size_t p = 0; p < probes.size(); ++p) {
     if (!probes[p]) continue;
@@ -136,6 +140,9 @@ PackedProbes pack_probes(const std::vector<const Scan*>& probes) {
         out.planes[a * plane + first + i] = s.points[i][a];
         if (s.has_normals()) out.planes[(3 + a) * plane + first + i] = s.normals[i][a];
       }
+      const float w = static_cast<float>(weighting.at(s.points[i].y()));
+      out.planes[6 * plane + first + i] = w;
+      out.total_weight[p] += w;  // of the float the kernel sums, so a perfect match gives 1
     }
     first += s.points.size();
   }
@@ -185,12 +192,13 @@ MpuIcpParams icp_params(const IcpSettings& settings, std::size_t plane, int bins
   prm.tolerance_end = float_at_most(settings.tolerance_end_mm);
   prm.bins = bins;
   prm.per_bin = static_cast<float>(bins / std::max(settings.histogram_max_mm, 1e-12));
+  prm.weight_alignment = settings.weighting.alignment ? 1 : 0;
   return prm;
 }
 
 // One pair's output record (mpu_abi.h) as a MatchResult; `points`: the probe's point count.
 MatchResult decode_record(const cl_uint* rec, std::size_t stride, const MatchPair& pair,
-                          std::size_t points) {
+                          std::size_t points, double total_weight, bool weighted_score) {
   const auto word = [rec](std::size_t k) {
     float f;
     std::memcpy(&f, rec + k, sizeof(f));
@@ -218,6 +226,14 @@ MatchResult decode_record(const cl_uint* rec, std::size_t stride, const MatchPai
     r.mean_mm = word(MPU_REC_SUM_ABS) / count;
     r.sd_mm = std::sqrt(std::max(0.0, r.mse_mm2 - r.mean_mm * r.mean_mm));
   }
+  r.weighted_fraction = r.inlier_fraction;
+  r.weighted_mse_mm2 = r.mse_mm2;
+  if (weighted_score) {
+    const double sum_w = word(MPU_REC_SUM_W);
+    // The device sums in float: a match of every point may round a hair past 1.
+    r.weighted_fraction = total_weight > 0 ? std::min(1.0, sum_w / total_weight) : 0.0;
+    r.weighted_mse_mm2 = sum_w > 0 ? word(MPU_REC_SUM_WD2) / sum_w : 0.0;
+  }
   r.score = match_score(r);
   return r;
 }
@@ -238,7 +254,7 @@ std::vector<MatchResult> OclIcpKernel::run(const OclTemplateArena& arena,
                                        device.name + "' (" +
                                        std::to_string(device.local_mem_bytes) + " bytes)");
   }
-  const PackedProbes packed = pack_probes(probes);
+  const PackedProbes packed = pack_probes(probes, settings.weighting);
   const PairInputs inputs = pair_inputs(pairs);
   const ::cl::Buffer d_probe = upload(runtime_, packed.planes, "probe points");
   const ::cl::Buffer d_ranges = upload(runtime_, packed.ranges, "probe ranges");
@@ -273,7 +289,8 @@ std::vector<MatchResult> OclIcpKernel::run(const OclTemplateArena& arena,
   std::vector<MatchResult> results(pairs.size());
   for (std::size_t i = 0; i < pairs.size(); ++i) {
     results[i] = decode_record(out.data() + i * stride, stride, pairs[i],
-                               probes[pairs[i].probe]->points.size());
+                               probes[pairs[i].probe]->points.size(),
+                               packed.total_weight[pairs[i].probe], settings.weighting.score);
   }
   return results;
 }

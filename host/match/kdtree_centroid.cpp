@@ -139,6 +139,7 @@ class KdTreeCentroidMatcher final : public Matcher {
     icp.max_iterations = settings_.iterations;
     icp.tolerance_start_mm = icp.tolerance_end_mm = settings_.max_correspondence_mm;
     icp.schedule_iterations = 1;
+    icp.weighting = {false, false};  // raw captures: no canonical frame, every point the same
     const KdTreeCorrespondence nearest{&trees_[item], scans_[item], true, false};
     const CorrespondenceFn correspond = [&nearest](const Eigen::Vector3d& p,
                                                    const Eigen::Vector3d& n) {

@@ -64,6 +64,11 @@ class KdTreeMatcher final : public Matcher {
       // point counts at every iteration, so T is effectively infinite. Probe and target are the
       // whole faces the caller gives (matcher_whole_face), not the upper-face crops.
       icp.tolerance_start_mm = icp.tolerance_end_mm = kClassicToleranceMm;
+      icp.weighting = {false, false};  // every point the same, as in the papers
+    } else if (!point_to_plane_) {
+      // Point-to-point steps along each residual stall under the height weights (an exact moved
+      // copy of a face stopped 0.63 mm RMS off): its alignment stays unweighted, its score not.
+      icp.weighting.alignment = false;
     }
     return run_icp(probe.points, normals ? probe.normals : no_normals_, CorrespondenceFn(step),
                    initial, icp);

@@ -29,6 +29,7 @@ struct Partial {
   Vec6 atr = Vec6::Zero();  // J^T r
   std::size_t inliers = 0;
   double sum_d2 = 0, sum_abs = 0;  // of the inlier distances d: sum d^2, sum |d|
+  double sum_w = 0, sum_wd2 = 0;   // of the inliers' weights w and w d^2 (HeightWeighting)
 
   void add(const Partial& o) {
     ata += o.ata;
@@ -36,6 +37,8 @@ struct Partial {
     inliers += o.inliers;
     sum_d2 += o.sum_d2;
     sum_abs += o.sum_abs;
+    sum_w += o.sum_w;
+    sum_wd2 += o.sum_wd2;
   }
 };
 
@@ -43,6 +46,7 @@ struct Probe {
   const std::vector<Eigen::Vector3f>& points;
   const std::vector<Eigen::Vector3f>& normals;
   const CorrespondenceFn& correspond;
+  const std::vector<double>& weights;  // per point; empty: all 1
 };
 
 // One pass over the probe at `pose` with tolerance `tol`: the normal equations of the
@@ -70,6 +74,7 @@ std::vector<Partial> evaluate(const Probe& probe, const Eigen::Isometry3d& pose,
       const double d = std::abs(c.distance);
       if (abs_dist) (*abs_dist)[i] = -1;
       if (!c.valid || !(d <= tol)) continue;  // Ben Amor: reject |d| > T (and NaN)
+      const double w = probe.weights.empty() ? 1.0 : probe.weights[i];
       if (solve_terms) {
         // Point-to-plane: r = (p - y) . n; a small motion p -> p + w x p + t changes it by
         // (p x n) . w + n . t, so J = [p x n, n] and the step solves J^T J delta = -J^T r.
@@ -79,13 +84,15 @@ std::vector<Partial> evaluate(const Probe& probe, const Eigen::Isometry3d& pose,
         j.tail<3>() = c.normal;
         if (!std::isfinite(r) || !j.allFinite()) continue;
         for (int u = 0; u < 6; ++u) {
-          for (int v = u; v < 6; ++v) acc.ata(u, v) += j[u] * j[v];
-          acc.atr[u] += j[u] * r;
+          for (int v = u; v < 6; ++v) acc.ata(u, v) += w * j[u] * j[v];
+          acc.atr[u] += w * j[u] * r;
         }
       }
       ++acc.inliers;
       acc.sum_d2 += d * d;
       acc.sum_abs += d;
+      acc.sum_w += w;
+      acc.sum_wd2 += w * d * d;
       if (abs_dist) (*abs_dist)[i] = d;
     }
     partial[static_cast<std::size_t>(b)] = acc;
@@ -123,6 +130,28 @@ Vec6 solve_step(const Partial& total) {
 
 }  // namespace
 
+double HeightWeighting::at(double y) const {
+  if (!score && !alignment) return 1.0;
+  const double span = high_mm - low_mm;
+  if (!(span > 0)) return y >= high_mm ? 1.0 : min_weight;
+  return std::clamp((y - low_mm) / span, std::min(min_weight, 1.0), 1.0);
+}
+
+const char* weighting_name(const HeightWeighting& w) {
+  if (w.score && w.alignment) return "full";
+  if (w.score) return "score";
+  return w.alignment ? "alignment" : "off";
+}
+
+HeightWeighting weighting_from_name(const std::string& name, HeightWeighting base) {
+  if (name == "off" || name == "score" || name == "full") {
+    base.score = name != "off";
+    base.alignment = name == "full";
+    return base;
+  }
+  throw Error(ErrorKind::kUsage, "unknown weighting '" + name + "' (expected off, score or full)");
+}
+
 // Ben Amor's tolerance T_k: geometric from start to end over the schedule, then constant.
 double tolerance_at(const IcpSettings& s, int k) {
   const int last = s.schedule_iterations - 1;
@@ -141,12 +170,27 @@ MatchResult run_icp(const std::vector<Eigen::Vector3f>& points,
     throw Error(ErrorKind::kUsage, "run_icp: " + std::to_string(normals.size()) + " normals for " +
                                        std::to_string(points.size()) + " points");
   }
-  const Probe probe{points, normals, correspond};
+  const HeightWeighting& hw = settings.weighting;
+  std::vector<double> weights;  // the probe's point weights (empty: every point 1)
+  double total_weight = static_cast<double>(points.size());
+  if (hw.score || hw.alignment) {
+    weights.resize(points.size());
+    total_weight = 0;
+    for (std::size_t i = 0; i < points.size(); ++i)
+      total_weight += weights[i] = hw.at(points[i].y());
+  }
+  static const std::vector<double> kNone;
+  // The alignment is weighted once the tolerance schedule has ended: the coarse iterations pull
+  // on every point alike (the whole crop's basin), the fine ones on the expression-stable part.
+  const Probe probe_plain{points, normals, correspond, kNone};
+  const Probe align{points, normals, correspond, hw.alignment ? weights : kNone};
+  const Probe probe{points, normals, correspond, weights};
   MatchResult result;
   result.pose = initial;
   for (int k = 0; k < settings.max_iterations; ++k) {
     const Partial total =
-        sum_blocks(evaluate(probe, result.pose, tolerance_at(settings, k), true, nullptr));
+        sum_blocks(evaluate(k + 1 >= settings.schedule_iterations ? align : probe_plain,
+                            result.pose, tolerance_at(settings, k), true, nullptr));
     if (total.inliers < std::max<std::size_t>(settings.min_inliers, 1)) break;
     const Vec6 delta = solve_step(total);
     if (!delta.allFinite()) break;
@@ -170,6 +214,12 @@ MatchResult run_icp(const std::vector<Eigen::Vector3f>& points,
   result.inliers = total.inliers;
   result.inlier_fraction =
       points.empty() ? 0.0 : static_cast<double>(total.inliers) / points.size();
+  result.weighted_fraction = result.inlier_fraction;
+  result.weighted_mse_mm2 = 0;
+  if (hw.score && total_weight > 0) {
+    result.weighted_fraction = std::min(1.0, total.sum_w / total_weight);  // rounding
+    result.weighted_mse_mm2 = total.sum_w > 0 ? total.sum_wd2 / total.sum_w : 0.0;
+  }
   const int bins = std::max(settings.histogram_bins, 1);
   result.histogram.assign(static_cast<std::size_t>(bins), 0);
   if (total.inliers > 0) {
@@ -177,6 +227,7 @@ MatchResult run_icp(const std::vector<Eigen::Vector3f>& points,
     result.mse_mm2 = total.sum_d2 / count;
     result.mean_mm = total.sum_abs / count;
     result.sd_mm = std::sqrt(std::max(0.0, result.mse_mm2 - result.mean_mm * result.mean_mm));
+    if (!hw.score) result.weighted_mse_mm2 = result.mse_mm2;
     const double per_bin = bins / std::max(settings.histogram_max_mm, 1e-12);
     for (const double d : abs_dist) {
       if (d < 0) continue;  // rejected

@@ -260,6 +260,18 @@ set_tests_properties(cli.match_aligned_ply cli.match_files_written
 mpuface_identify_test(match_json 0
     "\"converged\": true,.*\"histogram\": .[0-9, \n]+.,.*\"inlier_fraction\": ${MPUFACE_IDN_NUM},.*\"mse\": ${MPUFACE_IDN_NUM},.*\"pose\": ..*\"score\": ${MPUFACE_IDN_NUM},.*\"sd\": ${MPUFACE_IDN_NUM}"
     ARGS match ${MPUFACE_IDN}/cara2_frontal2.ply ${MPUFACE_IDN}/cara2_frontal1.ply --json)
+# --weighting: the score's weighted parts and the weighting are reported (their values are
+# tested in tests/registration); an unknown name is a usage error.
+mpuface_identify_test(match_weighting_default 0
+    "\"score\": ${MPUFACE_IDN_NUM},.*\"weighted_fraction\": ${MPUFACE_IDN_NUM},.*\"weighting\": \"full\""
+    ARGS match ${MPUFACE_IDN}/cara2_frontal2.ply ${MPUFACE_IDN}/cara2_frontal1.ply --json)
+mpuface_identify_test(match_weighting_off 0
+    "\"weighted_fraction\": ${MPUFACE_IDN_NUM},.*\"weighting\": \"off\""
+    ARGS match ${MPUFACE_IDN}/cara2_frontal2.ply ${MPUFACE_IDN}/cara2_frontal1.ply --json
+         --weighting off)
+mpuface_cli_test(match_weighting_unknown 2 "--weighting: sideways not in .off,score,full."
+    ARGS match ${MPUFACE_IDN}/cara2_frontal2.ply ${MPUFACE_IDN}/cara2_frontal1.ply
+         --weighting sideways)
 
 # The JSON outputs against their schemas (docs/schemas/), errors included.
 set(MPUFACE_SCHEMAS ${CMAKE_SOURCE_DIR}/docs/schemas)

@@ -40,6 +40,9 @@ void expect_same(const MatchResult& got, const MatchResult& want, const Scan& pr
   EXPECT_LT(d.points, 1e-3) << what;
   EXPECT_LT(d.rotation, 1e-4) << what;
   EXPECT_NEAR(got.score, want.score, 1e-4 * std::max(1e-3, want.score)) << what;
+  EXPECT_NEAR(got.weighted_fraction, want.weighted_fraction, 1e-4) << what;
+  EXPECT_NEAR(got.weighted_mse_mm2, want.weighted_mse_mm2, 1e-4 * std::max(1.0, want.mse_mm2))
+      << what;
   EXPECT_EQ(got.iterations, want.iterations) << what;
   EXPECT_EQ(got.converged, want.converged) << what;
   EXPECT_NEAR(double(got.inliers), double(want.inliers), 2.0) << what;
@@ -55,7 +58,8 @@ void expect_same(const MatchResult& got, const MatchResult& want, const Scan& pr
 }
 
 // Random pairs (every probe against every template, two random offsets each, both normal
-// modes) on every device and kernel variant against adaptive-cpu.
+// modes, and the height weighting in the alignment too) on every device and kernel variant
+// against adaptive-cpu.
 TEST(MatchAdaptiveOcl, IcpMatchesAdaptiveCpu) {
   std::vector<Scan> probes;
   for (const EnrollResult& e : enrolled()) probes.push_back(subsample(e.registered));
@@ -68,10 +72,17 @@ TEST(MatchAdaptiveOcl, IcpMatchesAdaptiveCpu) {
       for (int r = 0; r < 2; ++r) pairs.push_back({p, item, random_offset(rng, 10, 10)});
     }
   }
-  for (const CorrespondenceNormal mode :
-       {CorrespondenceNormal::kSdfGradient, CorrespondenceNormal::kProbeNormal}) {
+  struct Variant {
+    CorrespondenceNormal normal;
+    bool weighted_alignment;
+  };
+  for (const Variant v : {Variant{CorrespondenceNormal::kSdfGradient, false},
+                          Variant{CorrespondenceNormal::kProbeNormal, false},
+                          Variant{CorrespondenceNormal::kSdfGradient, true}}) {
     IcpSettings s;
-    s.normal = mode;
+    s.normal = v.normal;
+    s.weighting.alignment = v.weighted_alignment;
+    const int mode = int(v.normal) + (v.weighted_alignment ? 10 : 0);
     const std::vector<MatchResult> want = cpu().match_batch(batch, pairs, s);
     for (const cl::DeviceInfo& device : devices()) {
       for (const OclIcpTuning& t : tunings()) {
@@ -87,15 +98,15 @@ TEST(MatchAdaptiveOcl, IcpMatchesAdaptiveCpu) {
           inlier_diff =
               std::max(inlier_diff, std::abs(double(got[i].inliers) - double(want[i].inliers)));
           same_hist += got[i].histogram == want[i].histogram;
-          expect_same(got[i], want[i], probe,
-                      label(device, t) + " mode " + std::to_string(int(mode)) + " pair " +
-                          std::to_string(i));
+          expect_same(
+              got[i], want[i], probe,
+              label(device, t) + " mode " + std::to_string(mode) + " pair " + std::to_string(i));
         }
         std::printf(
             "%s mode %d: %zu pairs, worst |dt| %.2g mm, |dR| %.2g rad, max |dp| %.2g mm, "
             "inliers differ by <= %.0f, %d identical histograms\n",
-            label(device, t).c_str(), int(mode), pairs.size(), worst_t, worst_r, worst_p,
-            inlier_diff, same_hist);
+            label(device, t).c_str(), mode, pairs.size(), worst_t, worst_r, worst_p, inlier_diff,
+            same_hist);
       }
     }
   }

@@ -236,3 +236,84 @@ TEST(MatchIcp, DegeneratePlaneStaysFinite) {
 
 }  // namespace
 }  // namespace mpuface
+
+namespace mpuface {
+namespace {
+
+const CorrespondenceFn kPlaneZ0 = [](const Eigen::Vector3d& p, const Eigen::Vector3d&) {
+  return Correspondence{{p.x(), p.y(), 0}, {0, 0, 1}, p.z(), true};
+};
+
+TEST(MatchIcpWeighting, WeightFollowsTheCanonicalHeight) {
+  HeightWeighting w;  // low -25, high 45, min 0.15
+  EXPECT_DOUBLE_EQ(w.at(-60), 0.15);
+  EXPECT_DOUBLE_EQ(w.at(-25), 0.15);
+  EXPECT_DOUBLE_EQ(w.at(10), 0.5);
+  EXPECT_DOUBLE_EQ(w.at(45), 1.0);
+  EXPECT_DOUBLE_EQ(w.at(80), 1.0);
+  w.score = w.alignment = false;
+  EXPECT_DOUBLE_EQ(w.at(-60), 1.0);
+  HeightWeighting step{true, false, 10, 10, 0.2};  // an empty ramp is a step at high_mm
+  EXPECT_DOUBLE_EQ(step.at(9), 0.2);
+  EXPECT_DOUBLE_EQ(step.at(10), 1.0);
+}
+
+// Two points high on the face, two low (one beyond the tolerance): the weighted fraction and
+// MSE by hand, and the plain ones beside them.
+TEST(MatchIcpWeighting, ScoreWeightsInliersAndDeviationsByHeight) {
+  const std::vector<Eigen::Vector3f> probe = {
+      {0, 50, 0.1f}, {1, 50, 0.2f}, {0, -30, 1.5f}, {1, -30, 3.0f}};
+  IcpSettings s;
+  s.max_iterations = 0;
+  const MatchResult r = run_icp(probe, {}, kPlaneZ0, Eigen::Isometry3d::Identity(), s);
+  const double wl = 0.15, all = 2 + 2 * wl, inl = 2 + wl;
+  EXPECT_EQ(r.inliers, 3u);
+  EXPECT_DOUBLE_EQ(r.inlier_fraction, 0.75);
+  EXPECT_NEAR(r.weighted_fraction, inl / all, 1e-12);
+  const double wmse = (0.01 + 0.04 + wl * 2.25) / inl;
+  EXPECT_NEAR(r.weighted_mse_mm2, wmse, 1e-6);
+  EXPECT_NEAR(r.mse_mm2, (0.01 + 0.04 + 2.25) / 3, 1e-6);
+  EXPECT_NEAR(r.score, inl / all * std::exp(-wmse), 1e-6);
+
+  s.weighting.score = false;
+  const MatchResult plain = run_icp(probe, {}, kPlaneZ0, Eigen::Isometry3d::Identity(), s);
+  EXPECT_DOUBLE_EQ(plain.weighted_fraction, plain.inlier_fraction);
+  EXPECT_DOUBLE_EQ(plain.weighted_mse_mm2, plain.mse_mm2);
+  EXPECT_NEAR(plain.score, 0.75 * std::exp(-plain.mse_mm2), 1e-12);
+  EXPECT_GT(r.score, plain.score);  // the deviating point is low on the face
+}
+
+// The lower half of a flat probe is lifted 1 mm (an expression): the weighted alignment keeps
+// the upper half closer to the template than the plain one, which tilts to share the error.
+TEST(MatchIcpWeighting, WeightedAlignmentFollowsTheUpperFace) {
+  std::vector<Eigen::Vector3f> probe;
+  for (int i = -20; i <= 20; ++i) {
+    for (int j = -20; j <= 30; ++j) {
+      const float y = 2.0f * j;
+      probe.push_back({2.0f * i, y, y < -10 ? 1.0f : 0.0f});
+    }
+  }
+  const auto upper_rms = [&](const MatchResult& r) {
+    double sum = 0;
+    int n = 0;
+    for (const Eigen::Vector3f& p : probe) {
+      if (p.y() < 30) continue;
+      const double z = (r.pose * p.cast<double>()).z();
+      sum += z * z;
+      ++n;
+    }
+    return std::sqrt(sum / n);
+  };
+  IcpSettings s = tight();
+  s.tolerance_end_mm = 2.0;
+  s.weighting.alignment = false;
+  const MatchResult plain = run_icp(probe, {}, kPlaneZ0, Eigen::Isometry3d::Identity(), s);
+  s.weighting.alignment = true;
+  const MatchResult weighted = run_icp(probe, {}, kPlaneZ0, Eigen::Isometry3d::Identity(), s);
+  EXPECT_LT(upper_rms(weighted), 0.6 * upper_rms(plain))
+      << upper_rms(weighted) << " vs " << upper_rms(plain);
+  EXPECT_EQ(weighted.inliers, probe.size());
+}
+
+}  // namespace
+}  // namespace mpuface
