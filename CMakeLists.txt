@@ -99,6 +99,11 @@ target_compile_options(mpuface_cli PRIVATE ${MPUFACE_WARNINGS})
 add_executable(mpuface_reference_face host/tools/make_reference_face.cpp)
 target_link_libraries(mpuface_reference_face PRIVATE mpuface_synth)
 target_compile_options(mpuface_reference_face PRIVATE ${MPUFACE_WARNINGS})
+# The study of which face regions identify expressions best (docs/results.md,
+# scripts/region_study.py reads its output).
+add_executable(mpuface_region_study host/tools/region_study.cpp)
+target_link_libraries(mpuface_region_study PRIVATE mpuface_all)
+target_compile_options(mpuface_region_study PRIVATE ${MPUFACE_WARNINGS})
 
 if(MPUFACE_BUILD_TESTS)
   enable_testing()
