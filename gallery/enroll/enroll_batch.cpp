@@ -4,6 +4,8 @@
 
 #include <chrono>
 #include <optional>
+#include <set>
+#include <utility>
 
 #include "bake/template.hpp"
 #include "mpuface/error.hpp"
@@ -52,25 +54,51 @@ std::vector<EnrollJob> manifest_jobs(const std::filesystem::path& manifest_path,
 EnrollBatchReport enroll_batch(GalleryStore& store, const std::vector<EnrollJob>& jobs,
                                const EnrollSettings& settings,
                                const std::function<void(std::size_t)>& progress,
-                               const ScanReadOptions& read) {
+                               const ScanReadOptions& read, const EnrollBatchOptions& options) {
   EnrollBatchReport report;
   const auto t0 = std::chrono::steady_clock::now();
   std::size_t done = 0;
+  // What is already there (skip_enrolled) is decided before anything is built, from the files'
+  // bytes; a file that cannot be read is left to build_one, which reports it.
+  std::vector<char> skip(jobs.size(), 0);
+  if (options.skip_enrolled && !options.replace) {
+    std::set<std::pair<std::string, std::uint64_t>> seen;
+    for (std::size_t i = 0; i < jobs.size(); ++i) {
+      std::uint64_t hash = 0;
+      try {
+        hash = fnv1a64(read_file_bytes(jobs[i].path));
+      } catch (const Error&) {
+        continue;
+      }
+      if (!seen.insert({jobs[i].subject, hash}).second) {
+        skip[i] = 1;
+        report.skipped.push_back({jobs[i], 0});  // twice in this batch
+      } else if (const auto id = store.find_source(jobs[i].subject, hash)) {
+        skip[i] = 1;
+        report.skipped.push_back({jobs[i], *id});
+      }
+    }
+  }
+  std::set<std::string> replaced;  // subjects whose old templates are gone
   const std::size_t chunk = static_cast<std::size_t>(omp_get_max_threads()) * 2;
   for (std::size_t begin = 0; begin < jobs.size(); begin += chunk) {
     const std::size_t end = std::min(jobs.size(), begin + chunk);
     std::vector<Outcome> outcomes(end - begin);
 #pragma omp parallel for schedule(dynamic, 1)
-    for (std::size_t i = begin; i < end; ++i)
-      outcomes[i - begin] = build_one(jobs[i], settings, read);
+    for (std::size_t i = begin; i < end; ++i) {
+      if (!skip[i]) outcomes[i - begin] = build_one(jobs[i], settings, read);
+    }
     for (std::size_t i = begin; i < end; ++i) {
       Outcome& out = outcomes[i - begin];
-      if (!out.result) {
+      if (skip[i]) {
+        // reported above
+      } else if (!out.result) {
         report.rejected.emplace_back(jobs[i], out.error);
       } else {
         const EnrollResult& r = *out.result;
         EnrolledTemplate t;
-        t.id = store.enroll(jobs[i].subject, r.tmpl, r.registered, r.quality);
+        const bool first = options.replace && replaced.insert(jobs[i].subject).second;
+        t.id = store.enroll(jobs[i].subject, r.tmpl, r.registered, r.quality, first);
         t.job = jobs[i];
         t.bytes = r.tmpl.grid.payload_bytes();
         t.bricks = r.tmpl.grid.brick_count();

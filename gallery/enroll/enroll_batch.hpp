@@ -27,8 +27,26 @@ struct EnrolledTemplate {
   AcquisitionQuality quality;  // of the scan, as stored with the template
 };
 
+// A job skipped because its scan is already enrolled for its subject.
+struct SkippedJob {
+  EnrollJob job;
+  std::int64_t template_id = 0;  // the template enrolled from the same bytes
+};
+
+struct EnrollBatchOptions {
+  // A scan whose bytes are already enrolled for its subject (GalleryStore::find_source), or
+  // that appears twice in the jobs, is skipped: running the same jobs again, or after an
+  // interruption, enrolls only what is missing.
+  bool skip_enrolled = false;
+  // Each subject's existing templates are replaced by the ones this batch enrolls (deleted in
+  // the transaction of the subject's first new template; a subject none of whose scans enroll
+  // keeps its templates).
+  bool replace = false;
+};
+
 struct EnrollBatchReport {
   std::vector<EnrolledTemplate> enrolled;
+  std::vector<SkippedJob> skipped;
   std::vector<std::pair<EnrollJob, std::string>> rejected;  // with the reason
   EnrollTimings total;
   double seconds = 0;  // wall clock
@@ -42,6 +60,7 @@ std::vector<EnrollJob> manifest_jobs(const std::filesystem::path& manifest_path,
 EnrollBatchReport enroll_batch(GalleryStore& store, const std::vector<EnrollJob>& jobs,
                                const EnrollSettings& settings,
                                const std::function<void(std::size_t done)>& progress = {},
-                               const ScanReadOptions& read = {});
+                               const ScanReadOptions& read = {},
+                               const EnrollBatchOptions& options = {});
 
 }  // namespace mpuface

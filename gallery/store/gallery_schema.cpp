@@ -113,6 +113,14 @@ void migrate(const sqlite::Database& db) {
     }
     set_version(db, 2);
   }
+  if (from < 3) {
+    // Version 3: the source scan's hash (hex FNV-1a 64, bake/template.hpp's source_hash), so that
+    // enrolling a scan twice is found without decoding blobs. Older rows keep NULL; their hash is
+    // in the blob's meta and GalleryStore::find_source reads it there.
+    db.exec("ALTER TABLE templates ADD COLUMN source_hash TEXT");
+    db.exec("CREATE INDEX templates_source ON templates(subject_id, source_hash)");
+    set_version(db, 3);
+  }
 }
 
 std::string quality_select(int schema) {

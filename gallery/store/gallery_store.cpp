@@ -4,6 +4,7 @@
 #include "store/gallery_store.hpp"
 
 #include <charconv>
+#include <cstdio>
 #include <optional>
 #include <system_error>
 
@@ -51,6 +52,13 @@ std::string hex(std::uint32_t v) {
   return "0x" + std::string(buffer, r.ptr);
 }
 
+// The source_hash column's text: 16 lower-case hex digits.
+std::string hex_hash(std::uint64_t v) {
+  char buffer[17];
+  std::snprintf(buffer, sizeof buffer, "%016llx", static_cast<unsigned long long>(v));
+  return buffer;
+}
+
 std::optional<std::int64_t> subject_id(const sqlite::Database& db, const std::string& label) {
   auto st = db.prepare("SELECT id FROM subjects WHERE label = ?1");
   st.bind(1, label);
@@ -93,7 +101,8 @@ GalleryStore GalleryStore::open(const std::filesystem::path& path, bool create) 
 
 std::int64_t GalleryStore::enroll(const std::string& subject, const Template& t,
                                   const Scan& registered,
-                                  const std::optional<AcquisitionQuality>& quality) {
+                                  const std::optional<AcquisitionQuality>& quality,
+                                  bool replace_subject) {
   const sqlite::Database& db = impl_->db;
   if (subject.empty()) throw Error(ErrorKind::kUsage, "enroll: the subject label is empty");
   // Everything that can fail outside SQLite happens before the transaction.
@@ -108,18 +117,21 @@ std::int64_t GalleryStore::enroll(const std::string& subject, const Template& t,
   add_subject.bind(1, subject).run();
   const auto sid = subject_id(db, subject);
   if (!sid) throw Error(ErrorKind::kInternal, "enroll: subject row missing");
+  if (replace_subject) {
+    db.prepare("DELETE FROM templates WHERE subject_id = ?1").bind(1, *sid).run();  // cascades
+  }
 
   std::string params;
   for (int i = 0; i < gallery_schema::kQualityColumnCount; ++i) {
-    params += ", ?" + std::to_string(5 + i);
+    params += ", ?" + std::to_string(6 + i);
   }
-  auto add_template =
-      db.prepare("INSERT INTO templates(subject_id, blob, checksum, created, source_name, " +
-                 gallery_schema::quality_insert_columns() + ") VALUES (?1, ?2, ?3, " + kNow +
-                 ", ?4" + params + ")");
+  auto add_template = db.prepare(
+      "INSERT INTO templates(subject_id, blob, checksum, created, source_name, source_hash, " +
+      gallery_schema::quality_insert_columns() + ") VALUES (?1, ?2, ?3, " + kNow + ", ?4, ?5" +
+      params + ")");
   add_template.bind(1, *sid).bind_blob(2, blob).bind(3, std::int64_t{crc32(blob)});
-  add_template.bind(4, t.meta.source_name);
-  if (quality) gallery_schema::bind_quality(add_template, 5, *quality);  // else NULLs
+  add_template.bind(4, t.meta.source_name).bind(5, hex_hash(t.meta.source_hash));
+  if (quality) gallery_schema::bind_quality(add_template, 6, *quality);  // else NULLs
   add_template.run();
   const std::int64_t template_id = db.last_insert_rowid();
 
@@ -210,6 +222,32 @@ CheckReport GalleryStore::check() const {
     }
   }
   return report;
+}
+
+std::optional<std::int64_t> GalleryStore::find_source(const std::string& subject,
+                                                      std::uint64_t source_hash) const {
+  const sqlite::Database& db = impl_->db;
+  const auto sid = subject_id(db, subject);
+  if (!sid) return std::nullopt;
+  if (gallery_schema::version(db) >= 3) {
+    auto st =
+        db.prepare("SELECT min(id) FROM templates WHERE subject_id = ?1 AND source_hash = ?2");
+    st.bind(1, *sid).bind(2, hex_hash(source_hash));
+    if (st.step() && !st.is_null(0)) return st.integer(0);
+  }
+  // Templates without the column's value (enrolled before schema 3): their blobs know.
+  auto old = db.prepare(gallery_schema::version(db) >= 3
+                            ? "SELECT id, blob FROM templates WHERE subject_id = ?1 AND "
+                              "source_hash IS NULL ORDER BY id"
+                            : "SELECT id, blob FROM templates WHERE subject_id = ?1 ORDER BY id");
+  old.bind(1, *sid);
+  while (old.step()) {
+    const std::string name = impl_->path.string() + ": template " + std::to_string(old.integer(0));
+    if (deserialize_template(old.blob(1), name).meta.source_hash == source_hash) {
+      return old.integer(0);
+    }
+  }
+  return std::nullopt;
 }
 
 std::size_t GalleryStore::remove_subject(const std::string& subject) {

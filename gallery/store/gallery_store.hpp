@@ -17,7 +17,7 @@
 
 namespace mpuface {
 
-inline constexpr int kGallerySchemaVersion = 2;
+inline constexpr int kGallerySchemaVersion = 3;
 
 struct SubjectRow {
   std::int64_t id = 0;
@@ -58,9 +58,17 @@ class GalleryStore {
 
   // One transaction: the subject (created if new), the template, its registered scan and the
   // scan's quality (none: stored as NULL). Migrates an older gallery first. Returns the
-  // template id.
+  // template id. `replace_subject`: the subject's other templates are deleted in the same
+  // transaction (a crash leaves either the old templates or the new one, never none).
   std::int64_t enroll(const std::string& subject, const Template& t, const Scan& registered,
-                      const std::optional<AcquisitionQuality>& quality = std::nullopt);
+                      const std::optional<AcquisitionQuality>& quality = std::nullopt,
+                      bool replace_subject = false);
+
+  // The template of `subject` enrolled from a scan whose bytes hash to `source_hash`
+  // (fnv1a64), if any: the lowest such id. Templates enrolled before schema 3 are looked up in
+  // their blobs' meta.
+  std::optional<std::int64_t> find_source(const std::string& subject,
+                                          std::uint64_t source_hash) const;
 
   std::vector<SubjectRow> subjects() const;
   std::vector<TemplateRow> templates() const;

@@ -1,6 +1,9 @@
-// mpuface enroll --gallery G.db (--subject ID SCAN... | --manifest DIR/manifest.csv [--role R]):
+// mpuface enroll --gallery G.db (--subject ID SCAN... | --manifest DIR[/manifest.csv] [--role R])
+// [--replace]: re-runnable (scans already enrolled for their subject are skipped);
 // see gallery/enroll/enroll_batch.hpp; this file parses options and prints the report.
 #include <cstdio>
+#include <filesystem>
+#include <string>
 
 #include <nlohmann/json.hpp>
 
@@ -21,20 +24,34 @@ struct EnrollOptions {
   std::vector<std::string> scans;
   EnrollSettings settings;
   bool json = false;
+  bool replace = false;
   ScanOptionsCli read;
 };
 
-// The scans to enroll: the manifest's rows of --role, else the SCAN files of --subject.
+// The scans to enroll: the manifest's rows of --role (a folder stands for its manifest.csv),
+// else the SCAN files of --subject. Checked before the gallery is created or opened: a SCAN
+// that is a folder or missing is an error naming it.
 std::vector<EnrollJob> enroll_jobs(const EnrollOptions& o) {
   std::vector<EnrollJob> jobs;
   if (!o.manifest.empty()) {
     if (!o.scans.empty()) throw Error(ErrorKind::kUsage, "give either --manifest or SCAN files");
-    jobs = manifest_jobs(o.manifest, o.role);
+    std::filesystem::path manifest = o.manifest;
+    if (std::filesystem::is_directory(manifest)) manifest /= "manifest.csv";
+    jobs = manifest_jobs(manifest, o.role);
   } else {
     if (o.subject.empty() || o.scans.empty()) {
       throw Error(ErrorKind::kUsage, "enroll needs --subject ID SCAN... or --manifest FILE");
     }
-    for (const std::string& s : o.scans) jobs.push_back({o.subject, s});
+    for (const std::string& s : o.scans) {
+      if (std::filesystem::is_directory(s)) {
+        throw Error(ErrorKind::kUsage, s +
+                                           " is a folder, not a scan: give its scan files, or "
+                                           "--manifest " +
+                                           s + " for its manifest.csv");
+      }
+      if (!std::filesystem::exists(s)) throw Error(ErrorKind::kIo, s + ": no such file");
+      jobs.push_back({o.subject, s});
+    }
   }
   return jobs;
 }
@@ -49,9 +66,15 @@ void enroll_print_summary(const EnrollOptions& o, std::size_t scans, const Enrol
     nlohmann::json out = {{"enrolled", n},
                           {"seconds", r.seconds},
                           {"rejected", nlohmann::json::array()},
+                          {"skipped", nlohmann::json::array()},
                           {"templates", nlohmann::json::array()}};
     for (const auto& [job, reason] : r.rejected) {
       out["rejected"].push_back({{"path", job.path.string()}, {"reason", reason}});
+    }
+    for (const SkippedJob& s : r.skipped) {
+      out["skipped"].push_back({{"path", s.job.path.string()},
+                                {"subject", s.job.subject},
+                                {"template_id", s.template_id}});
     }
     for (const EnrolledTemplate& t : r.enrolled) {
       out["templates"].push_back({{"id", t.id},
@@ -65,13 +88,16 @@ void enroll_print_summary(const EnrollOptions& o, std::size_t scans, const Enrol
     }
     std::printf("%s\n", out.dump(2).c_str());
   } else {
-    std::printf("enrolled %zu of %zu scans into %s in %.1f s (%zu rejected)\n", n, scans,
-                o.gallery.c_str(), r.seconds, r.rejected.size());
     std::printf(
-        "per template: %.0f bytes; preprocess %.0f ms, MPU fit %.0f ms, bake %.0f ms "
-        "(one core each)\n",
-        static_cast<double>(bytes) * per, r.total.preprocess_ms * per, r.total.fit_ms * per,
-        r.total.bake_ms * per);
+        "enrolled %zu of %zu scans into %s in %.1f s (%zu rejected, %zu already enrolled)\n", n,
+        scans, o.gallery.c_str(), r.seconds, r.rejected.size(), r.skipped.size());
+    if (n > 0) {
+      std::printf(
+          "per template: %.0f bytes; preprocess %.0f ms, MPU fit %.0f ms, bake %.0f ms "
+          "(one core each)\n",
+          static_cast<double>(bytes) * per, r.total.preprocess_ms * per, r.total.fit_ms * per,
+          r.total.bake_ms * per);
+    }
   }
 }
 
@@ -79,10 +105,19 @@ int run_enroll(const EnrollOptions& o) {
   const std::vector<EnrollJob> jobs = enroll_jobs(o);
   GalleryStore store = GalleryStore::open(o.gallery, true);
   ProgressBar bar("enroll", jobs.size());
+  EnrollBatchOptions batch;
+  batch.skip_enrolled = true;
+  batch.replace = o.replace;
   const EnrollBatchReport r = enroll_batch(
       store, jobs, o.settings, [&bar](std::size_t done) { bar.update(done); },
-      scan_read_options(o.read));
+      scan_read_options(o.read), batch);
   bar.finish();
+  for (const SkippedJob& s : r.skipped) {
+    std::fprintf(stderr, "skipped: %s is already enrolled for '%s'%s\n", s.job.path.c_str(),
+                 s.job.subject.c_str(),
+                 s.template_id ? (" (template " + std::to_string(s.template_id) + ")").c_str()
+                               : " (given twice)");
+  }
   for (const auto& [job, reason] : r.rejected)
     std::fprintf(stderr, "rejected: %s\n", reason.c_str());
   enroll_print_summary(o, jobs.size(), r);
@@ -96,7 +131,8 @@ void add_enroll_command(CLI::App& app, const GlobalOptions&, Handler& handler) {
   auto o = std::make_shared<EnrollOptions>();
   cmd->add_option("--gallery", o->gallery, "Gallery database (created if missing)")->required();
   auto* subject = cmd->add_option("--subject", o->subject, "Subject id for the SCAN files");
-  auto* manifest = cmd->add_option("--manifest", o->manifest, "A dataset's manifest.csv");
+  auto* manifest = cmd->add_option("--manifest", o->manifest,
+                                   "A dataset's manifest.csv, or the folder that holds it");
   cmd->add_option("--role", o->role, "Manifest rows to enroll (empty = all)")
       ->capture_default_str();
   cmd->add_option("SCAN", o->scans, "Scan files of --subject");
@@ -113,6 +149,9 @@ void add_enroll_command(CLI::App& app, const GlobalOptions&, Handler& handler) {
   cmd->add_option("--max-level", o->settings.mpu.max_level, "MPU octree depth cap")
       ->check(CLI::Range(2, 16))
       ->capture_default_str();
+  cmd->add_flag("--replace", o->replace,
+                "Replace each subject's templates by this run's (default: scans already "
+                "enrolled for their subject are skipped, so the same command resumes)");
   cmd->add_flag("--json", o->json, "Machine-readable summary");
   add_scan_read_options(cmd, o->read);
   cmd->callback([&handler, o] { handler = [o] { return run_enroll(*o); }; });

@@ -109,6 +109,34 @@ set_tests_properties(cli.enroll_manifest PROPERTIES FIXTURES_REQUIRED enroll_syn
 set_tests_properties(cli.enroll_list cli.enroll_check cli.enroll_reject
                      PROPERTIES FIXTURES_REQUIRED enroll_gallery)
 set_tests_properties(cli.enroll_reject PROPERTIES DEPENDS "cli.enroll_list;cli.enroll_check")
+# Re-runnable enrollment, on a gallery of its own: a folder stands for its manifest, the same
+# command again skips what is there, --replace swaps a subject's templates, and a folder given
+# as a scan is refused before any gallery file is created.
+mpuface_cli_test(enroll_rerun_first 0 "enrolled 2 of 2 scans.*0 already enrolled"
+                 ARGS enroll --gallery ${MPUFACE_ENR}/rerun.db --manifest ${MPUFACE_ENR})
+mpuface_cli_test(enroll_rerun_again 0
+    "enrolled 0 of 2 scans.*2 already enrolled.*skipped: [^\n]*cara1_frontal1.ply is already enrolled for 'cara1' \\(template 1\\)"
+    ARGS enroll --gallery ${MPUFACE_ENR}/rerun.db --manifest ${MPUFACE_ENR})
+mpuface_cli_test(enroll_rerun_replace 0 "enrolled 1 of 1 scans"
+                 ARGS enroll --gallery ${MPUFACE_ENR}/rerun.db --subject cara1 --replace
+                      ${MPUFACE_ENR}/cara1_sonrisa.ply)
+mpuface_cli_test(enroll_rerun_list 0 "2 subjects, 2 templates"
+                 ARGS gallery list --gallery ${MPUFACE_ENR}/rerun.db)
+mpuface_cli_test(enroll_folder_as_scan 2 "enroll.*is a folder, not a scan.*--manifest"
+                 ARGS enroll --gallery ${MPUFACE_ENR}/never.db --subject x ${MPUFACE_ENR})
+mpuface_cli_test(enroll_folder_left_no_gallery 3 "never.db: no such gallery"
+                 ARGS gallery list --gallery ${MPUFACE_ENR}/never.db)
+set_tests_properties(cli.enroll_folder_as_scan PROPERTIES FIXTURES_REQUIRED enroll_synth)
+set_tests_properties(cli.enroll_rerun_first PROPERTIES FIXTURES_REQUIRED enroll_synth
+                                                       FIXTURES_SETUP enroll_rerun)
+set_tests_properties(cli.enroll_rerun_again PROPERTIES DEPENDS cli.enroll_rerun_first
+                                                       FIXTURES_REQUIRED "enroll_synth;enroll_rerun")
+set_tests_properties(cli.enroll_rerun_replace PROPERTIES DEPENDS cli.enroll_rerun_again
+                                                         FIXTURES_REQUIRED "enroll_synth;enroll_rerun")
+set_tests_properties(cli.enroll_rerun_list PROPERTIES DEPENDS cli.enroll_rerun_replace
+                                                      FIXTURES_REQUIRED "enroll_synth;enroll_rerun")
+set_tests_properties(cli.enroll_folder_left_no_gallery PROPERTIES DEPENDS cli.enroll_folder_as_scan
+                                                                  FIXTURES_REQUIRED enroll_synth)
 mpuface_cli_test(enroll_export 0 "template 1 of 'cara1' as [0-9]+ vertices"
                  ARGS gallery export --gallery ${MPUFACE_ENR}/g.db --subject cara1
                       --out ${MPUFACE_ENR}/cara1_template.ply)

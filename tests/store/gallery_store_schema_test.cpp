@@ -158,5 +158,27 @@ TEST(GalleryStoreSchema, AVersion1GalleryIsReadAsItIsAndMigratedByItsFirstEnroll
   EXPECT_EQ(store.enroll("cara3", small_template("c.wrl"), small_scan()), 3);
 }
 
+// A template enrolled before the source_hash column is found by the hash in its blob, before
+// and after the migration; one enrolled after, by the column.
+TEST(GalleryStoreSchema, SourcesOfOlderTemplatesAreFoundInTheirBlobs) {
+  const std::filesystem::path file = write_version1_gallery(temp_dir(""));
+  const std::uint64_t old_hash = small_template("x").meta.source_hash;  // what the blob holds
+  {
+    const GalleryStore store = GalleryStore::open(file, false);
+    EXPECT_EQ(store.find_source("cara1", old_hash), std::optional<std::int64_t>(1));
+    EXPECT_FALSE(store.find_source("cara1", old_hash + 1).has_value());
+    EXPECT_FALSE(store.find_source("nobody", old_hash).has_value());
+  }
+  EXPECT_EQ(stored_version(file), "1");  // looking it up wrote nothing
+  GalleryStore store = GalleryStore::open(file, false);
+  Template t = small_template("cara1_sonrisa.wrl");
+  t.meta.source_hash = 0xfeedfacecafebeefULL;
+  const std::int64_t id = store.enroll("cara1", t, small_scan());
+  EXPECT_EQ(stored_version(file), std::to_string(kGallerySchemaVersion));
+  EXPECT_EQ(store.find_source("cara1", old_hash), std::optional<std::int64_t>(1));
+  EXPECT_EQ(store.find_source("cara1", 0xfeedfacecafebeefULL), std::optional<std::int64_t>(id));
+  EXPECT_FALSE(store.find_source("cara2", 0xfeedfacecafebeefULL).has_value());
+}
+
 }  // namespace
 }  // namespace mpuface

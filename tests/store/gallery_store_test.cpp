@@ -156,6 +156,26 @@ TEST(GalleryStore, RemoveSubjectCascades) {
   EXPECT_EQ(count(f.file, "templates"), 1);
 }
 
+// enroll(..., replace_subject) swaps a subject's templates in one transaction; other subjects
+// keep theirs; find_source follows.
+TEST(GalleryStore, ReplaceSubjectSwapsItsTemplatesInOneTransaction) {
+  Fixture f(temp_dir(""));
+  GalleryStore store = GalleryStore::open(f.file, false);
+  const Template& first = f.templates[0];  // cara1's first
+  EXPECT_EQ(store.find_source("cara1", first.meta.source_hash),
+            std::optional<std::int64_t>(f.ids[0]));
+  const Template fresh = make_template(7, "cara1_again.wrl");
+  const std::int64_t id = store.enroll("cara1", fresh, make_scan(7), std::nullopt, true);
+  const auto rows = store.templates();
+  ASSERT_EQ(rows.size(), 2u);  // cara1's new one and cara2's
+  EXPECT_EQ(rows[0].id, f.ids[2]);
+  EXPECT_EQ(rows[1].id, id);
+  EXPECT_FALSE(store.find_source("cara1", first.meta.source_hash).has_value());
+  EXPECT_EQ(store.find_source("cara1", fresh.meta.source_hash), std::optional<std::int64_t>(id));
+  EXPECT_EQ(count(f.file, "scans"), 2);
+  EXPECT_TRUE(store.check().ok());
+}
+
 TEST(GalleryStore, CheckFindsCorruptBlobs) {
   Fixture f(temp_dir(""));
   const GalleryStore store = GalleryStore::open(f.file, false);
