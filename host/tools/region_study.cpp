@@ -75,7 +75,9 @@ int run(const std::filesystem::path& dataset, const std::string& out_path) {
     if (!probes[p].error.empty()) continue;
     const Scan& probe = probes[p].scan;
     std::vector<MatchPair> pairs;
-    for (std::size_t j = 0; j < items.size(); ++j) pairs.push_back({0, j, {}});
+    for (std::size_t j = 0; j < items.size(); ++j) {
+      pairs.push_back({0, j, Eigen::Isometry3d::Identity()});
+    }
     const std::vector<MatchResult> res = ocl->match_batch({&probe}, pairs, plain);
     const std::string label = std::filesystem::path(probes[p].path).stem().string();
     for (std::size_t j = 0; j < items.size(); ++j) {
