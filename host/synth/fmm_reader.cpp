@@ -112,7 +112,13 @@ FaceModel load_fmm(const fs::path& dir) {
   const fs::path json_path = dir / "model.json";
   const std::string jname = json_path.string();
   std::ifstream in(json_path);
-  if (!in) throw Error(ErrorKind::kIo, jname + ": cannot open");
+  if (!in) {
+    throw Error(ErrorKind::kIo,
+                jname + ": cannot open" +
+                    (fs::is_directory(dir) ? std::string(" (the folder holds no face model)")
+                                           : std::string(" (no folder ") + dir.string() + ")") +
+                    "; --model builtin uses the built-in procedural face");
+  }
   json doc;
   try {
     doc = json::parse(in);

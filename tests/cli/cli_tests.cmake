@@ -50,6 +50,8 @@ mpuface_cli_test(synth_small 0 "wrote 2 scans of 1 subjects"
 mpuface_cli_test(info_synth 0 "\"normals\": true" ARGS info ${MPUFACE_SYN}/cara1_frontal1.ply --json)
 set_tests_properties(cli.synth_small PROPERTIES FIXTURES_SETUP synth_small)
 set_tests_properties(cli.info_synth PROPERTIES FIXTURES_REQUIRED synth_small)
+mpuface_cli_test(synth_missing_model 3 "no-such-model/model.json: cannot open .no folder .*--model builtin uses the built-in"
+                 ARGS synth --model ${MPUFACE_CLI_TMP}/no-such-model --subjects 1 --out ${MPUFACE_CLI_TMP}/never)
 mpuface_cli_test(synth_bad_preset 2 "laser not in.*gavabdb-head.*kinect2.*realsense"
                  ARGS synth --preset laser --out ${MPUFACE_SYN}x)
 # A depth camera: points only (no triangles, no normals), in the camera frame (nose at z ~ -760).
@@ -300,6 +302,11 @@ mpuface_identify_test(match_weighting_off 0
 mpuface_cli_test(match_weighting_unknown 2 "--weighting: sideways not in .off,score,full."
     ARGS match ${MPUFACE_IDN}/cara2_frontal2.ply ${MPUFACE_IDN}/cara2_frontal1.ply
          --weighting sideways)
+
+# README.md's command table names every subcommand.
+add_test(NAME cli.readme_lists_every_command
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/readme_commands_test.py
+                 $<TARGET_FILE:mpuface_cli> ${CMAKE_SOURCE_DIR}/README.md)
 
 # The JSON outputs against their schemas (docs/schemas/), errors included.
 set(MPUFACE_SCHEMAS ${CMAKE_SOURCE_DIR}/docs/schemas)

@@ -178,6 +178,10 @@ TEST_F(FmmMalformed, BadJsonAndMissingFiles) {
   fs::remove(dir_ / "expression.f32");
   expect_error([&] { load_fmm(dir_); }, ErrorKind::kIo, "expression.f32: cannot open");
   expect_error([&] { load_fmm(dir_ / "nowhere"); }, ErrorKind::kIo, "model.json: cannot open");
+  // A missing model folder names itself and the built-in alternative.
+  expect_error([&] { load_fmm(dir_ / "nowhere"); }, ErrorKind::kIo,
+               "(no folder " + (dir_ / "nowhere").string() +
+                   "); --model builtin uses the built-in procedural face");
   expect_error([&] { load_face_model((dir_ / "nowhere").string()); }, ErrorKind::kIo, "model.json");
 }
 
