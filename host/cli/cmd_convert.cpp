@@ -1,5 +1,6 @@
 // mpuface convert IN OUT: any readable format to PLY or VRML, chosen by OUT's extension.
 #include <cstdio>
+#include <filesystem>
 
 #include "cli/commands.hpp"
 #include "cli/scan_options_cli.hpp"
@@ -22,6 +23,10 @@ int run_convert(const ConvertOptions& o) {
     throw Error(ErrorKind::kUsage, o.out + ": can only write .ply or .wrl files");
   }
   const Scan scan = read_scan(o.in, scan_read_options(o.read));
+  if (o.ascii && std::filesystem::path(o.out).extension() != ".ply") {
+    std::fprintf(stderr, "note: --ascii has no effect on %s: only PLY has a binary form\n",
+                 o.out.c_str());
+  }
   write_scan(scan, o.out, WriteOptions{.binary = !o.ascii});
   std::printf("%s -> %s: %zu points, %zu triangles%s\n", o.in.c_str(), o.out.c_str(),
               scan.points.size(), scan.triangles.size(), scan.has_normals() ? ", normals" : "");

@@ -1,8 +1,11 @@
 // mpuface gallery list|check|remove --gallery G.db [--subject ID] [--json]: inspect and edit a
 // gallery database. --subject takes a label, or else a subject id as `gallery list` prints it.
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <optional>
+#include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -148,24 +151,47 @@ int run_remove(const GalleryOptions& o) {
   return 0;
 }
 
-// The zero set of the subject's first template as a mesh, and its registered scan beside it
-// (OUT with "_scan" before the extension), so the two can be rendered side by side.
+// The zero set of each of the subject's templates as a mesh, and its registered scan beside it
+// (OUT with "_scan" before the extension), so the two can be rendered side by side. With several
+// templates each file also carries the template id: OUT_ID.ext and OUT_ID_scan.ext.
 int run_export(const GalleryOptions& o) {
   GalleryStore store = GalleryStore::open(o.gallery, false);
   const SubjectRow subject = find_subject(store, o.subject);
-  for (const GalleryStore::Loaded& t : store.load_templates()) {
-    if (t.row.subject_id != subject.id) continue;
-    const Scan mesh = template_mesh(t.tmpl.grid, o.valid_only);
-    write_scan(mesh, o.out);
-    std::filesystem::path scan_out = o.out;
-    scan_out.replace_filename(scan_out.stem().string() + "_scan" + scan_out.extension().string());
-    write_scan(store.load_scan(t.row.id), scan_out);
-    std::printf("%s: template %lld of '%s' as %zu vertices, %zu triangles; its scan in %s\n",
-                o.out.c_str(), static_cast<long long>(t.row.id), subject.label.c_str(),
-                mesh.points.size(), mesh.triangles.size(), scan_out.string().c_str());
-    return 0;
+  std::vector<GalleryStore::Loaded> mine;
+  for (GalleryStore::Loaded& t : store.load_templates()) {
+    if (t.row.subject_id == subject.id) mine.push_back(std::move(t));
   }
-  throw Error(ErrorKind::kUsage, "subject '" + subject.label + "' has no template");
+  if (mine.empty())
+    throw Error(ErrorKind::kUsage, "subject '" + subject.label + "' has no template");
+  const std::filesystem::path out = o.out;
+  const auto named = [&out](const std::string& suffix) {
+    std::filesystem::path p = out;
+    return p.replace_filename(out.stem().string() + suffix + out.extension().string());
+  };
+  nlohmann::json files = nlohmann::json::array();
+  for (const GalleryStore::Loaded& t : mine) {
+    const std::string id = mine.size() > 1 ? "_" + std::to_string(t.row.id) : "";
+    const std::filesystem::path mesh_out = named(id), scan_out = named(id + "_scan");
+    const Scan mesh = template_mesh(t.tmpl.grid, o.valid_only);
+    write_scan(mesh, mesh_out);
+    write_scan(store.load_scan(t.row.id), scan_out);
+    files.push_back({{"id", t.row.id},
+                     {"mesh", mesh_out.string()},
+                     {"vertices", mesh.points.size()},
+                     {"triangles", mesh.triangles.size()},
+                     {"scan", scan_out.string()}});
+    if (!o.json) {
+      std::printf("%s: template %lld of '%s' as %zu vertices, %zu triangles; its scan in %s\n",
+                  mesh_out.string().c_str(), static_cast<long long>(t.row.id),
+                  subject.label.c_str(), mesh.points.size(), mesh.triangles.size(),
+                  scan_out.string().c_str());
+    }
+  }
+  if (o.json) {
+    const nlohmann::json j = {{"subject", subject.label}, {"templates", std::move(files)}};
+    std::printf("%s\n", j.dump(2).c_str());
+  }
+  return 0;
 }
 
 }  // namespace
@@ -187,7 +213,8 @@ void add_gallery_command(CLI::App& app, const GlobalOptions&, Handler& handler) 
   add_common(remove, *options, SubjectOption::kRequired);
   remove->callback([&handler, options] { handler = [options] { return run_remove(*options); }; });
 
-  auto* exp = cmd->add_subcommand("export", "Write a subject's template surface as a mesh");
+  auto* exp =
+      cmd->add_subcommand("export", "Write each of a subject's template surfaces as a mesh");
   add_common(exp, *options, SubjectOption::kRequired);
   exp->add_option("--out", options->out, "Mesh file (.ply or .wrl)")->required();
   exp->add_flag("--valid-only", options->valid_only, "Leave out voxels without input samples");

@@ -38,6 +38,8 @@ mpuface_cli_test(info_directory 3 "is a directory" ARGS info ${MPUFACE_CLI_TMP})
 mpuface_cli_test(info_unknown_format 4 "unknown scan format" ARGS info ${MPUFACE_CHECK})
 mpuface_cli_test(convert_to_ply 0 "-> .*sample.ply: [0-9]+ points"
                  ARGS convert ${MPUFACE_SAMPLE} ${MPUFACE_CLI_TMP}/sample.ply)
+mpuface_cli_test(convert_ascii_vrml 0 "note: --ascii has no effect on [^\n]*sample_ascii.wrl: only PLY has a binary form"
+                 ARGS convert ${MPUFACE_SAMPLE} ${MPUFACE_CLI_TMP}/sample_ascii.wrl --ascii)
 mpuface_cli_test(convert_bad_target 2 "can only write .ply or .wrl"
                  ARGS convert ${MPUFACE_SAMPLE} ${MPUFACE_CLI_TMP}/sample.obj)
 mpuface_cli_test(no_subcommand 2 "A subcommand is required" ARGS "")
@@ -139,6 +141,18 @@ set_tests_properties(cli.enroll_rerun_list PROPERTIES DEPENDS cli.enroll_rerun_r
                                                       FIXTURES_REQUIRED "enroll_synth;enroll_rerun")
 set_tests_properties(cli.enroll_folder_left_no_gallery PROPERTIES DEPENDS cli.enroll_folder_as_scan
                                                                   FIXTURES_REQUIRED enroll_synth)
+# A subject with two templates exports both, each file named with its template id.
+mpuface_cli_test(enroll_rerun_second 0 "enrolled 1 of 1 scans"
+                 ARGS enroll --gallery ${MPUFACE_ENR}/rerun.db --subject cara2
+                      ${MPUFACE_ENR}/cara2_sonrisa.ply)
+mpuface_cli_test(enroll_export_all 0
+    "two_([0-9]+).ply: template [0-9]+ of 'cara2' as [0-9]+ vertices[^\n]*two_[0-9]+_scan.ply\n[^\n]*two_[0-9]+.ply: template [0-9]+ of 'cara2'"
+    ARGS gallery export --gallery ${MPUFACE_ENR}/rerun.db --subject cara2
+         --out ${MPUFACE_ENR}/two.ply)
+set_tests_properties(cli.enroll_rerun_second PROPERTIES DEPENDS cli.enroll_rerun_list
+                                                        FIXTURES_REQUIRED "enroll_synth;enroll_rerun")
+set_tests_properties(cli.enroll_export_all PROPERTIES DEPENDS cli.enroll_rerun_second
+                                                      FIXTURES_REQUIRED "enroll_synth;enroll_rerun")
 mpuface_cli_test(enroll_export 0 "template 1 of 'cara1' as [0-9]+ vertices"
                  ARGS gallery export --gallery ${MPUFACE_ENR}/g.db --subject cara1
                       --out ${MPUFACE_ENR}/cara1_template.ply)
@@ -344,11 +358,15 @@ mpuface_schema_test(schema_gallery_list_subject cli-gallery-list 0
     gallery list --gallery ${MPUFACE_IDN_DB} --subject cara1 --json)
 mpuface_schema_test(schema_gallery_check cli-gallery-check 0
     gallery check --gallery ${MPUFACE_IDN_DB} --json)
+mpuface_schema_test(schema_gallery_export cli-gallery-export 0
+    gallery export --gallery ${MPUFACE_IDN_DB} --subject cara1
+    --out ${MPUFACE_IDN}/schema_export.ply --json)
 set(MPUFACE_IDN_TESTS ${MPUFACE_IDN_TESTS} cli.schema_identify cli.schema_verify cli.schema_match
                       cli.schema_error_no_landmarks cli.schema_error_missing_file
                       cli.schema_landmarks cli.schema_landmarks_eval cli.schema_enroll
                       cli.schema_gallery_remove cli.schema_gallery_list
-                      cli.schema_gallery_list_subject cli.schema_gallery_check)
+                      cli.schema_gallery_list_subject cli.schema_gallery_check
+                      cli.schema_gallery_export)
 mpuface_schema_test(schema_devices cli-devices 0 devices --json)
 mpuface_schema_test(schema_info cli-info 0 info ${MPUFACE_SAMPLE} --json)
 mpuface_identify_test(identify_json_error_on_stdout 4
