@@ -150,9 +150,10 @@ mpuface_cli_test(enroll_export_all 0
     ARGS gallery export --gallery ${MPUFACE_ENR}/rerun.db --subject cara2
          --out ${MPUFACE_ENR}/two.ply)
 set_tests_properties(cli.enroll_rerun_second PROPERTIES DEPENDS cli.enroll_rerun_list
-                                                        FIXTURES_REQUIRED "enroll_synth;enroll_rerun")
-set_tests_properties(cli.enroll_export_all PROPERTIES DEPENDS cli.enroll_rerun_second
-                                                      FIXTURES_REQUIRED "enroll_synth;enroll_rerun")
+                                                        FIXTURES_REQUIRED "enroll_synth;enroll_rerun"
+                                                        FIXTURES_SETUP enroll_rerun_two)
+set_tests_properties(cli.enroll_export_all PROPERTIES FIXTURES_REQUIRED
+                                                      "enroll_synth;enroll_rerun;enroll_rerun_two")
 mpuface_cli_test(enroll_export 0 "template 1 of 'cara1' as [0-9]+ vertices"
                  ARGS gallery export --gallery ${MPUFACE_ENR}/g.db --subject cara1
                       --out ${MPUFACE_ENR}/cara1_template.ply)
