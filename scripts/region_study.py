@@ -48,9 +48,9 @@ def main(paths):
         "whole crop": np.ones_like(X),
         "y >= 15 (eyes, brows)": (Y >= 15) * 1.0,
         "y >= 25 (brows, forehead)": (Y >= 25) * 1.0,
-        "nose (|x| <= 20, y <= 30)": ((np.abs(X) <= 20) & (Y <= 30)) * 1.0,
+        "nose (abs(x) <= 20, y <= 30)": ((np.abs(X) <= 20) & (Y <= 30)) * 1.0,
         "right eye": ((X < 0) & (X >= -50) & (Y >= 0) & (Y <= 45)) * 1.0,
-        "bridge (|x| <= 25, 5..50)": ((np.abs(X) <= 25) & (Y >= 5) & (Y <= 50)) * 1.0,
+        "bridge (abs(x) <= 25, 5..50)": ((np.abs(X) <= 25) & (Y >= 5) & (Y <= 50)) * 1.0,
     }
     for low, high, wmin in ((-25, 45, 0.15), (-35, 60, 0.15), (-15, 35, 0.15), (-25, 45, 0.3)):
         regions[f"ramp {low}..{high} mm, min {wmin}"] = np.clip((Y - low) / (high - low), wmin, 1)
