@@ -250,6 +250,36 @@ std::optional<std::int64_t> GalleryStore::find_source(const std::string& subject
   return std::nullopt;
 }
 
+void GalleryStore::backup(const std::filesystem::path& dest) const {
+  if (std::filesystem::exists(dest)) {
+    throw Error(ErrorKind::kUsage, dest.string() + " exists: a backup never overwrites a file");
+  }
+  std::filesystem::path partial = dest;
+  partial += ".partial";
+  std::filesystem::remove(partial);
+  {
+    const sqlite::Database out(partial, true);
+    sqlite::copy_database(impl_->db, out);
+  }
+  const CheckReport report = GalleryStore::open(partial, false).check();
+  if (!report.ok()) {
+    std::filesystem::remove(partial);
+    throw Error(ErrorKind::kIo,
+                dest.string() + ": the copy fails its check (" + report.problems.front() + ")");
+  }
+  std::filesystem::rename(partial, dest);
+}
+
+void GalleryStore::restore_from(const std::filesystem::path& source) {
+  const GalleryStore from = GalleryStore::open(source, false);  // a gallery this mpuface reads
+  const CheckReport report = from.check();
+  if (!report.ok()) {
+    throw Error(ErrorKind::kParse, source.string() + ": not restored, it fails its check (" +
+                                       report.problems.front() + ")");
+  }
+  sqlite::copy_database(from.impl_->db, impl_->db);
+}
+
 std::size_t GalleryStore::remove_subject(const std::string& subject) {
   const sqlite::Database& db = impl_->db;
   sqlite::Transaction tx(db);

@@ -82,6 +82,16 @@ class GalleryStore {
   std::vector<Loaded> load_templates() const;      // in template id order
   Scan load_scan(std::int64_t template_id) const;  // the registered scan of a template
 
+  // A consistent copy of the gallery at `dest` (SQLite's online backup: safe while other
+  // processes enroll, match or serve). `dest` must not exist; it is written beside itself and
+  // renamed into place once complete, then checked like `check()`. Error(kUsage) when it exists.
+  void backup(const std::filesystem::path& dest) const;
+  // Replaces this gallery's contents by the gallery in `source` (checked first: a file that is
+  // not a gallery, has a newer schema or fails its checksums leaves this one untouched), in one
+  // step under the write lock. Open stores (a running server) see the restored contents at
+  // their next read; matchers that loaded templates keep theirs until they reload.
+  void restore_from(const std::filesystem::path& source);
+
   const std::filesystem::path& path() const;
 
  private:

@@ -187,4 +187,14 @@ void Transaction::commit() {
   done_ = true;
 }
 
+void copy_database(const Database& from, const Database& to) {
+  sqlite3_backup* b = sqlite3_backup_init(to.handle(), "main", from.handle(), "main");
+  if (!b) to.fail(sqlite3_errcode(to.handle()), "backup from " + from.file());
+  // All pages in one step: one read snapshot of the source, however busy its writers are.
+  const int rc = sqlite3_backup_step(b, -1);
+  const int done = sqlite3_backup_finish(b);
+  if (rc != SQLITE_DONE) to.fail(rc, "backup from " + from.file());
+  if (done != SQLITE_OK) to.fail(done, "backup from " + from.file());
+}
+
 }  // namespace mpuface::sqlite

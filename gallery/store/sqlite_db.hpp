@@ -75,6 +75,11 @@ class Statement {
   std::string sql_;
 };
 
+// Copies every page of `from` into `to` with SQLite's online backup (sqlite3_backup_*): `from`
+// is read as one consistent snapshot while other connections go on writing to it (WAL), and
+// `to` is replaced in one step under its write lock. Error(kIo) naming both files on failure.
+void copy_database(const Database& from, const Database& to);
+
 // BEGIN IMMEDIATE on construction; ROLLBACK on destruction unless commit() ran.
 class Transaction {
  public:

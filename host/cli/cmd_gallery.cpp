@@ -24,8 +24,9 @@ struct GalleryOptions {
   std::string gallery;
   std::string subject;
   bool json = false;
-  std::string out;          // export: mesh file
+  std::string out;          // export: mesh file; backup: the copy
   bool valid_only = false;  // export: leave out filled holes
+  std::string from;         // restore: the backup
 };
 
 enum class SubjectOption { kNone, kOptional, kRequired };
@@ -136,6 +137,45 @@ int run_check(const GalleryOptions& o) {
   return rc;
 }
 
+// What a backup or a restore leaves: the file's subjects and templates.
+nlohmann::json contents_json(const GalleryStore& store) {
+  return {{"subjects", store.subjects().size()}, {"templates", store.templates().size()}};
+}
+
+int run_backup(const GalleryOptions& o) {
+  const GalleryStore store = GalleryStore::open(o.gallery, false);
+  store.backup(o.out);
+  const GalleryStore copy = GalleryStore::open(o.out, false);
+  const nlohmann::json c = contents_json(copy);
+  if (o.json) {
+    std::printf(
+        "%s\n",
+        nlohmann::json{{"backup", o.out}, {"gallery", o.gallery}, {"contents", c}}.dump(2).c_str());
+  } else {
+    std::printf("%s: backup of %s, checked (%zu subjects, %zu templates)\n", o.out.c_str(),
+                o.gallery.c_str(), c["subjects"].get<std::size_t>(),
+                c["templates"].get<std::size_t>());
+  }
+  return 0;
+}
+
+int run_restore(const GalleryOptions& o) {
+  GalleryStore store = GalleryStore::open(o.gallery, true);
+  store.restore_from(o.from);
+  const nlohmann::json c = contents_json(store);
+  if (o.json) {
+    std::printf("%s\n",
+                nlohmann::json{{"restored", o.from}, {"gallery", o.gallery}, {"contents", c}}
+                    .dump(2)
+                    .c_str());
+  } else {
+    std::printf("%s: restored from %s (%zu subjects, %zu templates)\n", o.gallery.c_str(),
+                o.from.c_str(), c["subjects"].get<std::size_t>(),
+                c["templates"].get<std::size_t>());
+  }
+  return 0;
+}
+
 int run_remove(const GalleryOptions& o) {
   GalleryStore store = GalleryStore::open(o.gallery, false);
   const SubjectRow subject = find_subject(store, o.subject);
@@ -212,6 +252,18 @@ void add_gallery_command(CLI::App& app, const GlobalOptions&, Handler& handler) 
   auto* remove = cmd->add_subcommand("remove", "Remove a subject with its templates and scans");
   add_common(remove, *options, SubjectOption::kRequired);
   remove->callback([&handler, options] { handler = [options] { return run_remove(*options); }; });
+
+  auto* backup = cmd->add_subcommand(
+      "backup", "Copy the gallery to a new file, consistently, while others may use it");
+  add_common(backup, *options, SubjectOption::kNone);
+  backup->add_option("--out", options->out, "The backup file (must not exist)")->required();
+  backup->callback([&handler, options] { handler = [options] { return run_backup(*options); }; });
+
+  auto* restore =
+      cmd->add_subcommand("restore", "Replace the gallery's contents by a backup (checked first)");
+  add_common(restore, *options, SubjectOption::kNone);
+  restore->add_option("--from", options->from, "The backup file")->required();
+  restore->callback([&handler, options] { handler = [options] { return run_restore(*options); }; });
 
   auto* exp =
       cmd->add_subcommand("export", "Write each of a subject's template surfaces as a mesh");

@@ -154,6 +154,23 @@ set_tests_properties(cli.enroll_rerun_second PROPERTIES DEPENDS cli.enroll_rerun
                                                         FIXTURES_SETUP enroll_rerun_two)
 set_tests_properties(cli.enroll_export_all PROPERTIES FIXTURES_REQUIRED
                                                       "enroll_synth;enroll_rerun;enroll_rerun_two")
+# Backup and restore: a checked copy, never over an existing file, restored into a new gallery.
+mpuface_cli_test(gallery_backup 0 "g_backup.db: backup of [^\n]*g.db, checked .2 subjects, 2 templates."
+                 ARGS gallery backup --gallery ${MPUFACE_ENR}/g.db --out ${MPUFACE_ENR}/g_backup.db)
+mpuface_cli_test(gallery_backup_exists 2 "g_backup.db exists: a backup never overwrites a file"
+                 ARGS gallery backup --gallery ${MPUFACE_ENR}/g.db --out ${MPUFACE_ENR}/g_backup.db)
+mpuface_cli_test(gallery_restore 0 "restored.db: restored from [^\n]*g_backup.db .2 subjects, 2 templates."
+                 ARGS gallery restore --gallery ${MPUFACE_ENR}/restored.db
+                      --from ${MPUFACE_ENR}/g_backup.db)
+mpuface_cli_test(gallery_restore_not_a_gallery 2 "manifest.csv is not an mpuface gallery"
+                 ARGS gallery restore --gallery ${MPUFACE_ENR}/restored.db
+                      --from ${MPUFACE_ENR}/manifest.csv)
+set_tests_properties(cli.gallery_backup PROPERTIES FIXTURES_REQUIRED enroll_gallery
+                                                   FIXTURES_SETUP enroll_backup)
+set_tests_properties(cli.gallery_backup_exists cli.gallery_restore PROPERTIES
+                     FIXTURES_REQUIRED "enroll_gallery;enroll_backup")
+set_tests_properties(cli.gallery_restore_not_a_gallery PROPERTIES DEPENDS cli.gallery_restore
+                     FIXTURES_REQUIRED "enroll_gallery;enroll_backup")
 mpuface_cli_test(enroll_export 0 "template 1 of 'cara1' as [0-9]+ vertices"
                  ARGS gallery export --gallery ${MPUFACE_ENR}/g.db --subject cara1
                       --out ${MPUFACE_ENR}/cara1_template.ply)
@@ -359,6 +376,12 @@ mpuface_schema_test(schema_gallery_list_subject cli-gallery-list 0
     gallery list --gallery ${MPUFACE_IDN_DB} --subject cara1 --json)
 mpuface_schema_test(schema_gallery_check cli-gallery-check 0
     gallery check --gallery ${MPUFACE_IDN_DB} --json)
+mpuface_schema_test(schema_gallery_backup cli-gallery-backup 0
+    gallery backup --gallery ${MPUFACE_IDN_DB} --out ${MPUFACE_IDN}/schema_backup.db --json)
+mpuface_schema_test(schema_gallery_restore cli-gallery-restore 0
+    gallery restore --gallery ${MPUFACE_IDN}/schema_restored.db
+    --from ${MPUFACE_IDN}/schema_backup.db --json)
+set_tests_properties(cli.schema_gallery_restore PROPERTIES DEPENDS cli.schema_gallery_backup)
 mpuface_schema_test(schema_gallery_export cli-gallery-export 0
     gallery export --gallery ${MPUFACE_IDN_DB} --subject cara1
     --out ${MPUFACE_IDN}/schema_export.ply --json)
@@ -367,7 +390,8 @@ set(MPUFACE_IDN_TESTS ${MPUFACE_IDN_TESTS} cli.schema_identify cli.schema_verify
                       cli.schema_landmarks cli.schema_landmarks_eval cli.schema_enroll
                       cli.schema_gallery_remove cli.schema_gallery_list
                       cli.schema_gallery_list_subject cli.schema_gallery_check
-                      cli.schema_gallery_export)
+                      cli.schema_gallery_export cli.schema_gallery_backup
+                      cli.schema_gallery_restore)
 mpuface_schema_test(schema_devices cli-devices 0 devices --json)
 mpuface_schema_test(schema_info cli-info 0 info ${MPUFACE_SAMPLE} --json)
 mpuface_identify_test(identify_json_error_on_stdout 4

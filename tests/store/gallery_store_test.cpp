@@ -2,6 +2,7 @@
 // atomic enrollment and concurrent connections.
 #include <atomic>
 #include <cmath>
+#include <fstream>
 #include <regex>
 #include <thread>
 
@@ -174,6 +175,47 @@ TEST(GalleryStore, ReplaceSubjectSwapsItsTemplatesInOneTransaction) {
   EXPECT_EQ(store.find_source("cara1", fresh.meta.source_hash), std::optional<std::int64_t>(id));
   EXPECT_EQ(count(f.file, "scans"), 2);
   EXPECT_TRUE(store.check().ok());
+}
+
+// A backup taken while another connection holds an open write transaction (the overlap is
+// forced, not left to timing) has the committed state only; restoring it undoes later work.
+TEST(GalleryStore, BackupDuringAWriteAndRestore) {
+  const std::filesystem::path dir = temp_dir("");
+  Fixture f(dir);
+  GalleryStore store = GalleryStore::open(f.file, false);
+  const std::filesystem::path copy = dir / "backup.db";
+  {
+    sqlite::Database writer(f.file, false);
+    sqlite::Transaction tx(writer);
+    writer.exec("INSERT INTO subjects(label, created) VALUES ('uncommitted', 'now')");
+    store.backup(copy);  // WAL: the writer does not block the backup's read snapshot
+    tx.commit();
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir / "backup.db.partial"));
+  {
+    const GalleryStore b = GalleryStore::open(copy, false);
+    EXPECT_EQ(b.templates().size(), 3u);
+    EXPECT_EQ(b.subjects().size(), 2u);  // not the uncommitted one
+    EXPECT_TRUE(b.check().ok());
+  }
+  expect_error([&] { store.backup(copy); }, ErrorKind::kUsage, "exists");
+
+  store.enroll("cara3", make_template(9, "cara3.wrl"), make_scan(9));
+  ASSERT_EQ(store.templates().size(), 4u);
+  store.restore_from(copy);
+  EXPECT_EQ(store.templates().size(), 3u);
+  EXPECT_EQ(store.subjects().size(), 2u);
+  EXPECT_TRUE(store.check().ok());
+  // A new connection sees the restored contents too.
+  EXPECT_EQ(GalleryStore::open(f.file, false).templates().size(), 3u);
+
+  // A file that is not a gallery is refused and leaves the gallery as it was.
+  const std::filesystem::path junk = dir / "junk.db";
+  {
+    std::ofstream(junk) << "not a database";
+  }
+  expect_error([&] { store.restore_from(junk); }, ErrorKind::kUsage, "junk.db");
+  EXPECT_EQ(store.templates().size(), 3u);
 }
 
 TEST(GalleryStore, CheckFindsCorruptBlobs) {
