@@ -211,9 +211,7 @@ TEST(GalleryStore, BackupDuringAWriteAndRestore) {
 
   // A file that is not a gallery is refused and leaves the gallery as it was.
   const std::filesystem::path junk = dir / "junk.db";
-  {
-    std::ofstream(junk) << "not a database";
-  }
+  { std::ofstream(junk) << "not a database"; }
   expect_error([&] { store.restore_from(junk); }, ErrorKind::kUsage, "junk.db");
   EXPECT_EQ(store.templates().size(), 3u);
 }
