@@ -2,6 +2,8 @@
 #include <cstdio>
 #include <filesystem>
 
+#include <nlohmann/json.hpp>
+
 #include "cli/commands.hpp"
 #include "cli/scan_options_cli.hpp"
 #include "mpuface/error.hpp"
@@ -14,6 +16,7 @@ namespace {
 struct ConvertOptions {
   std::string in, out;
   bool ascii = false;
+  bool json = false;
   ScanOptionsCli read;
 };
 
@@ -28,6 +31,16 @@ int run_convert(const ConvertOptions& o) {
                  o.out.c_str());
   }
   write_scan(scan, o.out, WriteOptions{.binary = !o.ascii});
+  if (o.json) {
+    const nlohmann::json out = {{"in", o.in},
+                                {"out", o.out},
+                                {"points", scan.points.size()},
+                                {"triangles", scan.triangles.size()},
+                                {"normals", scan.has_normals()},
+                                {"binary", format == ScanFormat::kPly && !o.ascii}};
+    std::printf("%s\n", out.dump(2).c_str());
+    return 0;
+  }
   std::printf("%s -> %s: %zu points, %zu triangles%s\n", o.in.c_str(), o.out.c_str(),
               scan.points.size(), scan.triangles.size(), scan.has_normals() ? ", normals" : "");
   return 0;
@@ -42,6 +55,7 @@ void add_convert_command(CLI::App& app, const GlobalOptions&, Handler& handler) 
       ->required();
   cmd->add_option("OUT", o->out, "Output scan (.ply or .wrl)")->required();
   cmd->add_flag("--ascii", o->ascii, "Write ascii PLY instead of binary little-endian");
+  cmd->add_flag("--json", o->json, "Machine-readable summary");
   add_scan_read_options(cmd, o->read);
   cmd->callback([&handler, o] { handler = [o] { return run_convert(*o); }; });
 }

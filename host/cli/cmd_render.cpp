@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "cli/commands.hpp"
 #include "cli/scan_options_cli.hpp"
 #include "core/clock.hpp"
@@ -38,7 +40,7 @@ constexpr float kTruthRadiusPx = 3.0f;     // smaller than the detected markers 
 
 struct RenderOptions {
   std::string path, out;
-  bool landmarks = false, truth = false, curvature = false;
+  bool landmarks = false, truth = false, curvature = false, json = false;
   int level = LandmarkSettings{}.fine_level;
   synth::RenderSettings settings;
   ScanOptionsCli read;
@@ -101,7 +103,8 @@ std::string hk_at(const Implicit& level, const Eigen::Vector3f& p, const HkThres
 }
 
 // Colours `clean` by the HK class of its points projected onto `level`; prints the legend.
-void colour_by_hk(Scan& clean, const Implicit& level, int level_cap, const HkThresholds& hk) {
+nlohmann::json colour_by_hk(Scan& clean, const Implicit& level, int level_cap,
+                            const HkThresholds& hk, std::FILE* text) {
   const auto t0 = Clock::now();
   const std::vector<SurfaceSample> samples = sample_surface(level, clean.points, hk);
   std::array<std::size_t, kHkClassCount> count{};
@@ -116,36 +119,43 @@ void colour_by_hk(Scan& clean, const Implicit& level, int level_cap, const HkThr
     clean.colors[s.source] = hk_class_colour(s.hk);
   }
   const double n = std::max<double>(1.0, static_cast<double>(samples.size()));
-  std::printf("curvature: level %d, eps_H %.4g /mm, eps_K %.4g /mm^2, %zu points (%.0f ms)\n",
-              level_cap, hk.eps_h_per_mm, hk.eps_k_per_mm2, samples.size(), ms_since(t0));
+  std::fprintf(text,
+               "curvature: level %d, eps_H %.4g /mm, eps_K %.4g /mm^2, %zu points (%.0f ms)\n",
+               level_cap, hk.eps_h_per_mm, hk.eps_k_per_mm2, samples.size(), ms_since(t0));
   for (int i = 0; i < kHkClassCount; ++i) {
     const auto c = static_cast<HkClass>(i);
-    std::printf("  %-20s %-11s %5.1f %%  (%zu points)\n", hk_class_name(c), colour_name(c),
-                100.0 * static_cast<double>(count[static_cast<std::size_t>(i)]) / n,
-                count[static_cast<std::size_t>(i)]);
+    std::fprintf(text, "  %-20s %-11s %5.1f %%  (%zu points)\n", hk_class_name(c), colour_name(c),
+                 100.0 * static_cast<double>(count[static_cast<std::size_t>(i)]) / n,
+                 count[static_cast<std::size_t>(i)]);
   }
-  std::printf("  %-20s %-11s %5.1f %%  (%zu points)\n", "not_on_level", "dark grey",
-              100.0 * static_cast<double>(missing) / n, missing);
+  std::fprintf(text, "  %-20s %-11s %5.1f %%  (%zu points)\n", "not_on_level", "dark grey",
+               100.0 * static_cast<double>(missing) / n, missing);
+  nlohmann::json classes = nlohmann::json::object();
+  for (int i = 0; i < kHkClassCount; ++i) {
+    classes[hk_class_name(static_cast<HkClass>(i))] = count[static_cast<std::size_t>(i)];
+  }
+  classes["not_on_level"] = missing;
+  return {{"level", level_cap}, {"points", samples.size()}, {"classes", std::move(classes)}};
 }
 
 void print_landmark(const char* name, const DetectedLandmark& l,
                     std::vector<synth::RenderMarker>& markers, const Rgb& colour,
-                    const Implicit* level, const HkThresholds& hk) {
+                    const Implicit* level, const HkThresholds& hk, std::FILE* text) {
   if (!l.found) {
-    std::printf("  %-16s not found\n", name);
+    std::fprintf(text, "  %-16s not found\n", name);
     return;
   }
   const Eigen::Vector3f p = l.position.cast<float>();
-  std::printf("  %-16s (%.2f, %.2f, %.2f) mm, confidence %.2f", name, p.x(), p.y(), p.z(),
-              l.confidence);
-  if (level != nullptr) std::printf(", %s", hk_at(*level, p, hk).c_str());
-  std::printf("\n");
+  std::fprintf(text, "  %-16s (%.2f, %.2f, %.2f) mm, confidence %.2f", name, p.x(), p.y(), p.z(),
+               l.confidence);
+  if (level != nullptr) std::fprintf(text, ", %s", hk_at(*level, p, hk).c_str());
+  std::fprintf(text, "\n");
   markers.push_back({p, colour, name});
 }
 
 // --curvature or --landmarks: the cleaned scan and its coarse MPU fit, with their timings.
 void render_fit(const Scan& scan, const RenderOptions& o, const LandmarkSettings& ls,
-                std::optional<Scan>& clean, std::optional<MpuImplicit>& mpu) {
+                std::optional<Scan>& clean, std::optional<MpuImplicit>& mpu, std::FILE* text) {
   auto t0 = Clock::now();
   clean = clean_scan(scan, o.path, FaceSettings{});
   const double clean_ms = ms_since(t0);
@@ -154,15 +164,17 @@ void render_fit(const Scan& scan, const RenderOptions& o, const LandmarkSettings
   coarse.max_level = std::max({ls.fine_level, ls.eye_level, o.level});
   t0 = Clock::now();
   mpu = MpuImplicit::fit(clean->points, clean->normals, coarse);
-  std::printf("cleaned %zu of %zu points (%.0f ms); coarse MPU to level %d: %zu cells (%.0f ms)\n",
-              clean->points.size(), scan.points.size(), clean_ms, coarse.max_level,
-              mpu->stats().cells, ms_since(t0));
+  std::fprintf(text,
+               "cleaned %zu of %zu points (%.0f ms); coarse MPU to level %d: %zu cells (%.0f ms)\n",
+               clean->points.size(), scan.points.size(), clean_ms, coarse.max_level,
+               mpu->stats().cells, ms_since(t0));
 }
 
 // --landmarks: detects and prints them, adding the found ones to `markers`.
 void render_detected_landmarks(const MpuImplicit& mpu, const Scan& clean,
                                const LandmarkSettings& ls, const Implicit* level_ptr,
-                               const HkThresholds& hk, std::vector<synth::RenderMarker>& markers) {
+                               const HkThresholds& hk, std::vector<synth::RenderMarker>& markers,
+                               std::FILE* text) {
   // A failed detection still gives the picture: the reason is printed, the exit is 0.
   LandmarkResult r;
   try {
@@ -172,28 +184,29 @@ void render_detected_landmarks(const MpuImplicit& mpu, const Scan& clean,
     r.reason = e.what();
   }
   if (r.ok()) {
-    std::printf("landmarks: method %s, confidence %.2f (%.0f ms)\n", landmark_method_name(r.method),
-                r.confidence, r.ms);
-    if (!r.reason.empty()) std::printf("  note: %s\n", r.reason.c_str());
-    print_landmark("nose_tip", r.nose_tip, markers, kDetectedNose, level_ptr, hk);
-    print_landmark("right_eye_inner", r.right_eye_inner, markers, kDetectedEye, level_ptr, hk);
-    print_landmark("left_eye_inner", r.left_eye_inner, markers, kDetectedEye, level_ptr, hk);
+    std::fprintf(text, "landmarks: method %s, confidence %.2f (%.0f ms)\n",
+                 landmark_method_name(r.method), r.confidence, r.ms);
+    if (!r.reason.empty()) std::fprintf(text, "  note: %s\n", r.reason.c_str());
+    print_landmark("nose_tip", r.nose_tip, markers, kDetectedNose, level_ptr, hk, text);
+    print_landmark("right_eye_inner", r.right_eye_inner, markers, kDetectedEye, level_ptr, hk,
+                   text);
+    print_landmark("left_eye_inner", r.left_eye_inner, markers, kDetectedEye, level_ptr, hk, text);
   } else {
-    std::printf("landmarks: not detected: %s\n",
-                r.reason.empty() ? "no reason given" : r.reason.c_str());
+    std::fprintf(text, "landmarks: not detected: %s\n",
+                 r.reason.empty() ? "no reason given" : r.reason.c_str());
   }
 }
 
 // --truth: prints the true key landmarks (with their HK class under --curvature).
 void render_print_truth(const std::vector<synth::RenderMarker>& truth, const Implicit* level_ptr,
-                        const HkThresholds& hk) {
-  std::printf("truth (manifest):\n");
+                        const HkThresholds& hk, std::FILE* text) {
+  std::fprintf(text, "truth (manifest):\n");
   for (const synth::RenderMarker& m : truth) {
     if (!is_key_landmark(m.label)) continue;
-    std::printf("  %-16s (%.2f, %.2f, %.2f) mm", m.label.c_str(), m.position.x(), m.position.y(),
-                m.position.z());
-    if (level_ptr != nullptr) std::printf(", %s", hk_at(*level_ptr, m.position, hk).c_str());
-    std::printf("\n");
+    std::fprintf(text, "  %-16s (%.2f, %.2f, %.2f) mm", m.label.c_str(), m.position.x(),
+                 m.position.y(), m.position.z());
+    if (level_ptr != nullptr) std::fprintf(text, ", %s", hk_at(*level_ptr, m.position, hk).c_str());
+    std::fprintf(text, "\n");
   }
 }
 
@@ -205,19 +218,21 @@ int run_render(const RenderOptions& o) {
 
   const LandmarkSettings ls;
   const HkThresholds& hk = o.level <= ls.coarse_level ? ls.coarse_hk : ls.fine_hk;
+  std::FILE* text = o.json ? stderr : stdout;  // --json: the text goes to stderr
   std::optional<Scan> clean;
   std::optional<MpuImplicit> mpu;
-  if (o.curvature || o.landmarks) render_fit(scan, o, ls, clean, mpu);
+  if (o.curvature || o.landmarks) render_fit(scan, o, ls, clean, mpu, text);
   std::optional<MpuLevel> level;
+  nlohmann::json curvature;
   if (o.curvature) {
     level.emplace(*mpu, o.level);
-    colour_by_hk(*clean, *level, o.level, hk);
+    curvature = colour_by_hk(*clean, *level, o.level, hk, text);
   }
   const Implicit* level_ptr = level ? &*level : nullptr;
 
   std::vector<synth::RenderMarker> markers;
-  if (o.landmarks) render_detected_landmarks(*mpu, *clean, ls, level_ptr, hk, markers);
-  if (o.truth) render_print_truth(truth, level_ptr, hk);
+  if (o.landmarks) render_detected_landmarks(*mpu, *clean, ls, level_ptr, hk, markers, text);
+  if (o.truth) render_print_truth(truth, level_ptr, hk, text);
 
   // The smaller true markers go over the detected ones, so both show where they coincide.
   markers.insert(markers.end(), truth.begin(), truth.end());
@@ -225,6 +240,20 @@ int run_render(const RenderOptions& o) {
   const Scan& drawn = o.curvature ? *clean : scan;
   const synth::Image image = synth::render_scan(drawn, markers, o.settings);
   synth::write_png(image, o.out);
+  if (o.json) {
+    nlohmann::json marks = nlohmann::json::array();
+    for (const synth::RenderMarker& m : markers) {
+      marks.push_back(
+          {{"label", m.label}, {"position", {m.position.x(), m.position.y(), m.position.z()}}});
+    }
+    nlohmann::json out = {{"out", o.out},
+                          {"width", image.width},
+                          {"height", image.height},
+                          {"markers", std::move(marks)}};
+    if (o.curvature) out["curvature"] = std::move(curvature);
+    std::printf("%s\n", out.dump(2).c_str());
+    return 0;
+  }
   std::printf("%s: %d x %d, %zu landmarks marked\n", o.out.c_str(), image.width, image.height,
               markers.size());
   return 0;
@@ -252,6 +281,7 @@ void add_render_command(CLI::App& app, const GlobalOptions&, Handler& handler) {
   cmd->add_option("--width", o->settings.width, "Image width in pixels")
       ->check(CLI::Range(16, 8192))
       ->capture_default_str();
+  cmd->add_flag("--json", o->json, "Machine-readable summary on stdout (the text goes to stderr)");
   add_scan_read_options(cmd, o->read);
   cmd->callback([&handler, o] { handler = [o] { return run_render(*o); }; });
 }

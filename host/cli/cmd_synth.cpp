@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "cli/commands.hpp"
 #include "cli/progress.hpp"
 #include "synth/dataset.hpp"
@@ -16,6 +18,7 @@ namespace {
 struct SynthOptions {
   synth::SynthSettings settings;
   std::string categories;  // comma-separated; added to settings.categories
+  bool json = false;
 };
 
 int run_synth(const SynthOptions& o) {
@@ -29,6 +32,19 @@ int run_synth(const SynthOptions& o) {
   const synth::SynthReport r =
       synth::generate_dataset(s, [&bar](std::size_t done, std::size_t) { bar.update(done); });
   bar.finish();
+  if (o.json) {
+    const nlohmann::json out = {
+        {"out", s.out.string()},
+        {"subjects", s.subjects},
+        {"scans", r.scans},
+        {"points",
+         {{"min", r.min_points},
+          {"mean", r.scans ? r.points / r.scans : 0},
+          {"max", r.max_points}}},
+        {"seconds", {{"model", r.model_seconds}, {"scanning", r.scan_seconds}}}};
+    std::printf("%s\n", out.dump(2).c_str());
+    return 0;
+  }
   std::printf("wrote %zu scans of %d subjects to %s (manifest.csv, dataset.json)\n", r.scans,
               s.subjects, s.out.string().c_str());
   std::printf("points per scan: min %zu, mean %zu, max %zu\n", r.min_points,
@@ -70,6 +86,8 @@ void add_synth_command(CLI::App& app, const GlobalOptions&, Handler& handler) {
                 "Depth cameras: write the scans and landmarks in the camera frame (mm, the camera "
                 "at the origin looking along -z: the nose tip at z ~ -760)");
   cmd->add_option("--out", s.out, "Output folder")->required();
+  cmd->add_flag("--json", o->json,
+                "Machine-readable summary (the files: manifest.csv, dataset.json)");
   cmd->callback([&handler, o] { handler = [o] { return run_synth(*o); }; });
 }
 

@@ -393,6 +393,12 @@ set(MPUFACE_IDN_TESTS ${MPUFACE_IDN_TESTS} cli.schema_identify cli.schema_verify
                       cli.schema_gallery_export cli.schema_gallery_backup
                       cli.schema_gallery_restore)
 mpuface_schema_test(schema_devices cli-devices 0 devices --json)
+mpuface_schema_test(schema_convert cli-convert 0
+    convert ${MPUFACE_SAMPLE} ${MPUFACE_CLI_TMP}/schema_convert.ply --json)
+mpuface_schema_test(schema_render cli-render 0
+    render ${MPUFACE_SAMPLE} --out ${MPUFACE_CLI_TMP}/schema_render.png --curvature --json)
+mpuface_schema_test(schema_synth cli-synth 0
+    synth --subjects 1 --categories frontal1 --out ${MPUFACE_CLI_TMP}/schema_synth --json)
 mpuface_schema_test(schema_info cli-info 0 info ${MPUFACE_SAMPLE} --json)
 mpuface_identify_test(identify_json_error_on_stdout 4
     "\"code\": \"no_landmarks\",[^}]*\"exit_status\": 4,[^}]*\"message\": \"[^\"]*cara1_derecha.ply: no landmarks found"
