@@ -11,7 +11,11 @@ ProgressBar::ProgressBar(std::string label, std::size_t total)
       total_(total),
       tty_(isatty(fileno(stderr)) != 0),
       start_(std::chrono::steady_clock::now()),
-      last_draw_(start_) {}
+      last_draw_(start_) {
+  // Off a terminal (a log, a pipe) the first line comes at once, not after the first item: a
+  // slow first scan must not look like a hang.
+  if (!tty_ && total_ > 0) update(0);
+}
 
 void ProgressBar::update(std::size_t done) {
   const auto now = std::chrono::steady_clock::now();

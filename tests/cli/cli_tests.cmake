@@ -96,7 +96,7 @@ add_test(NAME cli.enroll_clean COMMAND ${CMAKE_COMMAND} -E rm -rf ${MPUFACE_ENR}
 set_tests_properties(cli.enroll_clean PROPERTIES FIXTURES_SETUP enroll_clean)
 mpuface_cli_test(enroll_synth 0 "wrote 4 scans of 2 subjects"
                  ARGS synth --subjects 2 --seed 5 --categories frontal1,sonrisa --out ${MPUFACE_ENR})
-mpuface_cli_test(enroll_manifest 0 "enrolled 2 of 2 scans"
+mpuface_cli_test(enroll_manifest 0 "enrolled 2 of 2 scans.*enroll: 0/2 .0%.[^\n]*\nenroll: 1/2"
                  ARGS enroll --gallery ${MPUFACE_ENR}/g.db --manifest ${MPUFACE_ENR}/manifest.csv)
 mpuface_cli_test(enroll_list 0 "2 subjects, 2 templates" ARGS gallery list --gallery ${MPUFACE_ENR}/g.db)
 mpuface_cli_test(enroll_check 0 "OK \\(2 templates, 2 scans\\)"
