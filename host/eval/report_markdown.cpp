@@ -158,9 +158,14 @@ std::string verification_section(const EvalReport& r) {
   std::string out =
       "\n## Verification\n\nAll genuine and impostor (probe, template) pairs. EER = (FMR + FNMR) "
       "/ 2 where they are closest (bob.measure); FNMR at FMR = t is the smallest FNMR with FMR "
-      "<= t (with fewer than 1/t impostor pairs that means FMR = 0).\n\n";
+      "<= t (with fewer than 1/t impostor pairs that means FMR = 0). Each rate is followed by "
+      "the score threshold that gives it (accept at score >= threshold, as `mpuface verify "
+      "--threshold` does).\n\n";
   const std::vector<std::string> head = {"Matcher",          "EER",     "FNMR @ FMR 1 %",
                                          "FNMR @ FMR 0.1 %", "genuine", "impostor"};
+  const auto at = [](double rate, double threshold) {
+    return pct(rate, 2) + format(" (%.4f)", threshold);
+  };
   out += row(head) + rule(head.size());
   for (const MatcherEval& m : r.matchers) {
     if (!m.error.empty()) {
@@ -168,8 +173,10 @@ std::string verification_section(const EvalReport& r) {
       continue;
     }
     const Verification& v = m.verify;
-    out += row({cell(m.name), pct(v.eer, 2), pct(v.fnmr_at_fmr_1e2, 2), pct(v.fnmr_at_fmr_1e3, 2),
-                std::to_string(v.genuine), std::to_string(v.impostor)});
+    out += row({cell(m.name), at(v.eer, v.eer_threshold),
+                at(v.fnmr_at_fmr_1e2, v.threshold_at_fmr_1e2),
+                at(v.fnmr_at_fmr_1e3, v.threshold_at_fmr_1e3), std::to_string(v.genuine),
+                std::to_string(v.impostor)});
   }
   return out;
 }

@@ -56,6 +56,8 @@ MatcherEval adaptive() {
   m.verify.eer_threshold = 0.6;
   m.verify.fnmr_at_fmr_1e2 = 2.0 / 3.0;
   m.verify.fnmr_at_fmr_1e3 = 2.0 / 3.0;
+  m.verify.threshold_at_fmr_1e2 = 0.9;  // above every impostor: only the 0.9 genuine passes
+  m.verify.threshold_at_fmr_1e3 = 0.9;
   return m;
 }
 
@@ -165,8 +167,11 @@ TEST(EvalReport, MarkdownHasTheTablesInThePapersWords) {
   // CMC: ranks 1..3 exist (the cmc has 3 entries); ranks 5 and 10 are not shown.
   EXPECT_TRUE(contains(md, "| Matcher | rank 1 | rank 2 | rank 3 |\n")) << md;
   EXPECT_TRUE(contains(md, "| adaptive | 25.0 % | 75.0 % | 75.0 % |")) << md;
-  // Verification: EER 33.33 %, FNMR 66.67 % at both points, 3 genuine and 3 impostor pairs.
-  EXPECT_TRUE(contains(md, "| adaptive | 33.33 % | 66.67 % | 66.67 % | 3 | 3 |")) << md;
+  // Verification: EER 33.33 %, FNMR 66.67 % at both points, 3 genuine and 3 impostor pairs,
+  // each rate with the score threshold that gives it.
+  EXPECT_TRUE(
+      contains(md, "| adaptive | 33.33 % (0.6000) | 66.67 % (0.9000) | 66.67 % (0.9000) | 3 | 3 |"))
+      << md;
   // A '|' in the error message is escaped so that the row keeps its cells.
   EXPECT_TRUE(contains(md, "| embree-ray | error: Embree \\| not built |")) << md;
   EXPECT_TRUE(contains(md, "| adaptive | 12.5 | 20 | 6 | 0.1 |")) << md;
