@@ -164,9 +164,8 @@ int run_demo(const DemoOptions& o, const GlobalOptions& global) {
   demo_landmarks(dataset);
   const std::filesystem::path cache_dir = s.out / "report" / "cache";
   const bool matched = demo_evaluation(dataset, s.out, cache_dir, global);
-  // 7: the gallery the evaluation enrolled (beside the dataset, else in its cache).
-  std::filesystem::path db = dataset / "eval_gallery.db";
-  if (!std::filesystem::exists(db)) db = cache_dir / "eval_gallery.db";
+  // 7: the gallery the evaluation enrolled, in its cache.
+  const std::filesystem::path db = cache_dir / "eval_gallery.db";
   const CheckReport check = GalleryStore::open(db, false).check();
   std::printf("== 7. gallery check: %s\n", check.ok() ? "OK" : check.problems.front().c_str());
   demo_print_next_steps(dataset, db);

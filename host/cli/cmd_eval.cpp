@@ -19,6 +19,7 @@ struct EvalOptions {
   std::string dataset, matchers = "adaptive,kdtree,kdtree-centroid", probes, gallery_category,
                        sizes;
   std::filesystem::path out;
+  std::filesystem::path cache;  // --cache; empty: out/cache
   int threads = 2;
   bool json = false, no_plots = false;
   eval::EvalSettings settings;
@@ -43,7 +44,7 @@ eval::EvalSettings eval_settings(const EvalOptions& o, const GlobalOptions& glob
   }
   s.threads = o.threads;
   s.device = global.device;
-  s.cache_dir = o.out / "cache";
+  s.cache_dir = o.cache.empty() ? o.out / "cache" : o.cache;
   return s;
 }
 
@@ -120,6 +121,9 @@ void add_eval_command(CLI::App& app, const GlobalOptions& global, Handler& handl
                   "kdtree-classic: spacing of its whole-face gallery scans (mm)")
       ->check(CLI::Range(0.5, 10.0))
       ->capture_default_str();
+  cmd->add_option("--cache", o->cache,
+                  "Folder of the enrolled gallery and prepared probes, reused by later runs "
+                  "(default: REPORT_DIR/cache; never the dataset folder)");
   add_weighting_option(cmd, o->settings.icp.weighting);
   cmd->add_option("--iterations", o->settings.icp.max_iterations, "ICP iterations at most")
       ->check(CLI::Range(1, 1000))

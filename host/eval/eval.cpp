@@ -60,17 +60,6 @@ void read_dataset_json(const std::filesystem::path& dir, EvalReport& r) {
   }
 }
 
-// A folder we may write caches into: the dataset itself, else the report folder's cache/.
-bool writable(const std::filesystem::path& dir) {
-  const std::filesystem::path probe = dir / ".mpuface_write_test";
-  std::ofstream out(probe);
-  if (!out) return false;
-  out.close();
-  std::error_code ec;
-  std::filesystem::remove(probe, ec);
-  return true;
-}
-
 std::vector<std::string> ordered_categories(const std::vector<BenchProbe>& probes) {
   std::vector<std::string> present, out;
   for (const BenchProbe& p : probes) {
@@ -97,11 +86,8 @@ std::string stem_of(const std::string& path) {
 void add_distractors(BenchGallery& g, const std::filesystem::path& dir, const EvalSettings& s,
                      const EvalProgress& progress) {
   const Protocol p = make_protocol(dir, s.gallery_category, {}, s.use_manifest_roles, false);
-  std::filesystem::path cache = dir;
-  if (!writable(cache)) {
-    cache = s.cache_dir / ("distractors_" + dir.filename().string());
-    std::filesystem::create_directories(cache);
-  }
+  const std::filesystem::path cache = s.cache_dir / ("distractors_" + dir.filename().string());
+  std::filesystem::create_directories(cache);
   BenchGallery d = load_gallery_jobs(p.gallery, cache, "eval_gallery", "eval gallery", s.enroll,
                                      progress, false);
   const std::string prefix = std::filesystem::absolute(dir).lexically_normal().filename().string();
@@ -219,11 +205,10 @@ EvalReport run_eval(const EvalSettings& s, const EvalProgress& progress) {
   const Protocol protocol =
       make_protocol(s.dataset, s.gallery_category, s.probe_categories, s.use_manifest_roles);
   r.protocol = protocol.description;
-  std::filesystem::path cache = s.dataset;
-  if (!writable(cache)) {
-    cache = s.cache_dir;
-    std::filesystem::create_directories(cache);
-  }
+  // The caches live in cache_dir, never in the user's dataset folder.
+  if (s.cache_dir.empty()) throw Error(ErrorKind::kUsage, "eval: no cache folder given");
+  const std::filesystem::path cache = s.cache_dir;
+  std::filesystem::create_directories(cache);
   std::size_t own_templates = 0;
   const BenchGallery gallery = enroll_gallery(r, s, protocol, cache, progress, own_templates);
   const ProbeSets probes = prepare_probes(r, s, protocol, gallery, cache, progress);

@@ -5,8 +5,10 @@
 // 10 mm cells of its canonical frame, so that regions (unions of cells) and fusion rules can be
 // scored offline (scripts/region_study.py) without re-running a match.
 //
-//   mpuface_region_study DATASET OUT.bin
+//   mpuface_region_study DATASET OUT.bin [CACHE]
 //
+// CACHE: where `mpuface eval` keeps the dataset's enrolled gallery and prepared probes
+// (REPORT_DIR/cache, or its --cache); default DATASET/cache. Missing ones are made there.
 // OUT.bin: float32 [pairs][8 rows y = -20..60 mm][12 columns x = -60..60 mm][5]: points,
 // inliers at 2 mm, their sum of squared deviations, inliers at 4 mm, theirs. OUT.bin.csv: one
 // row a pair in the same order (probe, subject, category, gallery_subject, the plain score, the
@@ -49,12 +51,14 @@ std::vector<float> cell_sums(const Scan& probe, const Eigen::Isometry3d& pose,
   return cells;
 }
 
-int run(const std::filesystem::path& dataset, const std::string& out_path) {
+int run(const std::filesystem::path& dataset, const std::string& out_path,
+        const std::filesystem::path& cache) {
   const eval::Protocol protocol = eval::make_protocol(dataset, "frontal1", {}, true);
-  BenchGallery g = load_gallery_jobs(protocol.gallery, dataset, "eval_gallery", "eval gallery",
+  std::filesystem::create_directories(cache);
+  BenchGallery g = load_gallery_jobs(protocol.gallery, cache, "eval_gallery", "eval gallery",
                                      EnrollSettings{}, {}, false);
   const std::vector<BenchProbe> probes =
-      load_probe_jobs(protocol.probes, dataset, ProbeSettings{}, {}, "probes");
+      load_probe_jobs(protocol.probes, cache, ProbeSettings{}, {}, "probes");
   std::vector<GalleryItem> items;
   for (std::size_t i = 0; i < g.templates.size(); ++i)
     items.push_back({&g.templates[i], &g.scans[i]});
@@ -99,12 +103,13 @@ int run(const std::filesystem::path& dataset, const std::string& out_path) {
 }  // namespace mpuface
 
 int main(int argc, char** argv) {
-  if (argc != 3) {
-    std::cerr << "usage: mpuface_region_study DATASET OUT.bin\n";
+  if (argc != 3 && argc != 4) {
+    std::cerr << "usage: mpuface_region_study DATASET OUT.bin [CACHE]\n";
     return 2;
   }
   try {
-    return mpuface::run(argv[1], argv[2]);
+    const std::filesystem::path dataset = argv[1];
+    return mpuface::run(dataset, argv[2], argc == 4 ? argv[3] : dataset / "cache");
   } catch (const std::exception& e) {
     std::cerr << "mpuface_region_study: " << e.what() << "\n";
     return 1;

@@ -14,14 +14,23 @@ set_tests_properties(cli.eval_synth PROPERTIES FIXTURES_REQUIRED eval_clean
 mpuface_cli_test(eval_json 0
                  "\"protocol\": \"gallery = manifest role 'gallery'.*\"seed\": 6,.*\"matchers\": {.*\"kdtree\": {.*\"ms_per_match\".*\"eer\".*\"fnmr_at_fmr_0.001\".*\"categories\": {.*\"izquierda\": {.*\"probes\": 3,.*\"hits\": 0,.*\"rank1\": 0"
                  ARGS eval --dataset ${MPUFACE_EVAL_DS}/data --matchers adaptive-cpu,kdtree
-                      --out ${MPUFACE_EVAL_DS}/report --json --no-plots)
+                      --out ${MPUFACE_EVAL_DS}/report --json --no-plots
+                      --cache ${MPUFACE_EVAL_DS}/cache)
 mpuface_cli_test(eval_table_cached 0
                  "smiling +[0-9.]+ % \\([0-3]/3\\) +[0-9.]+ % \\([0-3]/3\\).*left profile +0\\.0 % \\(0/3\\).*report: .*report.md"
                  ARGS eval --dataset ${MPUFACE_EVAL_DS}/data --matchers adaptive-cpu,kdtree
                       --out ${MPUFACE_EVAL_DS}/report2 --probes sonrisa,izquierda --no-plots
+                      --cache ${MPUFACE_EVAL_DS}/cache
                  REJECT "enroll: ")
 set_tests_properties(cli.eval_json cli.eval_table_cached PROPERTIES FIXTURES_REQUIRED eval_dataset)
 set_tests_properties(cli.eval_table_cached PROPERTIES DEPENDS cli.eval_json)
+# The caches went to --cache: the dataset folder holds no gallery and no prepared probes.
+add_test(NAME cli.eval_leaves_dataset_alone
+         COMMAND /usr/bin/python3 -c
+                 "import os, sys; d = sys.argv[1]; bad = [n for n in os.listdir(d) if n.startswith(('eval_gallery', 'bench_probes'))]; sys.exit('written into the dataset: ' + ', '.join(bad) if bad else 0)"
+                 ${MPUFACE_EVAL_DS}/data)
+set_tests_properties(cli.eval_leaves_dataset_alone PROPERTIES FIXTURES_REQUIRED eval_dataset
+                                                             DEPENDS cli.eval_table_cached)
 # report.json against docs/schemas/cli-eval.schema.json, after the runs that fill the cache.
 mpuface_schema_test(schema_eval cli-eval 0 eval --dataset ${MPUFACE_EVAL_DS}/data
                     --matchers adaptive-cpu,kdtree --out ${MPUFACE_EVAL_DS}/report3 --json
