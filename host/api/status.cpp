@@ -120,9 +120,10 @@ ScanFormat format_from_name(std::string_view format) {
   if (format == "xyz") return ScanFormat::kXyz;
   if (format == "pcd") return ScanFormat::kPcd;
   if (format == "png") return ScanFormat::kPng;
+  if (format == "bnt") return ScanFormat::kBnt;
   throw Error(ErrorKind::kUsage,
               "unknown scan format '" + std::string(format) +
-                  "' (ply, obj, off, wrl, abs, xyz, pcd, png, or empty to sniff)");
+                  "' (ply, obj, off, wrl, abs, bnt, xyz, pcd, png, or empty to sniff)");
 }
 
 }  // namespace

@@ -51,7 +51,7 @@ int run_convert(const ConvertOptions& o) {
 void add_convert_command(CLI::App& app, const GlobalOptions&, Handler& handler) {
   auto* cmd = app.add_subcommand("convert", "Convert a scan between formats (by extension)");
   auto o = std::make_shared<ConvertOptions>();
-  cmd->add_option("IN", o->in, "Input scan (.ply .obj .off .wrl .abs .xyz .pcd, depth .png)")
+  cmd->add_option("IN", o->in, "Input scan (.ply .obj .off .wrl .abs .bnt .xyz .pcd, depth .png)")
       ->required();
   cmd->add_option("OUT", o->out, "Output scan (.ply or .wrl)")->required();
   cmd->add_flag("--ascii", o->ascii, "Write ascii PLY instead of binary little-endian");

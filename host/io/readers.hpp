@@ -15,6 +15,7 @@ Scan read_obj(std::string_view bytes, const std::string& name);
 Scan read_off(std::string_view bytes, const std::string& name);
 Scan read_vrml(std::string_view bytes, const std::string& name);
 Scan read_abs(std::string_view bytes, const std::string& name);
+Scan read_bnt(std::string_view bytes, const std::string& name);  // Bosphorus
 Scan read_xyz(std::string_view bytes, const std::string& name);
 Scan read_pcd(std::string_view bytes, const std::string& name);
 // A greyscale 8- or 16-bit PNG of depth values (0 = no depth), back-projected through

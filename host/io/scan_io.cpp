@@ -62,6 +62,8 @@ const char* format_name(ScanFormat format) noexcept {
       return "PCD";
     case ScanFormat::kPng:
       return "PNG";
+    case ScanFormat::kBnt:
+      return "BNT";
     case ScanFormat::kUnknown:
       break;
   }
@@ -78,6 +80,7 @@ ScanFormat format_from_extension(const std::filesystem::path& path) {
   if (ext == ".xyz" || ext == ".txt" || ext == ".pts") return ScanFormat::kXyz;
   if (ext == ".pcd") return ScanFormat::kPcd;
   if (ext == ".png") return ScanFormat::kPng;
+  if (ext == ".bnt") return ScanFormat::kBnt;
   return ScanFormat::kUnknown;
 }
 
@@ -123,12 +126,14 @@ Scan parse_format(std::string_view bytes, ScanFormat format, const std::string& 
       return io::read_pcd(bytes, name);
     case ScanFormat::kPng:
       return io::read_depth_png(bytes, name, options.intrinsics);
+    case ScanFormat::kBnt:
+      return io::read_bnt(bytes, name);
     case ScanFormat::kUnknown:
       break;
   }
   throw_parse(name,
-              "unknown scan format (expected .ply, .obj, .off, .wrl, .abs, .xyz, .pcd or a depth "
-              ".png, or a file starting with a PLY/OFF/VRML/PCD/PNG header)");
+              "unknown scan format (expected .ply, .obj, .off, .wrl, .abs, .bnt, .xyz, .pcd or a "
+              "depth .png, or a file starting with a PLY/OFF/VRML/PCD/PNG header)");
 }
 
 }  // namespace

@@ -14,8 +14,8 @@
 
 // clang-format off
 #define MPUFACE_FUZZ_TARGETS(X) \
-  X(abs) X(depth_png) X(http_body) X(manifest) X(obj) X(off) X(pcd) X(ply) X(template) X(vrml) \
-  X(xyz)
+  X(abs) X(bnt) X(depth_png) X(http_body) X(manifest) X(obj) X(off) X(pcd) X(ply) X(template) \
+  X(vrml) X(xyz)
 // clang-format on
 
 #define MPUFACE_DECLARE(name) \

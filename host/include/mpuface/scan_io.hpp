@@ -11,7 +11,7 @@
 namespace mpuface {
 
 // kPcd: PCL's point cloud files; kPng: 16- or 8-bit depth images (they need intrinsics).
-enum class ScanFormat { kUnknown, kPly, kObj, kOff, kVrml, kAbs, kXyz, kPcd, kPng };
+enum class ScanFormat { kUnknown, kPly, kObj, kOff, kVrml, kAbs, kXyz, kPcd, kPng, kBnt };
 
 const char* format_name(ScanFormat format) noexcept;
 ScanFormat format_from_extension(const std::filesystem::path& path);  // .ply .obj .off .wrl ...
