@@ -28,7 +28,7 @@ TEST(ApiC, StatusNamesAndVersion) {
   EXPECT_STREQ(s.matcher, "adaptive");
   EXPECT_EQ(s.device, nullptr);
   EXPECT_EQ(s.create, 1);
-  EXPECT_DOUBLE_EQ(s.verify_threshold, 0.75);
+  EXPECT_DOUBLE_EQ(s.verify_threshold, 0.80);
   EXPECT_EQ(s.max_points, 2'000'000u);
   EXPECT_EQ(s.struct_size, sizeof(mpuface_settings));
 }
@@ -193,7 +193,7 @@ TEST_F(ApiCGallery, VerifyAcceptsTheMateAndRejectsAnImpostor) {
   ASSERT_EQ(mpuface_verify_bytes(engine_, "s3", probe.data(), probe.size(), "ply", &impostor),
             MPUFACE_OK)
       << mpuface_last_error();
-  EXPECT_DOUBLE_EQ(mate.threshold, 0.75);
+  EXPECT_DOUBLE_EQ(mate.threshold, 0.80);
   EXPECT_EQ(mate.accepted, 1) << mate.score;
   EXPECT_GE(mate.score, mate.threshold);
   EXPECT_EQ(impostor.accepted, 0) << impostor.score;

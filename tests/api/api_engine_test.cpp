@@ -95,7 +95,7 @@ TEST(ApiEngine, VerifyAcceptsTheMateAndRejectsAnImpostor) {
   EXPECT_TRUE(mate.accepted) << mate.score;
   EXPECT_FALSE(impostor.accepted) << impostor.score;
   EXPECT_GT(mate.score, impostor.score);
-  EXPECT_EQ(mate.threshold, 0.75);
+  EXPECT_EQ(mate.threshold, 0.80);
   EXPECT_EQ(mate.subject, "s2");
 
   VerifyResult unknown;

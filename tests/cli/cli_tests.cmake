@@ -295,7 +295,7 @@ mpuface_identify_test(identify_kdtree 0 "\n +1 +cara3 .*matcher kdtree: 3 matche
 
 # verify: accepted (exit 0), rejected (exit 10), JSON, and a chosen threshold.
 mpuface_identify_test(verify_accepted 0
-    "cara2_sonrisa.ply as 'cara2': ACCEPTED \\(score 0\\.[0-9]+ >= threshold 0\\.7500\\).*matcher adaptive:"
+    "cara2_sonrisa.ply as 'cara2': ACCEPTED \\(score 0\\.[0-9]+ >= threshold 0\\.8000\\).*matcher adaptive:"
     ARGS verify --gallery ${MPUFACE_IDN_DB} --subject cara2 ${MPUFACE_IDN}/cara2_sonrisa.ply)
 mpuface_identify_test(verify_rejected 10 "as 'cara1': REJECTED \\(score 0\\.[0-9]+ < threshold"
     ARGS verify --gallery ${MPUFACE_IDN_DB} --subject cara1 ${MPUFACE_IDN}/cara2_frontal2.ply)

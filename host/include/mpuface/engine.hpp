@@ -59,7 +59,7 @@ struct EngineSettings {
   int threads = 0;     // OpenMP threads of the CPU matchers; 0 = the OpenMP default
   bool create = true;  // create the gallery file when it does not exist
   // verify(): accept when the best score of the subject's templates is at least this (score in
-  // [0, 1], higher = more similar). The default, 0.75, and how it was measured: defaults.hpp.
+  // [0, 1], higher = more similar). The default, 0.80, and how it was measured: defaults.hpp.
   double verify_threshold = kDefaultVerifyThreshold;
   std::size_t max_points = 2'000'000;  // a scan with more points is refused (kRefusedInput)
   // Batching of concurrent identifies: probes that are ready while a batch runs wait and go

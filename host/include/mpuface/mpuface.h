@@ -56,7 +56,7 @@ typedef struct mpuface_settings {
   const char* device;      /* OpenCL device spec; NULL or "" = default */
   int threads;             /* OpenMP threads of the CPU matchers; 0 = default */
   int create;              /* non-zero: create the gallery file when missing (default 1) */
-  double verify_threshold; /* score in [0, 1] (default 0.75) */
+  double verify_threshold; /* score in [0, 1] (default 0.80) */
   size_t max_points;       /* scans with more points are refused (default 2,000,000) */
   size_t max_batch;        /* probes per matching batch (default 64) */
   double batch_window_ms;  /* extra wait for a batch to fill (default 0) */
