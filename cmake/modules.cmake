@@ -121,7 +121,8 @@ mpuface_module(identify DIR host/identify DEPS match SOURCES identify.cpp)
 mpuface_module(store DIR gallery/store DEPS identify
   SOURCES gallery_load.cpp gallery_schema.cpp gallery_store.cpp sqlite_db.cpp
   PUBLIC_LIBS SQLite::SQLite3)
-mpuface_module(enroll DIR gallery/enroll DEPS store face SOURCES enroll.cpp enroll_batch.cpp)
+mpuface_module(enroll DIR gallery/enroll DEPS store face
+  SOURCES duplicate_check.cpp enroll.cpp enroll_batch.cpp)
 mpuface_module(api DIR host/api DEPS enroll
   SOURCES batcher.cpp c_api.cpp c_api_results.cpp engine.cpp engine_gallery.cpp status.cpp
           version.cpp

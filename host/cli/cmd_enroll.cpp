@@ -3,13 +3,16 @@
 // see gallery/enroll/enroll_batch.hpp; this file parses options and prints the report.
 #include <cstdio>
 #include <filesystem>
+#include <set>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "cli/commands.hpp"
 #include "cli/progress.hpp"
 #include "cli/scan_options_cli.hpp"
+#include "enroll/duplicate_check.hpp"
 #include "enroll/enroll_batch.hpp"
 #include "mpuface/error.hpp"
 #include "service/quality_json.hpp"
@@ -25,6 +28,8 @@ struct EnrollOptions {
   EnrollSettings settings;
   bool json = false;
   bool replace = false;
+  bool duplicate_check = true;
+  double threshold = kDefaultVerifyThreshold;
   ScanOptionsCli read;
 };
 
@@ -57,7 +62,8 @@ std::vector<EnrollJob> enroll_jobs(const EnrollOptions& o) {
 }
 
 // The summary on stdout: JSON with every template and rejection, else two lines of totals.
-void enroll_print_summary(const EnrollOptions& o, std::size_t scans, const EnrollBatchReport& r) {
+void enroll_print_summary(const EnrollOptions& o, std::size_t scans, const EnrollBatchReport& r,
+                          const std::vector<DuplicateIdentity>& duplicates) {
   const std::size_t n = r.enrolled.size();
   std::size_t bytes = 0;
   for (const EnrolledTemplate& t : r.enrolled) bytes += t.bytes;
@@ -67,9 +73,17 @@ void enroll_print_summary(const EnrollOptions& o, std::size_t scans, const Enrol
                           {"seconds", r.seconds},
                           {"rejected", nlohmann::json::array()},
                           {"skipped", nlohmann::json::array()},
+                          {"duplicates", nlohmann::json::array()},
                           {"templates", nlohmann::json::array()}};
     for (const auto& [job, reason] : r.rejected) {
       out["rejected"].push_back({{"path", job.path.string()}, {"reason", reason}});
+    }
+    for (const DuplicateIdentity& d : duplicates) {
+      out["duplicates"].push_back({{"subject", d.subject},
+                                   {"template_id", d.template_id},
+                                   {"matches", d.matches},
+                                   {"matched_template_id", d.other_template},
+                                   {"score", d.score}});
     }
     for (const SkippedJob& s : r.skipped) {
       out["skipped"].push_back({{"path", s.job.path.string()},
@@ -101,9 +115,11 @@ void enroll_print_summary(const EnrollOptions& o, std::size_t scans, const Enrol
   }
 }
 
-int run_enroll(const EnrollOptions& o) {
+int run_enroll(const EnrollOptions& o, const GlobalOptions& global) {
   const std::vector<EnrollJob> jobs = enroll_jobs(o);
   GalleryStore store = GalleryStore::open(o.gallery, true);
+  std::set<std::string> existing;
+  for (const SubjectRow& s : store.subjects()) existing.insert(s.label);
   ProgressBar bar("enroll", jobs.size());
   EnrollBatchOptions batch;
   batch.skip_enrolled = true;
@@ -120,13 +136,27 @@ int run_enroll(const EnrollOptions& o) {
   }
   for (const auto& [job, reason] : r.rejected)
     std::fprintf(stderr, "rejected: %s\n", reason.c_str());
-  enroll_print_summary(o, jobs.size(), r);
+  std::vector<DuplicateIdentity> duplicates;
+  if (o.duplicate_check) {
+    DuplicateCheckSettings dc;
+    dc.threshold = o.threshold;
+    dc.device = global.device;
+    duplicates = find_duplicate_identities(store, r, existing, dc);
+  }
+  for (const DuplicateIdentity& d : duplicates) {
+    std::fprintf(stderr,
+                 "warning: new subject '%s' (template %lld) matches enrolled subject '%s' "
+                 "(template %lld) at score %.3f >= %.2f: the same person under two ids?\n",
+                 d.subject.c_str(), static_cast<long long>(d.template_id), d.matches.c_str(),
+                 static_cast<long long>(d.other_template), d.score, o.threshold);
+  }
+  enroll_print_summary(o, jobs.size(), r, duplicates);
   return r.rejected.empty() ? 0 : exit_code(ErrorKind::kParse);
 }
 
 }  // namespace
 
-void add_enroll_command(CLI::App& app, const GlobalOptions&, Handler& handler) {
+void add_enroll_command(CLI::App& app, const GlobalOptions& global, Handler& handler) {
   auto* cmd = app.add_subcommand("enroll", "Build templates from gallery scans into a gallery");
   auto o = std::make_shared<EnrollOptions>();
   cmd->add_option("--gallery", o->gallery, "Gallery database (created if missing)")->required();
@@ -154,7 +184,14 @@ void add_enroll_command(CLI::App& app, const GlobalOptions&, Handler& handler) {
                 "enrolled for their subject are skipped, so the same command resumes)");
   cmd->add_flag("--json", o->json, "Machine-readable summary");
   add_scan_read_options(cmd, o->read);
-  cmd->callback([&handler, o] { handler = [o] { return run_enroll(*o); }; });
+  cmd->add_flag("!--no-duplicate-check", o->duplicate_check,
+                "Skip matching each new subject against the other subjects (a match at or above "
+                "--threshold is reported as a likely duplicate identity)");
+  cmd->add_option("--threshold", o->threshold, "Score of a likely duplicate identity")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  cmd->callback(
+      [&global, &handler, o] { handler = [&global, o] { return run_enroll(*o, global); }; });
 }
 
 }  // namespace mpuface::cli

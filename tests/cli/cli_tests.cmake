@@ -154,6 +154,23 @@ set_tests_properties(cli.enroll_rerun_second PROPERTIES DEPENDS cli.enroll_rerun
                                                         FIXTURES_SETUP enroll_rerun_two)
 set_tests_properties(cli.enroll_export_all PROPERTIES FIXTURES_REQUIRED
                                                       "enroll_synth;enroll_rerun;enroll_rerun_two")
+# A new subject whose capture matches an enrolled subject above the threshold is reported as a
+# likely duplicate identity (not refused); --no-duplicate-check skips the matching.
+mpuface_cli_test(enroll_duplicate_base 0 "enrolled 2 of 2 scans"
+                 ARGS enroll --gallery ${MPUFACE_ENR}/dup.db --manifest ${MPUFACE_ENR}
+                 REJECT "warning: new subject")
+mpuface_cli_test(enroll_duplicate_warns 0
+    "enrolled 1 of 1 scans.*warning: new subject 'twin' .template 3. matches enrolled subject 'cara1' .template 1. at score 0\\.[89][0-9]+ >= 0\\.80: the same person under two ids"
+    ARGS enroll --gallery ${MPUFACE_ENR}/dup.db --subject twin ${MPUFACE_ENR}/cara1_frontal1.ply)
+mpuface_cli_test(enroll_duplicate_unchecked 0 "enrolled 1 of 1 scans"
+    ARGS enroll --gallery ${MPUFACE_ENR}/dup.db --subject twin2 ${MPUFACE_ENR}/cara2_frontal1.ply
+         --no-duplicate-check
+    REJECT "warning: new subject")
+set_tests_properties(cli.enroll_duplicate_base PROPERTIES FIXTURES_REQUIRED enroll_synth
+                                                          FIXTURES_SETUP enroll_duplicate)
+set_tests_properties(cli.enroll_duplicate_warns PROPERTIES FIXTURES_REQUIRED "enroll_synth;enroll_duplicate")
+set_tests_properties(cli.enroll_duplicate_unchecked PROPERTIES DEPENDS cli.enroll_duplicate_warns
+                     FIXTURES_REQUIRED "enroll_synth;enroll_duplicate")
 # Backup and restore: a checked copy, never over an existing file, restored into a new gallery.
 mpuface_cli_test(gallery_backup 0 "g_backup.db: backup of [^\n]*g.db, checked .2 subjects, 2 templates."
                  ARGS gallery backup --gallery ${MPUFACE_ENR}/g.db --out ${MPUFACE_ENR}/g_backup.db)
