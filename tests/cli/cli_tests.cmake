@@ -412,6 +412,7 @@ set(MPUFACE_IDN_TESTS ${MPUFACE_IDN_TESTS} cli.schema_identify cli.schema_verify
 mpuface_schema_test(schema_devices cli-devices 0 devices --json)
 mpuface_schema_test(schema_convert cli-convert 0
     convert ${MPUFACE_SAMPLE} ${MPUFACE_CLI_TMP}/schema_convert.ply --json)
+mpuface_schema_test(schema_demo cli-demo 0 demo --subjects 2 --out ${MPUFACE_CLI_TMP}/demo_json --json)
 mpuface_schema_test(schema_render cli-render 0
     render ${MPUFACE_SAMPLE} --out ${MPUFACE_CLI_TMP}/schema_render.png --curvature --json)
 mpuface_schema_test(schema_synth cli-synth 0
