@@ -137,8 +137,8 @@ mpuface_module(synth DIR host/synth DEPS face embree
   SOURCES artefacts.cpp builtin_face.cpp builtin_face_parts.cpp camera_presets.cpp capture.cpp
           capture_head.cpp capture_pose.cpp dataset.cpp depth_camera.cpp face_model.cpp
           fmm_reader.cpp head_body.cpp head_scene.cpp head_skull.cpp png_writer.cpp
-          preset_fields.cpp presets.cpp range_mesh.cpp reference_face.cpp render.cpp scanner.cpp
-          subdivide.cpp
+          preset_fields.cpp presets.cpp range_mesh.cpp reference_face.cpp render.cpp
+          render_legend.cpp scanner.cpp subdivide.cpp
   PUBLIC_LIBS nlohmann_json::nlohmann_json PRIVATE_LIBS OpenMeshCore OpenMeshTools PNG::PNG)
 mpuface_embed(MPUFACE_EVAL_SCRIPTS_CPP eval_embedded host/eval/
               ${CMAKE_SOURCE_DIR}/host/eval/plot_eval.py)

@@ -69,7 +69,15 @@ int run_match(const MatchCommandOptions& o, const GlobalOptions& global) {
     if (!o.png.empty()) {
       synth::RenderSettings rs;
       rs.width = o.width;
-      const synth::Image image = synth::render_scan(coloured, {}, rs);
+      synth::Image image = synth::render_scan(coloured, {}, rs);
+      const double t = icp.tolerance_end_mm;  // the colour map's range (colour_by_deviation)
+      char lo[32], hi[32];
+      std::snprintf(lo, sizeof lo, "-%.1f mm (behind)", t);
+      std::snprintf(hi, sizeof hi, "+%.1f mm (in front)", t);
+      synth::add_legend(image, {{deviation_color(-t, t), lo},
+                                {deviation_color(0, t), "0 mm"},
+                                {deviation_color(t, t), hi},
+                                {kRejectedColor, "rejected"}});
       synth::write_png(image, o.png);
       png_note = o.png + ": " + std::to_string(image.width) + " x " + std::to_string(image.height);
     }

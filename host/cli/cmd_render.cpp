@@ -238,7 +238,18 @@ int run_render(const RenderOptions& o) {
   markers.insert(markers.end(), truth.begin(), truth.end());
   // --curvature draws the cleaned scan (with its triangles) in the HK colours.
   const Scan& drawn = o.curvature ? *clean : scan;
-  const synth::Image image = synth::render_scan(drawn, markers, o.settings);
+  synth::Image image = synth::render_scan(drawn, markers, o.settings);
+  if (o.curvature) {  // the HK classes' colours, named under the picture
+    std::vector<synth::LegendEntry> legend;
+    for (int i = 0; i < kHkClassCount; ++i) {
+      const auto c = static_cast<HkClass>(i);
+      std::string name = hk_class_name(c);
+      std::replace(name.begin(), name.end(), '_', ' ');
+      legend.push_back({hk_class_colour(c), name});
+    }
+    legend.push_back({kNotCovered, "not on the level"});
+    synth::add_legend(image, legend);
+  }
   synth::write_png(image, o.out);
   if (o.json) {
     nlohmann::json marks = nlohmann::json::array();

@@ -40,6 +40,14 @@ Image render_scan(const Scan& scan, const std::vector<RenderMarker>& markers,
 
 void write_png(const Image& image, const std::filesystem::path& path);  // libpng
 
+// A colour legend appended under the picture (the image grows by one 16-pixel row an entry):
+// a swatch and its label each, in a small bitmap font (lower case, digits, + - . ( ) / : _).
+struct LegendEntry {
+  Rgb colour;
+  std::string label;
+};
+void add_legend(Image& image, const std::vector<LegendEntry>& entries);
+
 // Markers for the landmarks a manifest row has seen: red nose tip, green inner eye corners,
 // blue for the others.
 std::vector<RenderMarker> landmark_markers(const ManifestEntry& entry);
