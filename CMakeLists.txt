@@ -105,6 +105,26 @@ add_executable(mpuface_region_study host/tools/region_study.cpp)
 target_link_libraries(mpuface_region_study PRIVATE mpuface_all)
 target_compile_options(mpuface_region_study PRIVATE ${MPUFACE_WARNINGS})
 
+# The Python module `mpuface` (host/python/module.cpp, pybind11 from Debian's pybind11-dev):
+# built into build/python/ when pybind11 is found, installed into the Python path.
+# Debian's interpreter, whose dist-packages hold numpy and pytest, not a version manager's first
+# python3 on the PATH.
+if(EXISTS /usr/bin/python3 AND NOT DEFINED Python3_EXECUTABLE)
+  set(Python3_EXECUTABLE /usr/bin/python3)
+endif()
+find_package(Python3 COMPONENTS Interpreter Development.Module QUIET)
+find_package(pybind11 CONFIG QUIET)
+if(pybind11_FOUND AND Python3_FOUND)
+  pybind11_add_module(mpuface_python MODULE NO_EXTRAS host/python/module.cpp)
+  set_target_properties(mpuface_python PROPERTIES OUTPUT_NAME mpuface
+                        LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python)
+  target_link_libraries(mpuface_python PRIVATE mpuface_api)
+  target_compile_options(mpuface_python PRIVATE ${MPUFACE_WARNINGS})
+  install(TARGETS mpuface_python LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/python3/dist-packages)
+else()
+  message(STATUS "pybind11 not found: the Python module is not built (apt install pybind11-dev)")
+endif()
+
 if(MPUFACE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
@@ -112,3 +132,4 @@ endif()
 if(MPUFACE_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
+

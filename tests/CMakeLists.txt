@@ -104,3 +104,18 @@ foreach(src IN LISTS MPUFACE_FUZZ_SOURCES)
   endif()
   add_test(NAME fuzz_replay.${target} COMMAND mpuface_fuzz_replay ${target} ${corpus})
 endforeach()
+
+# The Python module (host/python/module.cpp) with pytest, as /usr/bin/python3 runs it (not a
+# python3 that a version manager put first on the PATH); the example script beside it.
+if(TARGET mpuface_python)
+  add_test(NAME python.module
+           COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider
+                   ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(python.module PROPERTIES TIMEOUT 600 ENVIRONMENT
+    "PYTHONPATH=$<TARGET_FILE_DIR:mpuface_python>;MPUFACE_CLI=$<TARGET_FILE:mpuface_cli>;MPUFACE_TEST_TMP=${CMAKE_BINARY_DIR}/python_tests;OMP_WAIT_POLICY=passive")
+  add_test(NAME python.example_cmc
+           COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/examples/python/cmc.py --subjects 3
+                   --out ${CMAKE_BINARY_DIR}/python_example)
+  set_tests_properties(python.example_cmc PROPERTIES TIMEOUT 600 ENVIRONMENT
+    "PYTHONPATH=$<TARGET_FILE_DIR:mpuface_python>;MPUFACE_CLI=$<TARGET_FILE:mpuface_cli>;OMP_WAIT_POLICY=passive")
+endif()
