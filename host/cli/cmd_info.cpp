@@ -60,7 +60,8 @@ int run_info(const InfoOptions& o) {
 void add_info_command(CLI::App& app, const GlobalOptions&, Handler& handler) {
   auto* cmd = app.add_subcommand("info", "Describe a scan or mesh file");
   auto o = std::make_shared<InfoOptions>();
-  cmd->add_option("SCAN", o->path, "Scan file (.ply .obj .off .wrl .abs .bnt .xyz .pcd, depth .png)")
+  cmd->add_option("SCAN", o->path,
+                  "Scan file (.ply .obj .off .wrl .abs .bnt .xyz .pcd, depth .png)")
       ->required();
   cmd->add_flag("--json", o->json, "Machine-readable output");
   add_scan_read_options(cmd, o->read);

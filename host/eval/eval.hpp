@@ -38,7 +38,7 @@ struct EvalSettings {
   std::vector<std::string> matchers = {"adaptive", "kdtree", "kdtree-centroid"};
   std::string gallery_category = "frontal1";  // default protocol only
   std::vector<std::string> probe_categories;  // empty = every non-gallery category present
-  bool use_manifest_roles = true;   // false: gallery_category decides even when roles exist
+  bool use_manifest_roles = true;  // false: gallery_category decides even when roles exist
   // The enrolled gallery (eval_gallery.db) and the prepared probes (bench_probes/), reused by
   // later runs with the same scans and settings; `mpuface eval` uses REPORT_DIR/cache unless
   // --cache says otherwise. Never the dataset folder: a user's data stays as it was.
