@@ -137,43 +137,32 @@ int run_check(const GalleryOptions& o) {
   return rc;
 }
 
-// What a backup or a restore leaves: the file's subjects and templates.
-nlohmann::json contents_json(const GalleryStore& store) {
-  return {{"subjects", store.subjects().size()}, {"templates", store.templates().size()}};
+// What a backup or a restore leaves in `store`, reported: {KEY: file, "gallery", "contents"} as
+// JSON, else "WHAT (N subjects, M templates)".
+int report_contents(const GalleryOptions& o, const GalleryStore& store, const char* key,
+                    const std::string& file, const std::string& what) {
+  const std::size_t subjects = store.subjects().size(), templates = store.templates().size();
+  if (o.json) {
+    const nlohmann::json out = {{key, file},
+                                {"gallery", o.gallery},
+                                {"contents", {{"subjects", subjects}, {"templates", templates}}}};
+    std::printf("%s\n", out.dump(2).c_str());
+  } else {
+    std::printf("%s (%zu subjects, %zu templates)\n", what.c_str(), subjects, templates);
+  }
+  return 0;
 }
 
 int run_backup(const GalleryOptions& o) {
-  const GalleryStore store = GalleryStore::open(o.gallery, false);
-  store.backup(o.out);
-  const GalleryStore copy = GalleryStore::open(o.out, false);
-  const nlohmann::json c = contents_json(copy);
-  if (o.json) {
-    std::printf(
-        "%s\n",
-        nlohmann::json{{"backup", o.out}, {"gallery", o.gallery}, {"contents", c}}.dump(2).c_str());
-  } else {
-    std::printf("%s: backup of %s, checked (%zu subjects, %zu templates)\n", o.out.c_str(),
-                o.gallery.c_str(), c["subjects"].get<std::size_t>(),
-                c["templates"].get<std::size_t>());
-  }
-  return 0;
+  GalleryStore::open(o.gallery, false).backup(o.out);
+  return report_contents(o, GalleryStore::open(o.out, false), "backup", o.out,
+                         o.out + ": backup of " + o.gallery + ", checked");
 }
 
 int run_restore(const GalleryOptions& o) {
   GalleryStore store = GalleryStore::open(o.gallery, true);
   store.restore_from(o.from);
-  const nlohmann::json c = contents_json(store);
-  if (o.json) {
-    std::printf("%s\n",
-                nlohmann::json{{"restored", o.from}, {"gallery", o.gallery}, {"contents", c}}
-                    .dump(2)
-                    .c_str());
-  } else {
-    std::printf("%s: restored from %s (%zu subjects, %zu templates)\n", o.gallery.c_str(),
-                o.from.c_str(), c["subjects"].get<std::size_t>(),
-                c["templates"].get<std::size_t>());
-  }
-  return 0;
+  return report_contents(o, store, "restored", o.from, o.gallery + ": restored from " + o.from);
 }
 
 int run_remove(const GalleryOptions& o) {
