@@ -1,5 +1,6 @@
 #include "enroll/duplicate_check.hpp"
 
+#include "face/probe.hpp"
 #include "geometry/preprocess.hpp"
 #include "identify/identify.hpp"
 #include "store/gallery_load.hpp"
@@ -24,8 +25,8 @@ std::vector<DuplicateIdentity> find_duplicate_identities(const GalleryStore& sto
   id.top_k = 0;
   id.per_subject = true;
   for (const EnrolledTemplate* t : fresh) {
-    // The enrolled scan as a probe: its canonical upper face at the probes' 2 mm spacing.
-    const Scan probe = resample_uniform(store.load_scan(t->id), 2.0f);
+    // The enrolled scan as a probe: its canonical upper face at the probes' spacing.
+    const Scan probe = resample_uniform(store.load_scan(t->id), ProbeSettings{}.spacing_mm);
     for (const Candidate& c : identify(*matcher, gallery, probe, id)) {
       if (c.subject == t->job.subject) continue;
       if (c.result.score >= s.threshold) {
