@@ -97,7 +97,7 @@ __kernel __attribute__((reqd_work_group_size(MPU_ICP_WG, 1, 1))) void icp_batch(
   pr.w = pr.nz + plane;
   pr.n = (int)range.y;
   pr.probe_normal = probe_normal;
-  pr.weight_alignment = prm.weight_alignment;
+  pr.weight_alignment = 0;  // set per iteration below (run_icp: only once the schedule ends)
 
   for (int i = lid; i < 12; i += MPU_ICP_WG) pose[i] = pair_initial[pair * 12 + i];
   if (lid == 0) state[0] = 0, state[1] = 0, state[2] = 0;
