@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "bake/template.hpp"
+#include "enroll/cohort.hpp"
 #include "mpuface/error.hpp"
 #include "mpuface/scan_io.hpp"
 
@@ -80,6 +81,8 @@ EnrollBatchReport enroll_batch(GalleryStore& store, const std::vector<EnrollJob>
     }
   }
   std::set<std::string> replaced;  // subjects whose old templates are gone
+  // With a cohort in the store, each new template's statistics against it (cohort.hpp).
+  const CohortScorer cohort(store, {}, IcpSettings{});
   const std::size_t chunk = static_cast<std::size_t>(omp_get_max_threads()) * 2;
   for (std::size_t begin = 0; begin < jobs.size(); begin += chunk) {
     const std::size_t end = std::min(jobs.size(), begin + chunk);
@@ -98,7 +101,8 @@ EnrollBatchReport enroll_batch(GalleryStore& store, const std::vector<EnrollJob>
         const EnrollResult& r = *out.result;
         EnrolledTemplate t;
         const bool first = options.replace && replaced.insert(jobs[i].subject).second;
-        t.id = store.enroll(jobs[i].subject, r.tmpl, r.registered, r.quality, first);
+        t.id = store.enroll(jobs[i].subject, r.tmpl, r.registered, r.quality, first,
+                            cohort.stats(r.tmpl, jobs[i].subject));
         t.job = jobs[i];
         t.bytes = r.tmpl.grid.payload_bytes();
         t.bricks = r.tmpl.grid.brick_count();

@@ -1,5 +1,6 @@
 #include "store/gallery_load.hpp"
 
+#include <map>
 #include <utility>
 
 namespace mpuface {
@@ -14,6 +15,20 @@ LoadedGallery load_gallery(const GalleryStore& store, bool with_scans) {
     g.template_ids.push_back(l.row.id);
     g.sources.push_back(l.row.source_name);
     g.templates.push_back(std::move(l.tmpl));
+  }
+  // Score normalisation: every template's statistics, or none (a template without them, enrolled
+  // before the cohort was built, keeps its raw score: CohortStats::members 0).
+  const CohortInfo cohort = store.cohort_info();
+  if (cohort.scale.valid() && !cohort.matcher.empty()) {
+    std::map<std::int64_t, CohortStats> by_id;
+    for (const auto& [id, stats] : store.template_norms()) by_id[id] = stats;
+    g.norms.reserve(g.template_ids.size());
+    for (const std::int64_t id : g.template_ids) {
+      const auto it = by_id.find(id);
+      g.norms.push_back(it == by_id.end() ? CohortStats{} : it->second);
+    }
+    g.norm_scale = cohort.scale;
+    g.norm_matcher = cohort.matcher;
   }
   if (with_scans) {
     g.scans.reserve(g.template_ids.size());

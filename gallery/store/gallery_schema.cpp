@@ -121,6 +121,19 @@ void migrate(const sqlite::Database& db) {
     db.exec("CREATE INDEX templates_source ON templates(subject_id, source_hash)");
     set_version(db, 3);
   }
+  if (from < 4) {
+    // Version 4: score normalisation (identify/score_norm.hpp). `cohort` holds at most one probe
+    // a subject (the upper-face crop of its enrolled scan, PLY), removed with its subject;
+    // `template_norms` each template's score statistics against the cohort, removed with it;
+    // meta keys cohort_scale_mean / cohort_scale_sd / cohort_matcher describe the cohort.
+    db.exec(
+        "CREATE TABLE cohort(subject_id INTEGER PRIMARY KEY REFERENCES subjects(id) "
+        "ON DELETE CASCADE, probe BLOB NOT NULL, checksum INTEGER NOT NULL)");
+    db.exec(
+        "CREATE TABLE template_norms(template_id INTEGER PRIMARY KEY REFERENCES templates(id) "
+        "ON DELETE CASCADE, mean REAL NOT NULL, sd REAL NOT NULL, members INTEGER NOT NULL)");
+    set_version(db, 4);
+  }
 }
 
 std::string quality_select(int schema) {

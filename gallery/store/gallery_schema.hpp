@@ -3,7 +3,9 @@
 //   2  each template also keeps its scan's acquisition quality (mpuface/quality.hpp), in columns
 //      of `templates` that are NULL for templates enrolled before;
 //   3  and the hash of its source scan's bytes (`source_hash`, NULL for templates enrolled
-//      before: the blob's meta has it), indexed with the subject, so that enrolling is re-runnable.
+//      before: the blob's meta has it), indexed with the subject, so that enrolling is re-runnable;
+//   4  the score normalisation's cohort (a probe a member subject) and each template's statistics
+//      against it (identify/score_norm.hpp), both removed with their subject or template.
 // A new gallery is created at version 1 and migrated at once, so that every gallery goes through
 // the same steps. An older gallery is read as it is (its templates have no quality) and migrated
 // by its first enrollment, in that enrollment's transaction: listing, checking and matching leave

@@ -11,6 +11,7 @@
 #include "mpuface/error.hpp"
 #include "mpuface/scan_io.hpp"
 #include "store/gallery_schema.hpp"
+#include "store/gallery_store_impl.hpp"
 #include "store/sqlite_db.hpp"
 
 namespace mpuface {
@@ -68,11 +69,6 @@ std::optional<std::int64_t> subject_id(const sqlite::Database& db, const std::st
 
 }  // namespace
 
-struct GalleryStore::Impl {
-  std::filesystem::path path;
-  sqlite::Database db;
-};
-
 GalleryStore::GalleryStore(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 GalleryStore::~GalleryStore() = default;
 GalleryStore::GalleryStore(GalleryStore&&) noexcept = default;
@@ -102,7 +98,7 @@ GalleryStore GalleryStore::open(const std::filesystem::path& path, bool create) 
 std::int64_t GalleryStore::enroll(const std::string& subject, const Template& t,
                                   const Scan& registered,
                                   const std::optional<AcquisitionQuality>& quality,
-                                  bool replace_subject) {
+                                  bool replace_subject, const std::optional<CohortStats>& norm) {
   const sqlite::Database& db = impl_->db;
   if (subject.empty()) throw Error(ErrorKind::kUsage, "enroll: the subject label is empty");
   // Everything that can fail outside SQLite happens before the transaction.
@@ -140,6 +136,12 @@ std::int64_t GalleryStore::enroll(const std::string& subject, const Template& t,
   add_scan.bind(1, template_id).bind_blob(2, ply);
   add_scan.bind(3, static_cast<std::int64_t>(registered.points.size()));
   add_scan.bind(4, std::int64_t{crc32(ply)}).run();
+  if (norm) {
+    auto add_norm = db.prepare(
+        "INSERT INTO template_norms(template_id, mean, sd, members) VALUES (?1, ?2, ?3, ?4)");
+    add_norm.bind(1, template_id).bind_real(2, norm->mean).bind_real(3, norm->sd);
+    add_norm.bind(4, static_cast<std::int64_t>(norm->members)).run();
+  }
   tx.commit();
   return template_id;
 }

@@ -9,15 +9,17 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "bake/template.hpp"
+#include "identify/score_norm.hpp"
 #include "mpuface/quality.hpp"
 #include "mpuface/scan.hpp"
 
 namespace mpuface {
 
-inline constexpr int kGallerySchemaVersion = 3;
+inline constexpr int kGallerySchemaVersion = 4;
 
 struct SubjectRow {
   std::int64_t id = 0;
@@ -35,6 +37,21 @@ struct TemplateRow {
   std::uint32_t checksum = 0;  // CRC32 of the blob
   std::size_t bytes = 0;
   std::optional<AcquisitionQuality> quality;  // of the enrolled scan; none before schema 2
+};
+
+// One member of the score normalisation's cohort: a subject's probe (identify/score_norm.hpp).
+struct CohortMember {
+  std::string subject;
+  Scan probe;
+};
+
+// The cohort as stored: its members, the cohort's typical template and the matcher whose scores
+// the statistics are of (empty: no cohort was built).
+struct CohortInfo {
+  std::size_t members = 0;
+  std::size_t normalised_templates = 0;  // templates with statistics
+  CohortScale scale;
+  std::string matcher;
 };
 
 struct CheckReport {
@@ -60,9 +77,23 @@ class GalleryStore {
   // scan's quality (none: stored as NULL). Migrates an older gallery first. Returns the
   // template id. `replace_subject`: the subject's other templates are deleted in the same
   // transaction (a crash leaves either the old templates or the new one, never none).
+  // `norm`: the template's statistics against the cohort, stored in the same transaction.
   std::int64_t enroll(const std::string& subject, const Template& t, const Scan& registered,
                       const std::optional<AcquisitionQuality>& quality = std::nullopt,
-                      bool replace_subject = false);
+                      bool replace_subject = false,
+                      const std::optional<CohortStats>& norm = std::nullopt);
+
+  // The score normalisation's cohort (gallery_cohort.cpp). set_cohort replaces the cohort, the
+  // statistics of the templates named in `norms` (the others lose theirs) and the scale, in one
+  // transaction; members name enrolled subjects (Error(kUsage) otherwise).
+  void set_cohort(const std::vector<CohortMember>& members,
+                  const std::vector<std::pair<std::int64_t, CohortStats>>& norms,
+                  const CohortScale& scale, const std::string& matcher);
+  void clear_cohort();                            // members, statistics and scale
+  std::vector<CohortMember> load_cohort() const;  // in subject id order; empty before schema 4
+  CohortInfo cohort_info() const;
+  // Template id -> statistics; empty before schema 4.
+  std::vector<std::pair<std::int64_t, CohortStats>> template_norms() const;
 
   // The template of `subject` enrolled from a scan whose bytes hash to `source_hash`
   // (fnv1a64), if any: the lowest such id. Templates enrolled before schema 3 are looked up in
@@ -95,7 +126,7 @@ class GalleryStore {
   const std::filesystem::path& path() const;
 
  private:
-  struct Impl;
+  struct Impl;  // gallery_store_impl.hpp
   explicit GalleryStore(std::unique_ptr<Impl> impl);
   std::unique_ptr<Impl> impl_;
 };

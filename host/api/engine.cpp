@@ -31,8 +31,15 @@ auto as_corrupt_gallery(F&& f) {
 }
 
 RankedCandidate ranked(const Candidate& c) {
-  return RankedCandidate{c.rank,         c.subject,        c.template_id,
-                         c.result.score, c.result.mse_mm2, c.result.inlier_fraction};
+  RankedCandidate r;
+  r.rank = c.rank;
+  r.subject = c.subject;
+  r.template_id = c.template_id;
+  r.score = c.result.score;
+  r.normalised_score = c.normalised_score;
+  r.mse_mm2 = c.result.mse_mm2;
+  r.inlier_fraction = c.result.inlier_fraction;
+  return r;
 }
 
 }  // namespace
@@ -156,6 +163,7 @@ Status Engine::verify(const Scan& probe, const std::string& subject, VerifyResul
                                            m.settings.verify_threshold, m.identify.icp);
     out.subject = subject;
     out.score = v.best.result.score;
+    out.normalised_score = v.best.normalised_score;
     out.threshold = v.threshold;
     out.accepted = v.accepted;
     out.template_id = v.best.template_id;

@@ -4,6 +4,7 @@
 #include "api/engine_impl.hpp"
 #include "api/status.hpp"
 #include "core/clock.hpp"
+#include "enroll/cohort.hpp"
 #include "mpuface/error.hpp"
 #include "store/gallery_load.hpp"
 
@@ -76,8 +77,13 @@ Status Engine::enroll(const Scan& scan, const std::string& subject, Enrollment& 
     EnrollResult r =
         m.prepared([&] { return build_template(scan, source_name, scan_hash(scan), m.enroll); });
     std::lock_guard<std::mutex> lock(m.write_mutex);
-    const std::int64_t id = m.store.enroll(subject, r.tmpl, r.registered, r.quality);
+    // Its statistics against the gallery's cohort (a cohort's worth of matches), stored with it.
+    const std::optional<CohortStats> norm =
+        CohortScorer(m.store, {m.settings.device, m.settings.threads}, m.identify.icp)
+            .stats(r.tmpl, subject);
+    const std::int64_t id = m.store.enroll(subject, r.tmpl, r.registered, r.quality, false, norm);
     auto next = std::make_shared<GalleryVersion>(*m.snapshot());
+    if (!next->index.norms.empty()) next->index.norms.push_back(norm.value_or(CohortStats{}));
     next->index.subjects.push_back(subject);
     next->index.template_ids.push_back(id);
     next->index.sources.push_back(source_name);
@@ -119,8 +125,11 @@ Status Engine::remove(const std::string& subject, std::size_t* templates_removed
     const std::shared_ptr<const GalleryVersion> cur = m.snapshot();
     auto next = std::make_shared<GalleryVersion>();
     next->index.name = cur->index.name;
+    next->index.norm_scale = cur->index.norm_scale;
+    next->index.norm_matcher = cur->index.norm_matcher;
     for (std::size_t i = 0; i < cur->index.size(); ++i) {
       if (cur->index.subjects[i] == subject) continue;
+      if (i < cur->index.norms.size()) next->index.norms.push_back(cur->index.norms[i]);
       next->index.subjects.push_back(cur->index.subjects[i]);
       next->index.template_ids.push_back(cur->index.template_ids[i]);
       next->index.sources.push_back(cur->index.sources[i]);

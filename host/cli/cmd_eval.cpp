@@ -125,6 +125,7 @@ void add_eval_command(CLI::App& app, const GlobalOptions& global, Handler& handl
                   "Folder of the enrolled gallery and prepared probes, reused by later runs "
                   "(default: REPORT_DIR/cache; never the dataset folder)");
   add_weighting_option(cmd, o->settings.icp.weighting);
+  add_normalise_option(cmd, o->settings.norm);
   cmd->add_option("--iterations", o->settings.icp.max_iterations, "ICP iterations at most")
       ->check(CLI::Range(1, 1000))
       ->capture_default_str();

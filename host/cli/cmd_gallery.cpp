@@ -225,7 +225,7 @@ int run_export(const GalleryOptions& o) {
 
 }  // namespace
 
-void add_gallery_command(CLI::App& app, const GlobalOptions&, Handler& handler) {
+void add_gallery_command(CLI::App& app, const GlobalOptions& global, Handler& handler) {
   auto* cmd = app.add_subcommand("gallery", "List, check or edit a gallery database");
   cmd->require_subcommand(1);
   auto options = std::make_shared<GalleryOptions>();
@@ -260,6 +260,8 @@ void add_gallery_command(CLI::App& app, const GlobalOptions&, Handler& handler) 
   exp->add_option("--out", options->out, "Mesh file (.ply or .wrl)")->required();
   exp->add_flag("--valid-only", options->valid_only, "Leave out voxels without input samples");
   exp->callback([&handler, options] { handler = [options] { return run_export(*options); }; });
+
+  add_gallery_cohort_command(cmd, global, handler);
 }
 
 }  // namespace mpuface::cli

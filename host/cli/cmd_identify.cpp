@@ -1,6 +1,7 @@
 // mpuface identify --gallery G.db SCAN [-k K] [--matcher NAME] [--normal gradient|probe] [--json]:
 // the probe prepared like a gallery scan (canonical frame, upper face, 2 mm resampling) and
-// matched against every template in one batch (host/identify/identify.hpp), ranked by score.
+// matched against every template in one batch (host/identify/identify.hpp), ranked by the score
+// normalised against the gallery's cohort where it has one (`mpuface gallery cohort`).
 #include <cstdio>
 #include <set>
 
@@ -15,6 +16,7 @@ struct IdentifyOptions {
   std::string gallery, scan;
   std::size_t top_k = 10;
   MatchCliOptions match;
+  ScoreNormSettings norm;
 };
 
 // What one identification measured, for its printing.
@@ -22,6 +24,7 @@ struct IdentifyRun {
   std::vector<Candidate> candidates;
   std::size_t subjects = 0;
   double load_ms = 0, prepare_ms = 0, match_ms = 0, ms = 0, total_ms = 0, per_s = 0;
+  bool normalised = false;  // ranked by the cohort-normalised score
 };
 
 void print_identify_json(const IdentifyOptions& o, const IdentifyRun& run, const CliProbe& probe,
@@ -51,11 +54,13 @@ void print_identify_json(const IdentifyOptions& o, const IdentifyRun& run, const
                         {"quality", quality_json(probe)},
                         {"gallery", o.gallery},
                         {"templates", templates},
-                        {"subjects", run.subjects}};
+                        {"subjects", run.subjects},
+                        {"normalised", run.normalised}};
   for (const Candidate& c : run.candidates) {
     out["candidates"].push_back({{"rank", c.rank},
                                  {"subject", c.subject},
                                  {"score", c.result.score},
+                                 {"normalised_score", c.normalised_score},
                                  {"mse_mm2", c.result.mse_mm2},
                                  {"mse", c.result.mse_mm2},
                                  {"inlier_fraction", c.result.inlier_fraction},
@@ -76,12 +81,15 @@ void print_identify_table(const IdentifyOptions& o, const IdentifyRun& run, cons
   if (run.candidates.empty()) {
     std::printf("no candidates: the gallery is empty\n");
   } else {
-    std::printf("%4s  %-16s %8s %10s %8s %10s\n", "rank", "subject", "score", "mse mm^2", "inliers",
-                "iterations");
+    std::printf("%4s  %-16s %8s %10s %10s %8s %10s\n", "rank", "subject", "score", "normalised",
+                "mse mm^2", "inliers", "iterations");
     for (const Candidate& c : run.candidates) {
-      std::printf("%4zu  %-16s %8.4f %10.4f %8.3f %10d%s\n", c.rank, c.subject.c_str(),
-                  c.result.score, c.result.mse_mm2, c.result.inlier_fraction, c.result.iterations,
-                  c.result.converged ? "" : " (not converged)");
+      std::printf("%4zu  %-16s %8.4f %10.4f %10.4f %8.3f %10d%s\n", c.rank, c.subject.c_str(),
+                  c.result.score, c.normalised_score, c.result.mse_mm2, c.result.inlier_fraction,
+                  c.result.iterations, c.result.converged ? "" : " (not converged)");
+    }
+    if (run.normalised) {
+      std::printf("ranked by the normalised score (Z-norm against the gallery's cohort)\n");
     }
   }
   std::printf(
@@ -107,6 +115,9 @@ int run_identify(const IdentifyOptions& o, const GlobalOptions& global) {
   IdentifySettings settings;
   settings.top_k = o.top_k;
   settings.icp = icp;
+  settings.norm = o.norm;
+  run.normalised = o.norm.enabled && !gallery.norms.empty() &&
+                   norms_apply(matcher->name(), gallery.norm_matcher);
   t0 = Clock::now();
   run.candidates = identify(*matcher, gallery, probe.prepared.scan, settings);
   run.match_ms = ms_since(t0);
@@ -141,6 +152,7 @@ void add_identify_command(CLI::App& app, const GlobalOptions& global, Handler& h
       ->check(CLI::Range(0, 1000000))
       ->capture_default_str();
   add_match_cli_options(cmd, o->match);
+  add_normalise_option(cmd, o->norm);
   cmd->callback(
       [&global, &handler, o] { handler = [&global, o] { return run_identify(*o, global); }; });
 }

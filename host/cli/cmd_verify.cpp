@@ -40,6 +40,7 @@ int run_verify(const VerifyOptions& o, const GlobalOptions& global) {
     const nlohmann::json out = {{"subject", v.subject},
                                 {"accepted", v.accepted},
                                 {"score", r.score},
+                                {"normalised_score", v.best.normalised_score},
                                 {"threshold", v.threshold},
                                 {"template_id", v.best.template_id},
                                 {"templates", templates},

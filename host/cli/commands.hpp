@@ -25,6 +25,8 @@ void add_render_command(CLI::App& app, const GlobalOptions& global, Handler& han
 void add_demo_command(CLI::App& app, const GlobalOptions& global, Handler& handler);
 void add_enroll_command(CLI::App& app, const GlobalOptions& global, Handler& handler);
 void add_gallery_command(CLI::App& app, const GlobalOptions& global, Handler& handler);
+// `gallery cohort`, a subcommand of `gallery` (cmd_gallery_cohort.cpp).
+void add_gallery_cohort_command(CLI::App* gallery, const GlobalOptions& global, Handler& handler);
 void add_landmarks_command(CLI::App& app, const GlobalOptions& global, Handler& handler);
 void add_identify_command(CLI::App& app, const GlobalOptions& global, Handler& handler);
 void add_verify_command(CLI::App& app, const GlobalOptions& global, Handler& handler);

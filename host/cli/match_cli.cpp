@@ -30,6 +30,18 @@ void add_weighting_option(CLI::App* cmd, HeightWeighting& w) {
       ->check(CLI::IsMember({"off", "score", "full"}));
 }
 
+void add_normalise_option(CLI::App* cmd, ScoreNormSettings& n) {
+  cmd->add_option_function<std::string>(
+         "--normalise", [&n](const std::string& name) { n.enabled = name == "znorm"; },
+         "Score normalisation of the adaptive matchers: znorm (Z-norm against the cohort, "
+         "blended with the raw score) or none [default: znorm]")
+      ->check(CLI::IsMember({"znorm", "none"}));
+  cmd->add_option("--normalise-weight", n.weight,
+                  "Share of the Z-score in the normalised score (0 = raw, 1 = pure Z-norm)")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+}
+
 const char* normal_name(CorrespondenceNormal n) {
   return n == CorrespondenceNormal::kProbeNormal ? "probe" : "gradient";
 }

@@ -15,6 +15,7 @@
 #include "core/clock.hpp"
 #include "face/probe.hpp"
 #include "identify/identify.hpp"
+#include "identify/score_norm.hpp"
 #include "service/quality_json.hpp"
 
 namespace mpuface::cli {
@@ -38,6 +39,9 @@ void add_match_cli_options(CLI::App* cmd, MatchCliOptions& o);
 IcpSettings icp_settings(const MatchCliOptions& o);
 // --weighting off|score|full: the matchers' height weighting (registration/icp.hpp), into `w`.
 void add_weighting_option(CLI::App* cmd, HeightWeighting& w);
+// --normalise znorm|none and --normalise-weight A: score normalisation against the gallery's
+// cohort (identify/score_norm.hpp), into `n`.
+void add_normalise_option(CLI::App* cmd, ScoreNormSettings& n);
 const char* normal_name(CorrespondenceNormal n);
 // make_matcher(o.matcher) on the global --device.
 std::unique_ptr<Matcher> make_cli_matcher(const MatchCliOptions& o, const GlobalOptions& global);

@@ -201,6 +201,7 @@ EvalReport run_eval(const EvalSettings& s, const EvalProgress& progress) {
   r.version = std::string("mpuface ") + MPUFACE_VERSION + " (" + MPUFACE_GIT_DESCRIBE + ")";
   r.threads = s.threads > 0 ? s.threads : omp_get_max_threads();
   r.weighting = weighting_name(s.icp.weighting);
+  r.normalisation = s.norm.enabled ? "znorm-blend" : "none";
   read_dataset_json(s.dataset, r);
   const Protocol protocol =
       make_protocol(s.dataset, s.gallery_category, s.probe_categories, s.use_manifest_roles);
@@ -224,7 +225,9 @@ EvalReport run_eval(const EvalSettings& s, const EvalProgress& progress) {
       if (matcher_raw_scans(name) && !items.raw_error.empty()) {
         throw Error(ErrorKind::kParse, items.raw_error);
       }
-      run_matcher(m, s, items.of(name), probes.of(name), progress);
+      // The engine's rule: the cohort's statistics normalise the adaptive matchers' scores.
+      run_matcher(m, s, items.of(name), probes.of(name), progress,
+                  norms_apply(name, "adaptive") ? &gallery : nullptr);
       // A probe acquired for one probe set but not the other is a miss for the matcher whose
       // set lost it: its row stays NaN. The raw captures need no landmarks: a probe without
       // them is still matched by a raw-scan matcher.

@@ -18,6 +18,7 @@
 
 #include "eval/metrics.hpp"
 #include "eval/side_by_side.hpp"
+#include "identify/score_norm.hpp"
 
 namespace mpuface::eval {
 
@@ -46,6 +47,11 @@ struct EvalSettings {
   int threads = 2;
   std::string device;  // OpenCL device spec for "adaptive"
   IcpSettings icp;
+  // Score normalisation of the adaptive matchers (identify/score_norm.hpp): the cohort is the
+  // gallery's own enrolled scans (at most cohort_subjects subjects), each template normalised
+  // against the members of other subjects, as `mpuface gallery cohort` does for a gallery.
+  ScoreNormSettings norm;
+  std::size_t cohort_subjects = 300;
   EnrollSettings enroll;
   ProbeSettings probe;
   // Scale (rank-1 against gallery size): the gallery scans of these folders join the gallery as
@@ -71,7 +77,9 @@ struct MatcherEval {
   std::string error;  // the matcher could not run: no figures
   double ms_per_match = 0, cpu_ms_per_match = 0, wall_s = 0;
   std::size_t pairs = 0;
-  ScoreMatrix scores;
+  ScoreMatrix scores;              // the ranking scores: normalised where `normalised`, else raw
+  std::size_t cohort_members = 0;  // 0: raw scores
+  bool normalised = false;
   std::vector<ProbeRank> ranks;                      // per probe, probe order
   Identification all;                                // every probe
   std::map<std::string, Identification> categories;  // by manifest category
@@ -103,6 +111,7 @@ struct EvalReport {
   std::string device;
   int threads = 0;
   std::string weighting;                      // the matchers' height weighting (weighting_name)
+  std::string normalisation;                  // "znorm-blend" (identify/score_norm.hpp) or "none"
   std::vector<std::string> gallery_subjects;  // enrolled, column order
   std::vector<std::string> failed_to_enroll;  // "path: reason"
   std::size_t gallery_scans = 0;              // attempted

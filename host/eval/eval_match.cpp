@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "core/clock.hpp"
+#include "enroll/cohort.hpp"
 #include "eval/metrics.hpp"
 #include "match/matcher.hpp"
 
@@ -14,10 +15,49 @@ namespace mpuface::eval {
 
 using Clock = std::chrono::steady_clock;
 
+namespace {
+
+// The cohort statistics of every item (the gallery's scans, at most s.cohort_subjects subjects,
+// as members) and m.scores normalised by them, in place.
+void normalise(MatcherEval& m, const EvalSettings& s, const Matcher& matcher,
+               const BenchGallery& gallery, const EvalProgress& progress) {
+  std::vector<CohortMember> members;
+  std::vector<std::string> seen;
+  for (std::size_t i = 0; i < gallery.scans.size() && i < gallery.subjects.size(); ++i) {
+    if (members.size() >= s.cohort_subjects) break;
+    if (std::find(seen.begin(), seen.end(), gallery.subjects[i]) != seen.end()) continue;
+    seen.push_back(gallery.subjects[i]);
+    Scan probe = cohort_probe(gallery.scans[i], s.probe.spacing_mm);
+    if (!probe.points.empty()) members.push_back({gallery.subjects[i], std::move(probe)});
+  }
+  const std::string stage = "cohort " + m.name;
+  const std::vector<CohortStats> stats = cohort_statistics(
+      matcher, m.scores.gallery_subjects, members, s.icp, [&](std::size_t done, std::size_t all) {
+        if (progress) progress(stage, done, all);
+      });
+  const CohortScale scale = cohort_scale(stats);
+  const bool any = std::any_of(stats.begin(), stats.end(), [&](const CohortStats& t) {
+    return t.members >= s.norm.min_members;
+  });
+  if (!scale.valid() || !any) return;  // too few members: the raw scores stay
+  const std::size_t cols = m.scores.cols();
+  for (std::size_t p = 0; p < m.scores.rows(); ++p) {
+    for (std::size_t g = 0; g < cols; ++g) {
+      double& v = m.scores.scores[p * cols + g];
+      v = normalise_score(v, stats[g], scale, s.norm);
+    }
+  }
+  m.cohort_members = members.size();
+  m.normalised = true;
+}
+
+}  // namespace
+
 // The matcher on every (acquired probe x template) pair, in chunks of probes so that progress
 // shows; NaN rows for the probes that were not acquired.
 void run_matcher(MatcherEval& m, const EvalSettings& s, const std::vector<GalleryItem>& items,
-                 const std::vector<BenchProbe>& probes, const EvalProgress& progress) {
+                 const std::vector<BenchProbe>& probes, const EvalProgress& progress,
+                 const BenchGallery* cohort) {
   const MatcherOptions options{s.device, s.threads};
   std::unique_ptr<Matcher> matcher = make_matcher(m.name, options);
   matcher->prepare(items);
@@ -61,6 +101,7 @@ void run_matcher(MatcherEval& m, const EvalSettings& s, const std::vector<Galler
     m.ms_per_match = 1000.0 * wall / static_cast<double>(m.pairs);
     m.cpu_ms_per_match = cpu / static_cast<double>(m.pairs);
   }
+  if (cohort && s.norm.enabled && cols > 0) normalise(m, s, *matcher, *cohort, progress);
 }
 
 void score(MatcherEval& m, const EvalReport& r, const EvalSettings& s) {

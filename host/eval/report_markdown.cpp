@@ -70,6 +70,7 @@ std::string header(const EvalReport& r) {
   out += row({"Device",
               cell(r.device.empty() ? "default" : r.device) + format(", %d threads", r.threads)});
   out += row({"Height weighting", cell(r.weighting)});
+  out += row({"Score normalisation", cell(r.normalisation)});
   out += row({"Gallery", format("%zu subjects enrolled from %zu scans", r.gallery_subjects.size(),
                                 r.gallery_scans)});
   out += row({"Probes", format("%zu (%zu matched, %zu failed to acquire), %.0f points on average",

@@ -31,12 +31,23 @@ double rank_key(double score) {
   return std::isfinite(score) ? score : -std::numeric_limits<double>::infinity();
 }
 
-Candidate make_candidate(const LoadedGallery& gallery, std::size_t item, MatchResult result) {
+// Whether the gallery's statistics normalise this matcher's scores.
+bool normalises(const Matcher& matcher, const LoadedGallery& gallery,
+                const ScoreNormSettings& norm) {
+  return norm.enabled && gallery.norms.size() == gallery.size() && gallery.norm_scale.valid() &&
+         norms_apply(matcher.name(), gallery.norm_matcher);
+}
+
+Candidate make_candidate(const LoadedGallery& gallery, std::size_t item, MatchResult result,
+                         const ScoreNormSettings* norm) {
   Candidate c;
   c.subject = gallery.subjects.at(item);
   c.template_id = gallery.template_ids.at(item);
   c.item = item;
   c.result = std::move(result);
+  c.normalised_score =
+      norm ? normalise_score(c.result.score, gallery.norms[item], gallery.norm_scale, *norm)
+           : c.result.score;
   return c;
 }
 
@@ -45,7 +56,7 @@ Candidate make_candidate(const LoadedGallery& gallery, std::size_t item, MatchRe
 void sort_candidates(std::vector<Candidate>& cs) {
   std::sort(cs.begin(), cs.end(), [](const Candidate& a, const Candidate& b) {
     if (a.refined != b.refined) return a.refined;
-    const double ka = rank_key(a.result.score), kb = rank_key(b.result.score);
+    const double ka = rank_key(a.normalised_score), kb = rank_key(b.normalised_score);
     if (ka != kb) return ka > kb;
     return a.item < b.item;
   });
@@ -111,6 +122,17 @@ std::vector<MatchResult> screen(const Matcher& matcher, const std::vector<const 
 
 }  // namespace
 
+bool norms_apply(const std::string& matcher, const std::string& cohort_matcher) {
+  const auto family = [](std::string name) {
+    const std::string cpu = "-cpu";
+    if (name.size() > cpu.size() && name.compare(name.size() - cpu.size(), cpu.size(), cpu) == 0) {
+      name.resize(name.size() - cpu.size());
+    }
+    return name;
+  };
+  return !cohort_matcher.empty() && family(matcher) == family(cohort_matcher);
+}
+
 std::vector<std::vector<Candidate>> identify_batch(const Matcher& matcher,
                                                    const LoadedGallery& gallery,
                                                    const std::vector<const Scan*>& probes,
@@ -146,11 +168,13 @@ std::vector<std::vector<Candidate>> identify_batch(const Matcher& matcher,
     }
   }
   std::vector<MatchResult> results = run_batch(matcher, probes, pairs, settings.icp);
+  const ScoreNormSettings* norm =
+      normalises(matcher, gallery, settings.norm) ? &settings.norm : nullptr;
   std::vector<std::vector<Candidate>> out(probes.size());
   std::vector<std::vector<Candidate>> per_probe(probes.size());
   for (std::size_t k = 0; k < pairs.size(); ++k) {
     per_probe[pairs[k].probe].push_back(
-        make_candidate(gallery, pairs[k].item, std::move(results[k])));
+        make_candidate(gallery, pairs[k].item, std::move(results[k]), norm));
   }
   for (std::size_t p = 0; p < probes.size(); ++p) {
     std::vector<Candidate>& cs = per_probe[p];
@@ -159,7 +183,7 @@ std::vector<std::vector<Candidate>> identify_batch(const Matcher& matcher,
       for (const Candidate& c : cs) done[c.item] = true;
       for (std::size_t i = 0; i < n; ++i) {
         if (done[i]) continue;
-        Candidate c = make_candidate(gallery, i, std::move(screened[p * n + i]));
+        Candidate c = make_candidate(gallery, i, std::move(screened[p * n + i]), norm);
         c.refined = false;
         cs.push_back(std::move(c));
       }
@@ -175,7 +199,8 @@ std::vector<Candidate> identify(const Matcher& matcher, const LoadedGallery& gal
 }
 
 Verification verify(const Matcher& matcher, const LoadedGallery& gallery, const Scan& probe,
-                    const std::string& subject, double threshold, const IcpSettings& icp) {
+                    const std::string& subject, double threshold, const IcpSettings& icp,
+                    const ScoreNormSettings& norm_settings) {
   check_gallery(gallery);
   std::vector<MatchPair> pairs;
   for (std::size_t i = 0; i < gallery.size(); ++i) {
@@ -187,9 +212,11 @@ Verification verify(const Matcher& matcher, const LoadedGallery& gallery, const 
                                        std::to_string(known.size()) + " subjects enrolled)");
   }
   std::vector<MatchResult> results = run_batch(matcher, {&probe}, pairs, icp);
+  const ScoreNormSettings* norm =
+      normalises(matcher, gallery, norm_settings) ? &norm_settings : nullptr;
   std::vector<Candidate> cs;
   for (std::size_t k = 0; k < pairs.size(); ++k) {
-    cs.push_back(make_candidate(gallery, pairs[k].item, std::move(results[k])));
+    cs.push_back(make_candidate(gallery, pairs[k].item, std::move(results[k]), norm));
   }
   sort_candidates(cs);
   Verification v;

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "bake/template.hpp"
+#include "identify/score_norm.hpp"
 #include "match/matcher.hpp"
 #include "mpuface/defaults.hpp"
 #include "mpuface/scan.hpp"
@@ -24,6 +25,12 @@ struct LoadedGallery {
   std::vector<std::int64_t> template_ids;
   std::vector<std::string> sources;  // the enrolled scan's source name, item order
   std::string name;                  // where it came from (the store's path), for error messages
+  // Score normalisation (score_norm.hpp): each item's statistics against the cohort (empty: none
+  // stored), the cohort's scale, and the matcher the statistics were measured with; they apply
+  // only to that matcher's scores (its CPU oracle counts as the same).
+  std::vector<CohortStats> norms;
+  CohortScale norm_scale;
+  std::string norm_matcher;
 
   std::size_t size() const { return template_ids.size(); }
   std::vector<GalleryItem> items() const;  // scan pointers null when scans are not loaded
@@ -46,7 +53,13 @@ struct IdentifySettings {
   // Start the refinement from the screening's pose instead. Measured: fewer iterations but
   // slightly different optima, 3 more rank-1 misses of 366 on sfm3448 (docs/benchmarks.md).
   bool refine_from_screening_pose = false;
+  // Candidates are ranked by the normalised score where the gallery has cohort statistics for
+  // this matcher (LoadedGallery::norms), else by the raw score.
+  ScoreNormSettings norm;
 };
+
+// Whether statistics measured with `cohort_matcher` apply to scores of `matcher`.
+bool norms_apply(const std::string& matcher, const std::string& cohort_matcher);
 
 struct Candidate {
   std::size_t rank = 0;  // 1 = best
@@ -54,12 +67,13 @@ struct Candidate {
   std::int64_t template_id = 0;
   std::size_t item = 0;
   MatchResult result;
+  double normalised_score = 0;  // result.score normalised (score_norm.hpp); the raw score if none
   bool refined = true;  // false: only the cascade's screening match was run (IdentifySettings)
 };
 
 // `matcher` must have been prepared with gallery.items(). Every pair starts from the identity:
-// probe and templates are both in the canonical frame. Ranks by score, higher first; ties by
-// item index (a non-finite score ranks last). An empty gallery gives no candidates.
+// probe and templates are both in the canonical frame. Ranks by normalised score, higher first;
+// ties by item index (a non-finite score ranks last). An empty gallery gives no candidates.
 std::vector<Candidate> identify(const Matcher& matcher, const LoadedGallery& gallery,
                                 const Scan& probe, const IdentifySettings& settings = {});
 
@@ -72,14 +86,16 @@ std::vector<std::vector<Candidate>> identify_batch(const Matcher& matcher,
 
 struct Verification {
   std::string subject;
-  bool accepted = false;  // best score of the subject's templates >= threshold
+  bool accepted = false;  // best raw score of the subject's templates >= threshold
   double threshold = 0;
   Candidate best;  // rank 0 (not ranked against other subjects)
 };
 
 // Matches the probe against the subject's templates only (one batch). Error(kUsage) naming the
-// subject and the gallery for an unknown subject.
+// subject and the gallery for an unknown subject. The decision is on the raw score (the
+// threshold's scale); best.normalised_score is reported beside it.
 Verification verify(const Matcher& matcher, const LoadedGallery& gallery, const Scan& probe,
-                    const std::string& subject, double threshold, const IcpSettings& icp = {});
+                    const std::string& subject, double threshold, const IcpSettings& icp = {},
+                    const ScoreNormSettings& norm = {});
 
 }  // namespace mpuface

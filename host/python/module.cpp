@@ -170,6 +170,7 @@ class Error(RuntimeError):
       .def_readonly("subject", &RankedCandidate::subject)
       .def_readonly("template_id", &RankedCandidate::template_id)
       .def_readonly("score", &RankedCandidate::score)
+      .def_readonly("normalised_score", &RankedCandidate::normalised_score)
       .def_readonly("mse_mm2", &RankedCandidate::mse_mm2)
       .def_readonly("inlier_fraction", &RankedCandidate::inlier_fraction)
       .def("__repr__", [](const RankedCandidate& c) {
@@ -184,6 +185,7 @@ class Error(RuntimeError):
   py::class_<VerifyResult>(m, "VerifyResult")
       .def_readonly("subject", &VerifyResult::subject)
       .def_readonly("score", &VerifyResult::score)
+      .def_readonly("normalised_score", &VerifyResult::normalised_score)
       .def_readonly("threshold", &VerifyResult::threshold)
       .def_readonly("accepted", &VerifyResult::accepted)
       .def_readonly("template_id", &VerifyResult::template_id)

@@ -88,6 +88,7 @@ void identify(ServiceContext& ctx, const httplib::Request& req, const std::strin
                           {"subject", c.subject},
                           {"template_id", c.template_id},
                           {"score", c.score},
+                          {"normalised_score", c.normalised_score},
                           {"mse_mm2", c.mse_mm2},
                           {"inlier_fraction", c.inlier_fraction}});
   }
@@ -118,6 +119,7 @@ void verify(ServiceContext& ctx, const httplib::Request& req, const std::string&
   send_json(res, 200,
             {{"subject", v.subject},
              {"score", v.score},
+             {"normalised_score", v.normalised_score},
              {"threshold", v.threshold},
              {"accepted", v.accepted},
              {"template_id", v.template_id},

@@ -293,7 +293,7 @@ endfunction()
 
 # identify: the table (rank 1 is the probe's subject), top-k, JSON keys, other matchers.
 mpuface_identify_test(identify_text 0
-    "rank +subject +score +mse mm\\^2 +inliers +iterations\n +1 +cara2 +0\\.[0-9]+ [^\n]*\n +2 +cara[13] [^\n]*\n +3 +cara[13] .*matcher adaptive: 3 matches in [0-9.]+ ms \\([0-9]+ matches/s"
+    "rank +subject +score +normalised +mse mm\\^2 +inliers +iterations\n +1 +cara2 +0\\.[0-9]+ [^\n]*\n +2 +cara[13] [^\n]*\n +3 +cara[13] .*matcher adaptive: 3 matches in [0-9.]+ ms \\([0-9]+ matches/s"
     ARGS identify --gallery ${MPUFACE_IDN_DB} ${MPUFACE_IDN}/cara2_frontal2.ply)
 mpuface_identify_test(identify_top_k 0 "\n +1 +cara3 +0\\.[0-9]+ "
     ARGS identify --gallery ${MPUFACE_IDN_DB} ${MPUFACE_IDN}/cara3_sonrisa.ply -k 1
@@ -402,6 +402,30 @@ set_tests_properties(cli.schema_gallery_restore PROPERTIES DEPENDS cli.schema_ga
 mpuface_schema_test(schema_gallery_export cli-gallery-export 0
     gallery export --gallery ${MPUFACE_IDN_DB} --subject cara1
     --out ${MPUFACE_IDN}/schema_export.ply --json)
+# The score normalisation's cohort, on a copy of the shared gallery (which stays as it is).
+set(MPUFACE_COHORT_DB ${MPUFACE_IDN}/cohort.db)
+add_test(NAME cli.gallery_cohort_clean COMMAND ${CMAKE_COMMAND} -E rm -f ${MPUFACE_COHORT_DB})
+set_tests_properties(cli.gallery_cohort_clean PROPERTIES FIXTURES_SETUP cohort_clean)
+mpuface_cli_test(gallery_cohort_copy 0 "backup of"
+    ARGS gallery backup --gallery ${MPUFACE_IDN_DB} --out ${MPUFACE_COHORT_DB})
+set_tests_properties(cli.gallery_cohort_copy PROPERTIES FIXTURES_SETUP cohort_gallery
+                     FIXTURES_REQUIRED "identify_gallery;cohort_clean")
+mpuface_schema_test(schema_gallery_cohort cli-gallery-cohort 0
+    gallery cohort --gallery ${MPUFACE_COHORT_DB} --json)
+mpuface_cli_test(gallery_cohort_small 0
+    "cohort of [0-9]+ subjects, [0-9]+ templates normalised.*scores stay raw until the cohort has more than 30 subjects"
+    ARGS gallery cohort --gallery ${MPUFACE_COHORT_DB})
+mpuface_cli_test(gallery_cohort_identify 0 "rank +subject +score +normalised"
+    ARGS identify --gallery ${MPUFACE_COHORT_DB} ${MPUFACE_IDN}/cara1_frontal2.ply)
+mpuface_schema_test(schema_gallery_cohort_clear cli-gallery-cohort 0
+    gallery cohort --gallery ${MPUFACE_COHORT_DB} --clear --json)
+mpuface_cli_test(gallery_cohort_missing 3 "nowhere.db: no such gallery"
+    ARGS gallery cohort --gallery ${MPUFACE_IDN}/nowhere.db)
+set_tests_properties(cli.schema_gallery_cohort cli.gallery_cohort_small cli.gallery_cohort_identify
+                     cli.schema_gallery_cohort_clear PROPERTIES FIXTURES_REQUIRED cohort_gallery)
+set_tests_properties(cli.gallery_cohort_small PROPERTIES DEPENDS cli.schema_gallery_cohort)
+set_tests_properties(cli.gallery_cohort_identify PROPERTIES DEPENDS cli.gallery_cohort_small)
+set_tests_properties(cli.schema_gallery_cohort_clear PROPERTIES DEPENDS cli.gallery_cohort_identify)
 set(MPUFACE_IDN_TESTS ${MPUFACE_IDN_TESTS} cli.schema_identify cli.schema_verify cli.schema_match
                       cli.schema_error_no_landmarks cli.schema_error_missing_file
                       cli.schema_landmarks cli.schema_landmarks_eval cli.schema_enroll

@@ -11,10 +11,12 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "enroll/cohort.hpp"
 #include "eval/eval.hpp"
 #include "eval/report.hpp"
 #include "match/matcher.hpp"
 #include "mpuface/error.hpp"
+#include "store/gallery_load.hpp"
 #include "synth/dataset.hpp"
 #include "test_util.hpp"
 
@@ -203,6 +205,51 @@ TEST(EvalRun, DistractorsThatTieWithTheMatesCountAgainstThem) {
     EXPECT_EQ(r.scale[k + 1].id.hits, 0u) << name;
     EXPECT_NEAR(r.scale[k + 1].ms_per_probe, 2 * r.scale[k].ms_per_probe, 1e-9);
   }
+}
+
+// The score normalisation in eval (EvalSettings::norm) against the gallery's own cohort as
+// `mpuface gallery cohort` stores it: the same statistics, so every normalised score is the raw
+// score of the plain run normalised by them. With 5 subjects the default needs more members and
+// leaves the scores raw.
+TEST(EvalRun, NormalisedScoresEqualTheGalleryCohortsNormalisation) {
+  const MatcherEval& raw = matcher("adaptive");
+  EXPECT_FALSE(raw.normalised);  // 4 impostors a template, fewer than the default's 30
+  EXPECT_EQ(report().normalisation, "znorm-blend");
+  EvalSettings s = settings({"adaptive"});
+  s.norm.min_members = 3;
+  const EvalReport r = run_eval(s);
+  const MatcherEval& m = r.matchers.front();
+  ASSERT_TRUE(m.normalised);
+  EXPECT_EQ(m.cohort_members, r.gallery_subjects.size());
+
+  const std::filesystem::path copy = dataset() / "cohort_copy.db";
+  std::filesystem::remove(copy);
+  GalleryStore::open(dataset() / "cache" / "eval_gallery.db", false).backup(copy);
+  GalleryStore store = GalleryStore::open(copy, false);
+  CohortSettings cs;
+  cs.icp = s.icp;
+  cs.norm = s.norm;
+  (void)build_cohort(store, cs);
+  const LoadedGallery g = load_gallery(store, false);
+  ASSERT_EQ(g.norms.size(), m.scores.cols());
+  std::size_t compared = 0;
+  for (std::size_t col = 0; col < m.scores.cols(); ++col) {
+    const std::size_t item = static_cast<std::size_t>(
+        std::find(g.subjects.begin(), g.subjects.end(), m.scores.gallery_subjects[col]) -
+        g.subjects.begin());
+    ASSERT_LT(item, g.size());
+    for (std::size_t p = 0; p < m.scores.rows(); ++p) {
+      const double want =
+          normalise_score(raw.scores.at(p, col), g.norms[item], g.norm_scale, s.norm);
+      if (std::isnan(want)) {
+        EXPECT_TRUE(std::isnan(m.scores.at(p, col)));
+        continue;
+      }
+      EXPECT_NEAR(m.scores.at(p, col), want, 1e-6) << p << " x " << col;
+      ++compared;
+    }
+  }
+  EXPECT_GT(compared, 20u);
 }
 
 TEST(EvalRun, UsageErrors) {

@@ -50,8 +50,11 @@ def test_identify_verify_and_remove(engine, dataset):
     assert [c.rank for c in r.candidates] == [1, 2, 3]
     assert r.candidates[0].subject == "cara2"
     assert r.candidates[0].score > r.candidates[1].score
+    # No cohort in this gallery: the normalised score is the raw one.
+    assert all(c.normalised_score == c.score for c in r.candidates)
     v = engine.verify(probe, "cara2")
     assert v.accepted and v.score >= v.threshold
+    assert v.normalised_score == v.score
     assert not engine.verify(probe, "cara1").accepted
     # The probe as an array of points gives the same ranking.
     points = mpuface.read_scan(probe)["points"]

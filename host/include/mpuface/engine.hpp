@@ -82,13 +82,17 @@ struct RankedCandidate {
   std::size_t rank = 0;  // 1 = best
   std::string subject;
   std::int64_t template_id = 0;
-  double score = 0;            // similarity in [0, 1], higher = more similar
+  double score = 0;  // similarity in [0, 1], higher = more similar
+  // The score normalised against the gallery's cohort (`mpuface gallery cohort`): Z-norm blended
+  // with the raw score, on the raw score's scale; candidates are ranked by it. Equal to score
+  // where the gallery has no cohort or the template no statistics.
+  double normalised_score = 0;
   double mse_mm2 = 0;          // mean squared point deviation of the inliers (mm^2)
   double inlier_fraction = 0;  // probe points within the tolerance
 };
 
 struct IdentifyResult {
-  std::vector<RankedCandidate> candidates;  // descending score; one a subject (its best template)
+  std::vector<RankedCandidate> candidates;  // descending normalised score; one a subject
   std::size_t templates = 0;                // templates the probe was matched against
   std::size_t batch_probes = 0;             // probes in the batch this probe was matched in
   double prepare_ms = 0;                    // probe preparation (cleaning, landmarks, crop)
@@ -100,7 +104,8 @@ struct IdentifyResult {
 
 struct VerifyResult {
   std::string subject;
-  double score = 0;  // best score of the subject's templates
+  double score = 0;             // best score of the subject's templates
+  double normalised_score = 0;  // its normalised score (RankedCandidate); the decision is on score
   double threshold = 0;
   bool accepted = false;         // score >= threshold
   std::int64_t template_id = 0;  // the best template

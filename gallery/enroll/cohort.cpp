@@ -1,0 +1,118 @@
+// The cohort of the score normalisation (cohort.hpp).
+#include "enroll/cohort.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <set>
+
+#include "face/crop.hpp"
+#include "geometry/preprocess.hpp"
+#include "identify/identify.hpp"
+#include "mpuface/error.hpp"
+
+namespace mpuface {
+
+Scan cohort_probe(const Scan& registered, float spacing_mm) {
+  Scan crop = crop_upper_face(registered, Eigen::Isometry3d::Identity());
+  if (spacing_mm > 0 && !crop.empty()) crop = resample_uniform(crop, spacing_mm);
+  return crop;
+}
+
+std::vector<CohortStats> cohort_statistics(
+    const Matcher& matcher, const std::vector<std::string>& item_subjects,
+    const std::vector<CohortMember>& members, const IcpSettings& icp,
+    const std::function<void(std::size_t, std::size_t)>& progress) {
+  const std::size_t n = item_subjects.size();
+  std::vector<std::vector<double>> impostor(n);
+  // Chunks of about 2,000 pairs: one OpenCL launch each, and a progress step.
+  const std::size_t chunk = std::max<std::size_t>(1, 2000 / std::max<std::size_t>(n, 1));
+  if (progress) progress(0, members.size());
+  for (std::size_t first = 0; first < members.size(); first += chunk) {
+    const std::size_t last = std::min(members.size(), first + chunk);
+    std::vector<const Scan*> probes;
+    std::vector<MatchPair> pairs;
+    for (std::size_t m = first; m < last; ++m) {
+      probes.push_back(&members[m].probe);
+      for (std::size_t i = 0; i < n; ++i) {
+        if (item_subjects[i] == members[m].subject) continue;  // a genuine pair
+        pairs.push_back({m - first, i, Eigen::Isometry3d::Identity()});
+      }
+    }
+    if (!pairs.empty()) {
+      const std::vector<MatchResult> results = matcher.match_batch(probes, pairs, icp);
+      for (std::size_t k = 0; k < pairs.size(); ++k) {
+        impostor[pairs[k].item].push_back(results[k].score);
+      }
+    }
+    if (progress) progress(last, members.size());
+  }
+  std::vector<CohortStats> out;
+  out.reserve(n);
+  for (const std::vector<double>& scores : impostor) out.push_back(cohort_stats(scores));
+  return out;
+}
+
+CohortBuild build_cohort(GalleryStore& store, const CohortSettings& settings,
+                         const std::function<void(std::size_t, std::size_t)>& progress) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::vector<GalleryStore::Loaded> loaded = store.load_templates();
+  // Members: each subject's first template's scan, subjects in the order of their first
+  // template (enrollment order), at most max_subjects of them.
+  std::vector<CohortMember> members;
+  std::set<std::string> seen;
+  for (const GalleryStore::Loaded& l : loaded) {
+    if (members.size() >= settings.max_subjects) break;
+    if (!seen.insert(l.row.subject).second) continue;
+    Scan probe = cohort_probe(store.load_scan(l.row.id), settings.probe_spacing_mm);
+    if (probe.points.empty()) continue;  // nothing in the crop: not a usable member
+    members.push_back({l.row.subject, std::move(probe)});
+  }
+  CohortBuild out;
+  if (members.size() < 2) {
+    store.clear_cohort();
+    out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return out;
+  }
+  std::vector<GalleryItem> items;
+  std::vector<std::string> subjects;
+  for (const GalleryStore::Loaded& l : loaded) {
+    items.push_back({&l.tmpl, nullptr});
+    subjects.push_back(l.row.subject);
+  }
+  std::unique_ptr<Matcher> matcher = make_matcher(settings.matcher, settings.options);
+  matcher->prepare(items);
+  const std::vector<CohortStats> stats =
+      cohort_statistics(*matcher, subjects, members, settings.icp, progress);
+  std::vector<std::pair<std::int64_t, CohortStats>> norms;
+  for (std::size_t i = 0; i < loaded.size(); ++i) {
+    norms.emplace_back(loaded[i].row.id, stats[i]);
+    out.pairs += stats[i].members;
+  }
+  out.scale = cohort_scale(stats);
+  store.set_cohort(members, norms, out.scale, matcher->name());
+  out.members = members.size();
+  out.templates = loaded.size();
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return out;
+}
+
+CohortScorer::CohortScorer(const GalleryStore& store, const MatcherOptions& options,
+                           const IcpSettings& icp)
+    : options_(options), icp_(icp) {
+  const CohortInfo info = store.cohort_info();
+  if (!info.scale.valid() || info.matcher.empty()) return;
+  matcher_ = norms_apply(info.matcher, "adaptive") ? "adaptive-cpu" : info.matcher;
+  members_ = store.load_cohort();
+}
+
+std::optional<CohortStats> CohortScorer::stats(const Template& tmpl,
+                                               const std::string& subject) const {
+  if (!active()) return std::nullopt;
+  std::unique_ptr<Matcher> m = make_matcher(matcher_, options_);
+  m->prepare({{&tmpl, nullptr}});
+  return cohort_statistics(*m, {subject}, members_, icp_).front();
+}
+
+}  // namespace mpuface

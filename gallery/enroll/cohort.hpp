@@ -1,0 +1,71 @@
+// The score normalisation's cohort (identify/score_norm.hpp): a fixed set of impostor probes,
+// one enrolled scan each of up to a few hundred subjects, and every template's score statistics
+// against the members of other subjects. Building it costs templates x members matches; each
+// later enrollment costs one cohort's worth (members matches), not the gallery's.
+#pragma once
+
+#include <cstddef>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "identify/score_norm.hpp"
+#include "match/matcher.hpp"
+#include "mpuface/scan.hpp"
+#include "registration/icp.hpp"
+#include "store/gallery_store.hpp"
+
+namespace mpuface {
+
+struct CohortSettings {
+  std::size_t max_subjects = 300;  // members: the first this many subjects (by enrollment order)
+  float probe_spacing_mm = 2.0f;   // the probes' resampling (ProbeSettings::spacing_mm)
+  std::string matcher = "adaptive";
+  MatcherOptions options;
+  IcpSettings icp;  // as identification matches (IdentifySettings::icp)
+  ScoreNormSettings norm;
+};
+
+// A member's probe from its enrolled scan: the registered scan (canonical frame) cut to the
+// probes' upper-face crop and resampled, as prepare_probe hands a probe over.
+Scan cohort_probe(const Scan& registered, float spacing_mm);
+
+// The statistics of each item of `matcher` (prepared on items with these subjects) against the
+// members whose subject differs from the item's. `progress(done, total)` after each chunk of
+// members.
+std::vector<CohortStats> cohort_statistics(
+    const Matcher& matcher, const std::vector<std::string>& item_subjects,
+    const std::vector<CohortMember>& members, const IcpSettings& icp,
+    const std::function<void(std::size_t, std::size_t)>& progress = {});
+
+struct CohortBuild {
+  std::size_t members = 0, templates = 0, pairs = 0;
+  CohortScale scale;
+  double seconds = 0;
+};
+
+// Replaces the store's cohort: members from the registered scans, statistics for every template,
+// the scale; one transaction at the end. A gallery with fewer than two subjects gets none.
+CohortBuild build_cohort(GalleryStore& store, const CohortSettings& settings,
+                         const std::function<void(std::size_t, std::size_t)>& progress = {});
+
+// New templates' statistics against a store's cohort (for GalleryStore::enroll), measured with
+// the matcher the cohort was built with, whichever matcher enrolls (the adaptive matcher's by
+// its CPU oracle: the same scores, no device program for a one-template gallery). The members
+// are read once, when it is made.
+class CohortScorer {
+ public:
+  CohortScorer(const GalleryStore& store, const MatcherOptions& options, const IcpSettings& icp);
+  bool active() const { return !members_.empty(); }  // the store has a usable cohort
+  // Nullopt when not active.
+  std::optional<CohortStats> stats(const Template& tmpl, const std::string& subject) const;
+
+ private:
+  std::vector<CohortMember> members_;
+  std::string matcher_;
+  MatcherOptions options_;
+  IcpSettings icp_;
+};
+
+}  // namespace mpuface

@@ -1,0 +1,128 @@
+// The score normalisation's cohort in the gallery (schema 4): members, statistics and scale
+// round-trip; an unknown member rolls the whole change back; removing a subject removes its
+// member probe and its templates' statistics (no biometric copy stays behind); load_gallery
+// hands the statistics over in item order, with none for templates enrolled without them.
+#include <gtest/gtest.h>
+
+#include "bake/template.hpp"
+#include "store/gallery_load.hpp"
+#include "store/gallery_store.hpp"
+#include "store/sqlite_db.hpp"
+#include "test_util.hpp"
+
+namespace mpuface {
+namespace {
+
+using testing::expect_error;
+using testing::temp_dir;
+
+// One brick of codes: enough for the store (it never samples it).
+Template one_brick(int seed) {
+  Template t;
+  t.grid.voxel_mm = 2.0f;
+  t.grid.band_mm = 4.0f;
+  t.grid.scale_mm = t.grid.band_mm / MPU_CODE_MAX;
+  t.grid.origin = Eigen::Vector3f(static_cast<float>(seed), 0, 0);
+  t.grid.bricks = {1, 1, 1};
+  t.grid.brick_index = {0};
+  t.grid.codes.assign(MPU_BRICK_VOXELS, static_cast<std::int8_t>(seed));
+  t.grid.valid.assign(MPU_BRICK_MASK_BYTES, 0xff);
+  t.meta.source_name = "scan" + std::to_string(seed) + ".ply";
+  t.meta.source_hash = static_cast<std::uint64_t>(seed);
+  return t;
+}
+
+Scan patch(float z) {
+  Scan s;
+  for (int i = 0; i < 6; ++i) s.points.emplace_back(static_cast<float>(i), 2.0f * i, z);
+  s.normals.assign(s.points.size(), Eigen::Vector3f::UnitZ());
+  return s;
+}
+
+std::int64_t count(const GalleryStore& store, const std::string& table) {
+  const sqlite::Database db(store.path(), false);
+  auto st = db.prepare("SELECT count(*) FROM " + table);
+  return st.step() ? st.integer(0) : -1;
+}
+
+TEST(GalleryCohortStore, RoundTripsAndRemovesWithItsSubject) {
+  const auto file = temp_dir("cohort_store") / "g.db";
+  GalleryStore store = GalleryStore::open(file, true);
+  const std::int64_t a = store.enroll("ana", one_brick(1), patch(1));
+  const std::int64_t b = store.enroll("bo", one_brick(2), patch(2));
+  const std::int64_t c = store.enroll("cy", one_brick(3), patch(3));
+  EXPECT_EQ(store.cohort_info().members, 0u);
+  EXPECT_TRUE(load_gallery(store, false).norms.empty());
+
+  store.set_cohort({{"ana", patch(10)}, {"bo", patch(20)}},
+                   {{a, {0.25, 0.0625, 1}}, {b, {0.5, 0.125, 1}}, {c, {0.375, 0.25, 2}}},
+                   {0.375, 0.125}, "adaptive");
+  const CohortInfo info = store.cohort_info();
+  EXPECT_EQ(info.members, 2u);
+  EXPECT_EQ(info.normalised_templates, 3u);
+  EXPECT_EQ(info.scale.mean, 0.375);
+  EXPECT_EQ(info.scale.sd, 0.125);
+  EXPECT_EQ(info.matcher, "adaptive");
+  const std::vector<CohortMember> members = store.load_cohort();
+  ASSERT_EQ(members.size(), 2u);
+  EXPECT_EQ(members[0].subject, "ana");
+  EXPECT_EQ(members[1].probe.points, patch(20).points);
+
+  // A later template enrolled with its statistics; load_gallery in template id order.
+  const std::int64_t d =
+      store.enroll("dee", one_brick(4), patch(4), std::nullopt, false, CohortStats{0.125, 0.5, 2});
+  const std::int64_t e = store.enroll("eve", one_brick(5), patch(5));  // without statistics
+  const LoadedGallery g = load_gallery(store, false);
+  ASSERT_EQ(g.norms.size(), 5u);
+  EXPECT_EQ(g.norms[1].mean, 0.5);
+  EXPECT_EQ(g.norms[3].sd, 0.5);
+  EXPECT_EQ(g.norms[3].members, 2u);
+  EXPECT_EQ(g.norms[4].members, 0u);  // eve keeps her raw scores
+  EXPECT_EQ(g.template_ids[3], d);
+  EXPECT_EQ(g.template_ids[4], e);
+  EXPECT_EQ(g.norm_scale.mean, 0.375);
+  EXPECT_EQ(g.norm_matcher, "adaptive");
+
+  // Removing a member removes its probe and its template's statistics.
+  EXPECT_EQ(store.remove_subject("ana"), 1u);
+  EXPECT_EQ(store.load_cohort().size(), 1u);
+  EXPECT_EQ(count(store, "cohort"), 1);
+  EXPECT_EQ(count(store, "template_norms"), 3);  // bo, cy, dee
+  EXPECT_TRUE(store.check().ok());
+
+  store.clear_cohort();
+  EXPECT_EQ(store.cohort_info().members, 0u);
+  EXPECT_FALSE(store.cohort_info().scale.valid());
+  EXPECT_TRUE(load_gallery(store, false).norms.empty());
+}
+
+TEST(GalleryCohortStore, AnUnknownMemberChangesNothing) {
+  const auto file = temp_dir("cohort_unknown") / "g.db";
+  GalleryStore store = GalleryStore::open(file, true);
+  const std::int64_t a = store.enroll("ana", one_brick(1), patch(1));
+  store.set_cohort({{"ana", patch(10)}}, {{a, {0.25, 0.0625, 1}}}, {0.25, 0.0625}, "adaptive");
+  expect_error(
+      [&] {
+        store.set_cohort({{"ana", patch(11)}, {"nobody", patch(12)}}, {}, {0.5, 0.5}, "kdtree");
+      },
+      ErrorKind::kUsage, "cohort member 'nobody' is not an enrolled subject");
+  const CohortInfo info = store.cohort_info();  // the earlier cohort, untouched
+  EXPECT_EQ(info.members, 1u);
+  EXPECT_EQ(info.matcher, "adaptive");
+  EXPECT_EQ(store.load_cohort().front().probe.points, patch(10).points);
+}
+
+TEST(GalleryCohortStore, ADamagedMemberIsReportedByName) {
+  const auto file = temp_dir("cohort_damaged") / "g.db";
+  GalleryStore store = GalleryStore::open(file, true);
+  const std::int64_t a = store.enroll("ana", one_brick(1), patch(1));
+  store.set_cohort({{"ana", patch(10)}}, {{a, {0.25, 0.0625, 1}}}, {0.25, 0.0625}, "adaptive");
+  {
+    const sqlite::Database db(file, false);
+    db.exec("UPDATE cohort SET checksum = checksum + 1");
+  }
+  expect_error([&] { (void)store.load_cohort(); }, ErrorKind::kParse, "cohort probe of 'ana'");
+}
+
+}  // namespace
+}  // namespace mpuface
