@@ -128,8 +128,8 @@ mpuface_module(api DIR host/api DEPS enroll
           version.cpp
   PUBLIC_LIBS Threads::Threads)
 mpuface_module(service DIR host/service DEPS api
-  SOURCES http_errors.cpp metrics.cpp routes.cpp routes_admin.cpp routes_scan.cpp scan_body.cpp
-          quality_json.cpp service.cpp
+  SOURCES http_errors.cpp metrics.cpp request_screen.cpp routes.cpp routes_admin.cpp
+          routes_scan.cpp scan_body.cpp quality_json.cpp service.cpp
   PUBLIC_LIBS PkgConfig::HTTPLIB nlohmann_json::nlohmann_json spdlog::spdlog)
 
 # ---- beside the chain: the data generator and the evaluation (nothing in the chain uses them) --

@@ -1,8 +1,10 @@
 // mpuface serve --gallery G.db [--listen 127.0.0.1:8080] [--token-file F] [limits] [engine]:
 // the HTTP/JSON service (host/service/) over an Engine on the gallery, until SIGINT / SIGTERM.
 #include <signal.h>
+#include <sys/stat.h>
 
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 
 #include <spdlog/spdlog.h>
@@ -18,6 +20,7 @@ namespace {
 
 struct ServeOptions {
   std::string gallery, listen = "127.0.0.1:8080", token_file;
+  bool create = false;  // --create: a missing gallery is created (else refused)
   // The defaults are EngineSettings' and ServiceSettings' own (one definition each).
   EngineSettings engine;
   service::ServiceSettings service;
@@ -43,7 +46,18 @@ std::pair<std::string, int> parse_listen(const std::string& text) {
 
 // The first line of the token file, without surrounding blanks; a missing or empty one is an
 // error (a service that was meant to be protected must not start open).
+// Like ssh with its keys, a token file that group or others may read is refused.
 std::string read_token(const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) {
+    throw Error(ErrorKind::kIo, path + ": cannot read the token file");
+  }
+  if ((st.st_mode & 077) != 0) {
+    char mode[8];
+    std::snprintf(mode, sizeof mode, "%04o", static_cast<unsigned>(st.st_mode & 07777));
+    throw Error(ErrorKind::kUsage, path + ": the token file is readable by group or others (mode " +
+                                       mode + "); chmod 600 it");
+  }
   std::ifstream in(path);
   if (!in) throw Error(ErrorKind::kIo, path + ": cannot read the token file");
   std::string line;
@@ -93,9 +107,23 @@ int run_serve(const ServeOptions& o, const GlobalOptions& global) {
   ss.max_body_bytes = static_cast<std::size_t>(o.max_body_mb * 1024 * 1024);
   ss.max_points = o.engine.max_points;  // one limit: the body's parse and the Engine's check
   if (!o.token_file.empty()) ss.token = read_token(o.token_file);
+  const bool loopback =
+      host == "127.0.0.1" || host == "localhost" || host == "::1" || host.rfind("127.", 0) == 0;
+  if (ss.token.empty() && !loopback) {
+    spdlog::warn(
+        "listening on {} without a token: anyone who reaches this address may enroll, delete "
+        "and match (--token-file)",
+        host);
+  }
 
+  if (!o.create && !std::filesystem::exists(o.gallery)) {
+    throw Error(ErrorKind::kIo, o.gallery +
+                                    ": no such gallery (serve creates a new one only with "
+                                    "--create)");
+  }
   EngineSettings es = o.engine;
   es.device = global.device;
+  es.create = o.create;
   std::unique_ptr<Engine> engine;
   const Status opened = Engine::open(o.gallery, es, engine);
   if (!opened.ok()) throw_status(opened);
@@ -134,7 +162,8 @@ void add_serve_command(CLI::App& app, const GlobalOptions& global, Handler& hand
       "are JSON {\"error\": {\"status\", \"code\", \"message\"}}. Once listening it prints one "
       "line 'mpuface serve: listening on http://HOST:PORT (...)'.");
   auto o = std::make_shared<ServeOptions>();
-  cmd->add_option("--gallery", o->gallery, "Gallery database (created when missing)")->required();
+  cmd->add_option("--gallery", o->gallery, "Gallery database")->required();
+  cmd->add_flag("--create", o->create, "Create the gallery when it does not exist");
   cmd->add_option("--listen", o->listen, "HOST:PORT to bind (PORT 0: a free port)")
       ->capture_default_str();
   cmd->add_option("--token-file", o->token_file,
@@ -147,6 +176,10 @@ void add_serve_command(CLI::App& app, const GlobalOptions& global, Handler& hand
       ->check(CLI::Range(1, 1'000'000'000))
       ->capture_default_str();
   cmd->add_option("--timeout-s", o->service.timeout_s, "Socket read / write timeout (seconds)")
+      ->check(CLI::Range(0.1, 3600.0))
+      ->capture_default_str();
+  cmd->add_option("--request-timeout-s", o->service.request_timeout_s,
+                  "A scan request's body must be in within this (seconds; later: 408)")
       ->check(CLI::Range(0.1, 3600.0))
       ->capture_default_str();
   cmd->add_option("--max-concurrent", o->service.max_concurrent,

@@ -1,10 +1,14 @@
 #include "service/routes.hpp"
 
 #include <array>
+#include <cctype>
+#include <chrono>
+#include <cstdio>
 #include <exception>
 #include <optional>
 #include <regex>
 
+#include "core/format.hpp"
 #include "service/http_errors.hpp"
 
 namespace mpuface::service {
@@ -29,14 +33,26 @@ const std::array<Route, 6>& route_table() {
   return table;
 }
 
-// Compares without an early exit, so the time taken does not tell how much of a guess was right.
-bool same_secret(const std::string& a, const std::string& b) {
-  if (a.size() != b.size()) return false;
-  unsigned char diff = 0;
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    diff |= static_cast<unsigned char>(a[i] ^ b[i]);
+// Compares without an early exit, the lengths included, so the time taken tells neither how
+// much of a guess was right nor how long the token is: every byte of the guess is compared
+// against the token's byte at that place (cycling), and the lengths' difference joins the result.
+bool same_secret(const std::string& guess, const std::string& token) {
+  if (token.empty()) return false;
+  std::size_t diff = guess.size() ^ token.size();
+  for (std::size_t i = 0; i < guess.size(); ++i) {
+    diff |= static_cast<unsigned char>(guess[i] ^ token[i % token.size()]);
   }
   return diff == 0;
+}
+
+// The auth scheme is case-insensitive (RFC 7235 2.1): "Bearer", "bearer", "BEARER".
+bool starts_with_bearer(const std::string& header) {
+  static const char kScheme[] = "bearer ";
+  if (header.size() < sizeof kScheme - 1) return false;
+  for (std::size_t i = 0; i + 1 < sizeof kScheme; ++i) {
+    if (std::tolower(static_cast<unsigned char>(header[i])) != kScheme[i]) return false;
+  }
+  return true;
 }
 
 // A place among the scan requests in flight, counted from construction to destruction, so the
@@ -83,22 +99,41 @@ std::string allowed_methods(const std::string& path) {
   return out;
 }
 
+// `text` with every control byte (and DEL) as \xNN, so that a value from a client cannot start a
+// forged log line (a %0A in a path) or hide one (NUL, escape sequences).
+std::string printable(const std::string& text) {
+  std::string out;
+  out.reserve(text.size());
+  for (const char c : text) {
+    const auto u = static_cast<unsigned char>(c);
+    if (u < 0x20 || u == 0x7f) {
+      char hex[8];
+      std::snprintf(hex, sizeof hex, "\\x%02x", u);
+      out += hex;
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
+
 bool valid_subject(const std::string& id) {
   if (id.empty() || id.size() > 128) return false;
+  bool alnum = false;  // "." and ".." are no ids: clients that normalise paths cannot reach them
   for (const char c : id) {
-    const bool ok = (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') ||
-                    c == '.' || c == '_' || c == '-';
-    if (!ok) return false;
+    const bool letter_or_digit =
+        (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9');
+    if (!letter_or_digit && c != '.' && c != '_' && c != '-') return false;
+    alnum = alnum || letter_or_digit;
   }
-  return true;
+  return alnum;
 }
 
 bool authorized(const ServiceContext& ctx, const httplib::Request& req) {
   if (ctx.settings.token.empty()) return true;
   const std::string header = req.get_header_value("Authorization");
-  const std::string prefix = "Bearer ";
-  if (header.compare(0, prefix.size(), prefix) != 0) return false;
-  return same_secret(header.substr(prefix.size()), ctx.settings.token);
+  if (!starts_with_bearer(header)) return false;
+  return same_secret(header.substr(7), ctx.settings.token);
 }
 
 void send_unauthorized(httplib::Response& res) {
@@ -116,21 +151,27 @@ httplib::Server::Handler guarded(ServiceContext& ctx, RouteBody body) {
 httplib::Server::HandlerWithContentReader guarded_scan(ServiceContext& ctx, ScanRouteBody body) {
   return [&ctx, body = std::move(body)](const httplib::Request& req, httplib::Response& res,
                                         const httplib::ContentReader& reader) {
-    const bool allowed = authorized(ctx, req);
-    std::optional<ScanSlot> slot;  // only an authorized request may take one
-    if (allowed) slot.emplace(ctx.scan_in_flight);
-    const bool admitted = slot && slot->admitted(ctx.settings.max_concurrent);
-
+    // The pre-routing screen (request_screen.hpp) refused unauthorised requests before their
+    // bodies; this stays for a handler reached some other way.
+    if (!authorized(ctx, req)) return send_unauthorized(res);
+    const auto deadline = std::chrono::steady_clock::now() +
+                          std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                              std::chrono::duration<double>(ctx.settings.request_timeout_s));
     std::string bytes;
-    bool over_limit = false;
+    bool over_limit = false, too_slow = false;
+    // The body's chunks as they come: over the limit (a chunked upload) or past the request's
+    // deadline (a client trickling bytes in under the socket timeout), reading stops there.
     const auto keep = [&](const char* data, std::size_t n) {
-      if (!admitted || over_limit) return true;  // read on, keep nothing
+      if (std::chrono::steady_clock::now() > deadline) {
+        too_slow = true;
+        return false;
+      }
       if (bytes.size() + n > ctx.settings.max_body_bytes) {
         over_limit = true;
         std::string().swap(bytes);
-      } else {
-        bytes.append(data, n);
+        return false;
       }
+      bytes.append(data, n);
       return true;
     };
     // A multipart body must go through httplib's multipart reader; it is dropped (415 below).
@@ -138,13 +179,13 @@ httplib::Server::HandlerWithContentReader guarded_scan(ServiceContext& ctx, Scan
                           ? reader([](const httplib::MultipartFormData&) { return true; },
                                    [](const char*, std::size_t) { return true; })
                           : reader(keep);
-    if (!allowed) return send_unauthorized(res);
-    if (!admitted) {
-      res.set_header("Retry-After", "1");
-      return send_error(res, 503, "overloaded",
-                        std::to_string(ctx.settings.max_concurrent) +
-                            " scan requests are in flight (--max-concurrent): retry later");
+    if (too_slow) {
+      res.set_header("Connection", "close");
+      return send_error(res, 408, "timeout",
+                        format("the request body did not arrive within %g s (--request-timeout-s)",
+                               ctx.settings.request_timeout_s));
     }
+    if (over_limit || !read) res.set_header("Connection", "close");  // the rest stays unread
     if (over_limit || (!read && res.status == 413)) {
       const std::string size = over_limit
                                    ? "more than " + std::to_string(ctx.settings.max_body_bytes)
@@ -157,6 +198,15 @@ httplib::Server::HandlerWithContentReader guarded_scan(ServiceContext& ctx, Scan
       return send_error(res, 400, "bad_request",
                         "the request body could not be read (shorter than its Content-Length, "
                         "malformed chunks, or the client stalled past --timeout-s)");
+    }
+    // A place among the scan requests in flight, taken once the body is in: a slow upload
+    // holds a worker, never a slot that a complete request could use.
+    const ScanSlot slot(ctx.scan_in_flight);
+    if (!slot.admitted(ctx.settings.max_concurrent)) {
+      res.set_header("Retry-After", "1");
+      return send_error(res, 503, "overloaded",
+                        std::to_string(ctx.settings.max_concurrent) +
+                            " scan requests are in flight (--max-concurrent): retry later");
     }
     run_guarded(res, [&] { body(req, bytes, res); });
   };

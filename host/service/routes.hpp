@@ -42,7 +42,9 @@ std::string endpoint_of(const std::string& method, const std::string& path);
 // The methods the route table has for `path` ("PUT, DELETE"); empty for an unknown path.
 std::string allowed_methods(const std::string& path);
 
-// Subject ids: 1-128 characters of [A-Za-z0-9._-].
+// `text` with every control byte and DEL written \xNN: what the log may show of a client's value.
+std::string printable(const std::string& text);
+// Subject ids: 1-128 characters of [A-Za-z0-9._-], at least one of them a letter or a digit.
 bool valid_subject(const std::string& id);
 // With ServiceSettings::token set: the request carries `Authorization: Bearer <token>`.
 bool authorized(const ServiceContext& ctx, const httplib::Request& req);
@@ -55,11 +57,11 @@ httplib::Server::Handler guarded(ServiceContext& ctx, RouteBody body);
 
 using ScanRouteBody =
     std::function<void(const httplib::Request&, const std::string& body, httplib::Response&)>;
-// The handler of enroll, identify and verify. It runs before httplib reads the body, so it
-// checks auth and takes a slot under max_concurrent (else 503) first, then reads the body
-// itself under max_body_bytes, chunked uploads included (httplib bounds only Content-Length
-// ones). A refused request's body is still read, and dropped, so the keep-alive connection stays
-// in step. Then `body`, guarded like the others.
+// The handler of enroll, identify and verify. It runs before httplib reads the body (after the
+// pre-routing screen, request_screen.hpp), reads it itself under max_body_bytes, chunked uploads
+// included, and within request_timeout_s (else 413 / 408, the rest unread and the connection
+// closed), then takes a slot under max_concurrent (else 503) and runs `body`, guarded like the
+// others.
 httplib::Server::HandlerWithContentReader guarded_scan(ServiceContext& ctx, ScanRouteBody body);
 
 void add_scan_routes(httplib::Server& server, ServiceContext& ctx);

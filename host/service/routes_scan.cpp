@@ -22,7 +22,8 @@ std::optional<std::string> subject_of(const httplib::Request& req, httplib::Resp
   if (!valid_subject(id)) {
     const std::string shown = id.size() > 160 ? id.substr(0, 160) + "..." : id;
     send_error(res, 400, "bad_request",
-               "subject id '" + shown + "' is not 1-128 characters of A-Z a-z 0-9 . _ -");
+               "subject id '" + shown +
+                   "' is not 1-128 characters of A-Z a-z 0-9 . _ - with a letter or digit");
     return std::nullopt;
   }
   return id;

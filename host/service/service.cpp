@@ -1,6 +1,7 @@
 #include "service/service.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <optional>
 #include <thread>
 
@@ -9,6 +10,7 @@
 
 #include "mpuface/error.hpp"
 #include "service/http_errors.hpp"
+#include "service/request_screen.hpp"
 #include "service/routes.hpp"
 
 namespace mpuface::service {
@@ -72,8 +74,9 @@ void log_request(ServiceContext& ctx, const httplib::Request& req, const httplib
   const std::string in = req.has_header("Content-Length") ? req.get_header_value("Content-Length")
                          : req.has_header("Transfer-Encoding") ? "chunked"
                                                                : "0";
-  spdlog::info("{} {} {} {:.1f} ms ({} bytes in, {} out, {})", req.method, req.path, res.status, ms,
-               in, res.body.size(), req.remote_addr);
+  spdlog::info("{} {} {} {:.1f} ms ({} bytes in, {} out, {})", printable(req.method),
+               printable(req.path), res.status, ms, printable(in), res.body.size(),
+               printable(req.remote_addr));
 }
 
 }  // namespace
@@ -111,7 +114,7 @@ Service::Service(Engine& engine, ServiceSettings settings)
     const int yes = 1;
     setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
   });
-  server.set_pre_routing_handler([](const httplib::Request& req, httplib::Response&) {
+  server.set_pre_routing_handler([&ctx](const httplib::Request& req, httplib::Response& res) {
     t_request_start = Clock::now();
     // A request with neither Content-Length nor Transfer-Encoding has no body (RFC 9112 6.3),
     // but httplib 0.11 reads a POST / PUT / PATCH body until the client closes the connection
@@ -123,7 +126,7 @@ Service::Service(Engine& engine, ServiceSettings settings)
         !req.has_header("Transfer-Encoding")) {
       const_cast<httplib::Request&>(req).set_header("Content-Length", "0");
     }
-    return httplib::Server::HandlerResponse::Unhandled;
+    return screen_request(ctx, req, res);
   });
   server.set_error_handler(httplib::Server::HandlerWithResponse(
       [&ctx](const httplib::Request& req, httplib::Response& res) {

@@ -15,7 +15,10 @@ namespace mpuface::service {
 struct ServiceSettings {
   std::size_t max_body_bytes = 64u << 20;  // a larger request body is refused (413)
   std::size_t max_points = 2'000'000;      // a scan with more points is refused (413)
-  double timeout_s = 30;                   // socket read / write timeout
+  double timeout_s = 30;                   // socket read / write timeout (each read, each write)
+  // A scan request's body must be in within this of its handler's start (a client sending a
+  // byte a second stays under the socket timeout forever); later: 408 and the connection closed.
+  double request_timeout_s = 60;
   // Scan requests (enroll, identify, verify) being handled at once; one more gets 503 with
   // Retry-After instead of waiting in a queue.
   std::size_t max_concurrent = 32;

@@ -33,3 +33,16 @@ add_test(NAME service.json_schemas
          COMMAND /usr/bin/python3 ${MPUFACE_SERVICE_TESTS}/json_schemas.py
                  --mpuface $<TARGET_FILE:mpuface_cli> --schemas ${CMAKE_SOURCE_DIR}/docs/schemas)
 set_tests_properties(service.json_schemas PROPERTIES TIMEOUT 180)
+
+# `serve` refuses to start open where it was meant to be closed, or on a mistyped gallery path:
+# a token file that group or others may read (as ssh does with keys), and a missing gallery
+# without --create (never a new empty one in its place).
+set(MPUFACE_SERVE_TMP ${CMAKE_CURRENT_BINARY_DIR}/serve_refusals)
+file(WRITE ${MPUFACE_SERVE_TMP}/open_token.txt "a-token\n")  # mode from the umask: 06x4
+mpuface_cli_test(serve_token_file_readable_by_others 2
+    "open_token.txt: the token file is readable by group or others \\(mode 06[0-7][0-7]\\); chmod 600 it"
+    ARGS serve --gallery ${MPUFACE_SERVE_TMP}/g.db --create --listen 127.0.0.1:0
+         --token-file ${MPUFACE_SERVE_TMP}/open_token.txt)
+mpuface_cli_test(serve_missing_gallery_needs_create 3
+    "nowhere.db: no such gallery \\(serve creates a new one only with --create\\)"
+    ARGS serve --gallery ${MPUFACE_SERVE_TMP}/nowhere.db --listen 127.0.0.1:0)

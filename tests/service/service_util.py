@@ -62,8 +62,8 @@ class Server:
     LISTENING = re.compile(r"^mpuface serve: listening on http://([0-9.]+):([0-9]+) \(gallery ")
 
     def __init__(self, mpuface, gallery, log_path, extra_args=()):
-        self.command = [mpuface, "serve", "--gallery", gallery, "--listen", "127.0.0.1:0",
-                        *extra_args]
+        self.command = [mpuface, "serve", "--gallery", gallery, "--create",
+                        "--listen", "127.0.0.1:0", *extra_args]
         self.log_path = log_path
         self.proc = None
         self.port = None

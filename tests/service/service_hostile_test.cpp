@@ -1,0 +1,248 @@
+// `mpuface serve` against hostile clients, over raw sockets (loopback): refused requests are
+// answered before their bodies are read (a client that never sends the body still gets its
+// answer) and their connections closed; smuggling shapes (a body on GET, Content-Length twice,
+// Transfer-Encoding other than chunked) are refused; a body that trickles in is cut at the
+// request deadline; and a slow upload holds no scan slot, so others are served meanwhile.
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <string>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+#include "service/routes.hpp"
+#include "service_test_fixture.hpp"
+
+namespace mpuface::service {
+namespace {
+
+using testing::Served;
+
+// One TCP connection to the service; what it reads, with a guard against a hang (never a timed
+// assertion: a healthy server answers in milliseconds, the guard is 20 s).
+class Raw {
+ public:
+  explicit Raw(int port) {
+    fd_ = ::socket(AF_INET, SOCK_STREAM, 0);
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_port = htons(static_cast<std::uint16_t>(port));
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    connected_ = ::connect(fd_, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0;
+  }
+  ~Raw() { ::close(fd_); }
+  Raw(const Raw&) = delete;
+  Raw& operator=(const Raw&) = delete;
+  bool connected() const { return connected_; }
+  bool send(const std::string& bytes) {
+    return ::send(fd_, bytes.data(), bytes.size(), MSG_NOSIGNAL) ==
+           static_cast<ssize_t>(bytes.size());
+  }
+  // Whatever arrives until the server closes the connection or `guard_ms` pass.
+  std::string read_until_closed(int guard_ms = 20000) {
+    std::string out;
+    const auto end = std::chrono::steady_clock::now() + std::chrono::milliseconds(guard_ms);
+    char buffer[4096];
+    while (std::chrono::steady_clock::now() < end) {
+      pollfd p{fd_, POLLIN, 0};
+      if (::poll(&p, 1, 100) <= 0) continue;
+      const ssize_t n = ::recv(fd_, buffer, sizeof buffer, 0);
+      if (n <= 0) {
+        closed_ = true;
+        break;
+      }
+      out.append(buffer, static_cast<std::size_t>(n));
+    }
+    return out;
+  }
+  // Bytes available now or within `wait_ms`, without waiting for the close.
+  std::string read_available(int wait_ms) {
+    std::string out;
+    char buffer[4096];
+    pollfd p{fd_, POLLIN, 0};
+    while (::poll(&p, 1, wait_ms) > 0) {
+      const ssize_t n = ::recv(fd_, buffer, sizeof buffer, 0);
+      if (n <= 0) {
+        closed_ = true;
+        break;
+      }
+      out.append(buffer, static_cast<std::size_t>(n));
+      wait_ms = 50;
+    }
+    return out;
+  }
+  bool closed() const { return closed_; }
+
+ private:
+  int fd_ = -1;
+  bool connected_ = false, closed_ = false;
+};
+
+int status_of(const std::string& response) {
+  if (response.rfind("HTTP/1.1 ", 0) != 0 || response.size() < 12) return 0;
+  return std::stoi(response.substr(9, 3));
+}
+
+int count_of(const std::string& text, const std::string& part) {
+  int n = 0;
+  for (std::size_t at = text.find(part); at != std::string::npos; at = text.find(part, at + 1)) {
+    ++n;
+  }
+  return n;
+}
+
+ServiceSettings with_token() {
+  ServiceSettings s;
+  s.token = "hostile-test-token";
+  s.keep_alive_s = 1;  // how long a refused request's connection waits before it is closed
+  return s;
+}
+
+const std::string kAuth = "Authorization: Bearer hostile-test-token\r\n";
+
+TEST(ServiceHostile, UnauthorisedRequestIsAnsweredWithoutItsBody) {
+  Served served(with_token());
+  Raw c(served.port());
+  ASSERT_TRUE(c.connected());
+  // 50 MB declared, none sent: an answer can only come before the body is read.
+  ASSERT_TRUE(c.send("POST /v1/identify HTTP/1.1\r\nHost: x\r\nContent-Length: 50000000\r\n\r\n"));
+  const std::string r = c.read_until_closed();
+  EXPECT_EQ(status_of(r), 401) << r;
+  EXPECT_NE(r.find("Connection: close"), std::string::npos) << r;
+  EXPECT_TRUE(c.closed());
+}
+
+TEST(ServiceHostile, CompressedAndOversizedBodiesAreRefusedUnread) {
+  ServiceSettings s = with_token();
+  s.max_body_bytes = 1 << 20;
+  Served served(s);
+  {
+    Raw c(served.port());
+    ASSERT_TRUE(c.send("POST /v1/identify HTTP/1.1\r\nHost: x\r\n" + kAuth +
+                       "Content-Encoding: gzip\r\nContent-Length: 970000\r\n\r\n"));
+    const std::string r = c.read_until_closed();
+    EXPECT_EQ(status_of(r), 415) << r;
+    EXPECT_NE(r.find("unsupported_media_type"), std::string::npos) << r;
+    EXPECT_TRUE(c.closed());
+  }
+  {
+    Raw c(served.port());
+    ASSERT_TRUE(c.send("POST /v1/identify HTTP/1.1\r\nHost: x\r\n" + kAuth +
+                       "Content-Length: 2000000\r\n\r\n"));
+    const std::string r = c.read_until_closed();
+    EXPECT_EQ(status_of(r), 413) << r;
+    EXPECT_NE(r.find("over the limit of 1048576 bytes"), std::string::npos) << r;
+    EXPECT_TRUE(c.closed());
+  }
+}
+
+TEST(ServiceHostile, SmugglingShapesAreRefusedAndTheConnectionClosed) {
+  Served served(with_token());
+  const std::string smuggled = "DELETE /v1/subjects/x HTTP/1.1\r\nHost: x\r\n" + kAuth + "\r\n";
+  const std::pair<std::string, std::string> cases[] = {
+      {"GET with a body", "GET /v1/health HTTP/1.1\r\nHost: x\r\n" + kAuth + "Content-Length: " +
+                              std::to_string(smuggled.size()) + "\r\n\r\n" + smuggled},
+      {"Content-Length twice", "POST /v1/identify HTTP/1.1\r\nHost: x\r\n" + kAuth +
+                                   "Content-Length: 4\r\nContent-Length: 100\r\n\r\nabcd"},
+      {"a negative Content-Length",
+       "POST /v1/identify HTTP/1.1\r\nHost: x\r\n" + kAuth + "Content-Length: -5\r\n\r\n"},
+      {"Transfer-Encoding gzip", "POST /v1/identify HTTP/1.1\r\nHost: x\r\n" + kAuth +
+                                     "Transfer-Encoding: gzip, chunked\r\n\r\n0\r\n\r\n"},
+      {"Transfer-Encoding with Content-Length",
+       "POST /v1/identify HTTP/1.1\r\nHost: x\r\n" + kAuth +
+           "Transfer-Encoding: chunked\r\nContent-Length: 5\r\n\r\n0\r\n\r\n"},
+  };
+  for (const auto& [what, request] : cases) {
+    SCOPED_TRACE(what);
+    Raw c(served.port());
+    ASSERT_TRUE(c.send(request));
+    const std::string r = c.read_until_closed();
+    EXPECT_EQ(status_of(r), 400) << r;
+    EXPECT_EQ(count_of(r, "HTTP/1.1 "), 1) << r;  // one answer: nothing smuggled behind it
+    EXPECT_TRUE(c.closed());
+  }
+  // No DELETE ran: the metrics count no remove request.
+  const httplib::Result m = [&] {
+    auto cli = served.client();
+    cli->set_bearer_token_auth("hostile-test-token");
+    return cli->Get("/v1/metrics");
+  }();
+  ASSERT_TRUE(m);
+  EXPECT_EQ(m->body.find("endpoint=\"remove\""), std::string::npos) << m->body;
+}
+
+TEST(ServiceHostile, ATricklingBodyIsCutAtTheDeadlineAndHoldsNoSlot) {
+  ServiceSettings s = with_token();
+  s.request_timeout_s = 0.5;
+  s.timeout_s = 10;
+  s.max_concurrent = 1;
+  Served served(s);
+  Raw slow(served.port());
+  ASSERT_TRUE(slow.send("POST /v1/identify HTTP/1.1\r\nHost: x\r\n" + kAuth +
+                        "Content-Length: 400\r\n\r\n"));
+  ASSERT_TRUE(slow.send("x"));
+  // While it trickles: health is answered, and a complete scan request gets its own answer (a
+  // 400 for a body that is no scan), not the 503 of a slot held by the slow upload.
+  auto cli = served.client();
+  cli->set_bearer_token_auth("hostile-test-token");
+  const httplib::Result health = cli->Get("/v1/health");
+  ASSERT_TRUE(health);
+  EXPECT_EQ(health->status, 200);
+  const httplib::Result other = cli->Post("/v1/identify", "not a scan", "application/octet-stream");
+  ASSERT_TRUE(other);
+  EXPECT_EQ(other->status, 400) << other->body;
+  // A byte every 100 ms: 400 bytes would take 40 s; the answer comes at the 0.5 s deadline.
+  std::string r;
+  for (int i = 0; i < 399 && r.empty(); ++i) {
+    slow.send("x");
+    r = slow.read_available(100);
+  }
+  EXPECT_EQ(status_of(r), 408) << r;
+  EXPECT_NE(r.find("--request-timeout-s"), std::string::npos) << r;
+}
+
+TEST(ServiceHostile, TheSchemeIsCaseInsensitiveAndTokensOfOtherLengthsFail) {
+  Served served(with_token());
+  const std::pair<std::string, int> cases[] = {
+      {"Bearer hostile-test-token", 200},  {"bearer hostile-test-token", 200},
+      {"BEARER hostile-test-token", 200},  {"Bearer hostile-test-toke", 401},
+      {"Bearer hostile-test-tokenX", 401}, {"Bearer ", 401},
+      {"Basic hostile-test-token", 401},   {"Bearerhostile-test-token", 401},
+  };
+  auto cli = served.client();
+  for (const auto& [header, status] : cases) {
+    SCOPED_TRACE(header);
+    const httplib::Result r = cli->Get("/v1/health", {{"Authorization", header}});
+    ASSERT_TRUE(r);
+    EXPECT_EQ(r->status, status) << r->body;
+  }
+}
+
+TEST(ServiceHostile, DotIdsAreNoSubjects) {
+  Served served;
+  auto cli = served.client();
+  for (const std::string id : {".", "..", "...", "-", "_.-"}) {
+    SCOPED_TRACE(id);
+    const httplib::Result r = cli->Delete("/v1/subjects/" + id);
+    ASSERT_TRUE(r);
+    EXPECT_EQ(r->status, 400) << r->body;
+    EXPECT_NE(r->body.find("with a letter or digit"), std::string::npos) << r->body;
+  }
+  EXPECT_TRUE(valid_subject("a.b"));
+  EXPECT_TRUE(valid_subject("7"));
+}
+
+TEST(ServiceHostile, ClientValuesAreLoggedWithoutControlBytes) {
+  EXPECT_EQ(printable("/v1/x\n[info] DELETE /v1/subjects/cara1"),
+            "/v1/x\\x0a[info] DELETE /v1/subjects/cara1");
+  EXPECT_EQ(printable(std::string("a\0b\x1b[31m\x7f", 9)), "a\\x00b\\x1b[31m\\x7f");
+  EXPECT_EQ(printable("plain /v1/identify?k=3"), "plain /v1/identify?k=3");
+}
+
+}  // namespace
+}  // namespace mpuface::service
