@@ -78,6 +78,11 @@ const std::filesystem::path& GalleryStore::path() const {
   return impl_->path;
 }
 
+std::int64_t GalleryStore::data_version() const {
+  auto st = impl_->db.prepare("PRAGMA data_version");
+  return st.step() ? st.integer(0) : 0;
+}
+
 GalleryStore GalleryStore::open(const std::filesystem::path& path, bool create) {
   std::error_code ec;
   const auto status = std::filesystem::status(path, ec);
@@ -92,6 +97,9 @@ GalleryStore GalleryStore::open(const std::filesystem::path& path, bool create) 
   db.exec("PRAGMA journal_mode = WAL");
   db.exec("PRAGMA foreign_keys = ON");
   db.exec("PRAGMA synchronous = FULL");
+  // Erasure is real: freed pages are overwritten with zeros (a removed subject's templates and
+  // scans do not stay readable in the file), and remove_subject checkpoints the WAL.
+  db.exec("PRAGMA secure_delete = ON");
   return GalleryStore(std::make_unique<Impl>(Impl{path, std::move(db)}));
 }
 
@@ -291,6 +299,9 @@ std::size_t GalleryStore::remove_subject(const std::string& subject) {
   const auto removed = static_cast<std::size_t>(db.changes());
   db.prepare("DELETE FROM subjects WHERE id = ?1").bind(1, *id).run();
   tx.commit();
+  // The WAL still holds the pages as they were before the delete: copied back into the file and
+  // truncated. Best effort: a reader's open snapshot can keep some frames until a later one.
+  db.exec("PRAGMA wal_checkpoint(TRUNCATE)");
   return removed;
 }
 

@@ -103,8 +103,11 @@ class GalleryStore {
 
   std::vector<SubjectRow> subjects() const;
   std::vector<TemplateRow> templates() const;
-  CheckReport check() const;                               // every checksum, every blob decodes
-  std::size_t remove_subject(const std::string& subject);  // templates removed; 0 = unknown
+  CheckReport check() const;  // every checksum, every blob decodes
+  // Templates removed; 0 = unknown. The subject's rows are overwritten in the file, not only
+  // unlinked (secure_delete), and the WAL is checkpointed, so its biometric data is gone from
+  // the file, not only from the tables.
+  std::size_t remove_subject(const std::string& subject);
 
   struct Loaded {
     TemplateRow row;
@@ -124,6 +127,9 @@ class GalleryStore {
   void restore_from(const std::filesystem::path& source);
 
   const std::filesystem::path& path() const;
+  // SQLite's PRAGMA data_version: it changes when another connection (this process or another)
+  // commits to the file, never for this store's own commits.
+  std::int64_t data_version() const;
 
  private:
   struct Impl;  // gallery_store_impl.hpp

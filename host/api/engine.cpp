@@ -109,6 +109,7 @@ Status Engine::open(const std::string& gallery_path, const EngineSettings& setti
     GalleryStore store =
         as_corrupt_gallery([&] { return GalleryStore::open(gallery_path, settings.create); });
     impl = std::make_unique<Impl>(std::move(store), settings);
+    impl->seen_version = impl->store.data_version();  // before loading: a commit in between shows
     std::shared_ptr<const GalleryVersion> v =
         as_corrupt_gallery([&] { return load_version(impl->store, impl->needs_scans); });
     impl->publish(std::move(v));
@@ -127,6 +128,7 @@ Status Engine::identify(const Scan& probe, std::size_t k, IdentifyResult& out,
     const PreparedProbe p = m.prepared([&] { return prepare_probe(probe, source_name, m.probe); });
     out.prepare_ms = p.ms;
     out.quality = acquisition_quality(p);
+    as_corrupt_gallery([&] { m.refresh_if_changed(); });
     api::BatchOutcome o = m.batcher->submit(p.scan);
     const std::size_t n = k == 0 ? o.candidates.size() : std::min(k, o.candidates.size());
     for (std::size_t i = 0; i < n; ++i) out.candidates.push_back(ranked(o.candidates[i]));
@@ -154,9 +156,11 @@ Status Engine::verify(const Scan& probe, const std::string& subject, VerifyResul
       return std::find(v.index.subjects.begin(), v.index.subjects.end(), subject) !=
              v.index.subjects.end();
     };
+    as_corrupt_gallery([&] { m.refresh_if_changed(); });
     if (!known(*m.snapshot())) throw not_found();  // before the probe's preparation
     check_scan(probe, source_name, m.settings.max_points);
     const PreparedProbe p = m.prepared([&] { return prepare_probe(probe, source_name, m.probe); });
+    as_corrupt_gallery([&] { m.refresh_if_changed(); });  // a change during the preparation
     std::shared_lock<api::WriterFirstMutex> lock(m.match_mutex);
     if (!known(*m.current)) throw not_found();  // removed meanwhile
     const Verification v = mpuface::verify(*m.matcher, m.current->index, p.scan, subject,

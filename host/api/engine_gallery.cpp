@@ -61,6 +61,14 @@ void Engine::Impl::publish(std::shared_ptr<const GalleryVersion> next) {
   current = std::move(next);
 }
 
+void Engine::Impl::refresh_if_changed() {
+  std::lock_guard<std::mutex> lock(write_mutex);
+  const std::int64_t v = store.data_version();
+  if (v == seen_version) return;
+  publish(load_version(store, needs_scans));
+  seen_version = v;
+}
+
 std::shared_ptr<const GalleryVersion> Engine::Impl::snapshot() {
   std::shared_lock<api::WriterFirstMutex> lock(match_mutex);
   return current;
@@ -76,11 +84,16 @@ Status Engine::enroll(const Scan& scan, const std::string& subject, Enrollment& 
     // The expensive part, in the calling thread, in parallel with identifies and other enrolls.
     EnrollResult r =
         m.prepared([&] { return build_template(scan, source_name, scan_hash(scan), m.enroll); });
+    // Its statistics against the gallery's cohort (a cohort's worth of matches, outside the
+    // lock), stored with it.
+    std::optional<CohortScorer> scorer;
+    {
+      std::lock_guard<std::mutex> lock(m.write_mutex);
+      scorer.emplace(m.store, MatcherOptions{m.settings.device, m.settings.threads},
+                     m.identify.icp);
+    }
+    const std::optional<CohortStats> norm = scorer->stats(r.tmpl, subject);
     std::lock_guard<std::mutex> lock(m.write_mutex);
-    // Its statistics against the gallery's cohort (a cohort's worth of matches), stored with it.
-    const std::optional<CohortStats> norm =
-        CohortScorer(m.store, {m.settings.device, m.settings.threads}, m.identify.icp)
-            .stats(r.tmpl, subject);
     const std::int64_t id = m.store.enroll(subject, r.tmpl, r.registered, r.quality, false, norm);
     auto next = std::make_shared<GalleryVersion>(*m.snapshot());
     if (!next->index.norms.empty()) next->index.norms.push_back(norm.value_or(CohortStats{}));

@@ -63,6 +63,9 @@ struct Engine::Impl {
 
   GalleryStore store;      // used under write_mutex only
   std::mutex write_mutex;  // serialises enroll, remove and check
+  // The store's data_version (GalleryStore) when `current` was loaded or last checked, under
+  // write_mutex: another value means another connection (the CLI, a second server) committed.
+  std::int64_t seen_version = 0;
   // Shared: a matching runs; unique: the version switches. A waiting switch goes before new
   // matchings (WriterFirstMutex), so enrolls and removes finish under load.
   api::WriterFirstMutex match_mutex;
@@ -77,6 +80,9 @@ struct Engine::Impl {
 
   // Prepares the matcher on `next` and makes it current (unique lock on match_mutex).
   void publish(std::shared_ptr<const GalleryVersion> next);
+  // The gallery is the truth: where another connection committed since the last look, the whole
+  // gallery is loaded again and published before the caller matches (identify, verify).
+  void refresh_if_changed();
   std::shared_ptr<const GalleryVersion> snapshot();
   // The batcher's work: probes against the current version, one match_batch.
   api::IdentifyBatcher::BatchRun match_probes(const std::vector<const Scan*>& probes);

@@ -10,6 +10,8 @@
 //    thread (in parallel with identifies); the store write and the switch to the new gallery are
 //    one step, after which the call returns: an identify that starts after enroll() / remove()
 //    returned sees the change, one that started before sees the gallery as it was.
+//  - The gallery file is the truth: what another process or Engine commits to it (the CLI's
+//    `gallery remove`, a second server) is loaded before the next identify or verify matches.
 // No exception leaves a member: every failure is a Status with a code and a message.
 #pragma once
 

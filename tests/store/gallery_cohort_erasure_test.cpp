@@ -1,7 +1,11 @@
 // The score normalisation's cohort in the gallery (schema 4): members, statistics and scale
 // round-trip; an unknown member rolls the whole change back; removing a subject removes its
 // member probe and its templates' statistics (no biometric copy stays behind); load_gallery
-// hands the statistics over in item order, with none for templates enrolled without them.
+// hands the statistics over in item order, with none for templates enrolled without them. And a
+// removed subject's data is gone from the file's bytes (main file and WAL), not only unlinked.
+#include <fstream>
+#include <iterator>
+
 #include <gtest/gtest.h>
 
 #include "bake/template.hpp"
@@ -122,6 +126,31 @@ TEST(GalleryCohortStore, ADamagedMemberIsReportedByName) {
     db.exec("UPDATE cohort SET checksum = checksum + 1");
   }
   expect_error([&] { (void)store.load_cohort(); }, ErrorKind::kParse, "cohort probe of 'ana'");
+}
+
+std::string file_bytes(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+TEST(GalleryStoreErasure, ARemovedSubjectLeavesNoBytesInTheFile) {
+  const auto file = temp_dir("erasure") / "g.db";
+  const std::string marker = "ERASE-ME-7f3a91c2";
+  GalleryStore store = GalleryStore::open(file, true);
+  Template t = one_brick(7);
+  t.meta.source_name = marker + ".ply";
+  store.enroll("keep", one_brick(1), patch(1));
+  store.enroll(marker, t, patch(2));
+  const auto on_disk = [&] {
+    std::filesystem::path wal = file;
+    wal += "-wal";
+    return file_bytes(file) + file_bytes(wal);
+  };
+  ASSERT_NE(on_disk().find(marker), std::string::npos);  // there while enrolled
+  EXPECT_EQ(store.remove_subject(marker), 1u);
+  EXPECT_EQ(on_disk().find(marker), std::string::npos);
+  EXPECT_EQ(store.subjects().size(), 1u);
+  EXPECT_TRUE(store.check().ok());
 }
 
 }  // namespace
