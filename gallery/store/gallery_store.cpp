@@ -60,6 +60,26 @@ std::string hex_hash(std::uint64_t v) {
   return buffer;
 }
 
+// The next id of `table`, never one given before: past the highest id there and past every id
+// this gallery gave (meta `key`, kept from schema 4 on; galleries written before may reuse ids
+// of rows deleted before they were upgraded, never after). Advanced by take_id in the caller's
+// transaction.
+std::int64_t next_id(const sqlite::Database& db, const std::string& table, const std::string& key) {
+  auto st = db.prepare(
+      "SELECT max(ifnull((SELECT CAST(value AS INTEGER) FROM meta WHERE key = ?1), "
+      "1), ifnull((SELECT max(id) FROM " +
+      table + "), 0) + 1)");
+  st.bind(1, key);
+  return st.step() ? st.integer(0) : 1;
+}
+
+void take_id(const sqlite::Database& db, const std::string& key, std::int64_t id) {
+  db.prepare("INSERT OR REPLACE INTO meta(key, value) VALUES (?1, ?2)")
+      .bind(1, key)
+      .bind(2, std::to_string(id + 1))
+      .run();
+}
+
 std::optional<std::int64_t> subject_id(const sqlite::Database& db, const std::string& label) {
   auto st = db.prepare("SELECT id FROM subjects WHERE label = ?1");
   st.bind(1, label);
@@ -116,9 +136,13 @@ std::int64_t GalleryStore::enroll(const std::string& subject, const Template& t,
 
   sqlite::Transaction tx(db);
   gallery_schema::migrate(db);  // an older gallery gains the quality columns
-  auto add_subject = db.prepare(std::string("INSERT OR IGNORE INTO subjects(label, created) ") +
-                                "VALUES (?1, " + kNow + ")");
-  add_subject.bind(1, subject).run();
+  if (!subject_id(db, subject)) {
+    const std::int64_t new_subject = next_id(db, "subjects", "next_subject_id");
+    auto add_subject = db.prepare(std::string("INSERT INTO subjects(id, label, created) ") +
+                                  "VALUES (?1, ?2, " + kNow + ")");
+    add_subject.bind(1, new_subject).bind(2, subject).run();
+    take_id(db, "next_subject_id", new_subject);
+  }
   const auto sid = subject_id(db, subject);
   if (!sid) throw Error(ErrorKind::kInternal, "enroll: subject row missing");
   if (replace_subject) {
@@ -127,17 +151,20 @@ std::int64_t GalleryStore::enroll(const std::string& subject, const Template& t,
 
   std::string params;
   for (int i = 0; i < gallery_schema::kQualityColumnCount; ++i) {
-    params += ", ?" + std::to_string(6 + i);
+    params += ", ?" + std::to_string(7 + i);
   }
+  const std::int64_t new_template = next_id(db, "templates", "next_template_id");
   auto add_template = db.prepare(
-      "INSERT INTO templates(subject_id, blob, checksum, created, source_name, source_hash, " +
-      gallery_schema::quality_insert_columns() + ") VALUES (?1, ?2, ?3, " + kNow + ", ?4, ?5" +
+      "INSERT INTO templates(subject_id, blob, checksum, created, source_name, source_hash, id, " +
+      gallery_schema::quality_insert_columns() + ") VALUES (?1, ?2, ?3, " + kNow + ", ?4, ?5, ?6" +
       params + ")");
   add_template.bind(1, *sid).bind_blob(2, blob).bind(3, std::int64_t{crc32(blob)});
   add_template.bind(4, t.meta.source_name).bind(5, hex_hash(t.meta.source_hash));
-  if (quality) gallery_schema::bind_quality(add_template, 6, *quality);  // else NULLs
+  add_template.bind(6, new_template);
+  if (quality) gallery_schema::bind_quality(add_template, 7, *quality);  // else NULLs
   add_template.run();
-  const std::int64_t template_id = db.last_insert_rowid();
+  const std::int64_t template_id = new_template;
+  take_id(db, "next_template_id", template_id);
 
   auto add_scan =
       db.prepare("INSERT INTO scans(template_id, ply, points, checksum) VALUES (?1, ?2, ?3, ?4)");

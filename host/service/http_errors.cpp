@@ -1,6 +1,16 @@
 #include "service/http_errors.hpp"
 
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <mutex>
+#include <random>
+
+#include <spdlog/spdlog.h>
+
 #include "api/status.hpp"
+#include "service/routes.hpp"
 
 namespace mpuface::service {
 
@@ -29,6 +39,59 @@ const char* error_code(StatusCode code) noexcept {
   return api::status_code_key(code);
 }
 
+namespace {
+
+thread_local std::string t_request_id;
+std::mutex g_redact_mutex;
+std::vector<std::string> g_redacted;  // the gallery path, as given and absolute
+
+std::string redacted(std::string message) {
+  std::lock_guard<std::mutex> lock(g_redact_mutex);
+  for (const std::string& path : g_redacted) {
+    if (path.empty()) continue;
+    for (std::size_t at = message.find(path); at != std::string::npos;
+         at = message.find(path, at)) {
+      message.replace(at, path.size(), "the gallery");
+    }
+  }
+  return message;
+}
+
+}  // namespace
+
+std::string new_request_id() {
+  // A random process prefix and a counter: unique in this server's life, unguessable across
+  // restarts, short enough to quote.
+  static const std::uint32_t prefix = [] {
+    std::random_device rd;
+    return static_cast<std::uint32_t>(rd()) ^
+           static_cast<std::uint32_t>(std::chrono::steady_clock::now().time_since_epoch().count());
+  }();
+  static std::atomic<std::uint64_t> counter{0};
+  char id[32];
+  std::snprintf(id, sizeof id, "%08x-%06llx", prefix,
+                static_cast<unsigned long long>(counter.fetch_add(1) + 1));
+  return id;
+}
+
+const std::string& current_request_id() {
+  return t_request_id;
+}
+
+void set_current_request_id(std::string id) {
+  t_request_id = std::move(id);
+}
+
+void set_redacted_path(const std::string& path) {
+  std::lock_guard<std::mutex> lock(g_redact_mutex);
+  g_redacted.clear();
+  std::error_code ec;
+  const std::string absolute = std::filesystem::absolute(path, ec).string();
+  // The longer first, so that the absolute form is replaced whole.
+  if (!ec && absolute != path) g_redacted.push_back(absolute);
+  g_redacted.push_back(path);
+}
+
 void send_json(httplib::Response& res, int status, const nlohmann::json& body) {
   res.status = status;
   // Scores and times are doubles; an invalid UTF-8 byte in a message must not throw here.
@@ -38,11 +101,26 @@ void send_json(httplib::Response& res, int status, const nlohmann::json& body) {
 
 void send_error(httplib::Response& res, int status, const std::string& code,
                 const std::string& message) {
-  send_json(res, status, {{"error", {{"status", status}, {"code", code}, {"message", message}}}});
+  nlohmann::json error = {{"status", status}, {"code", code}, {"message", message}};
+  if (!t_request_id.empty()) error["request_id"] = t_request_id;
+  send_json(res, status, {{"error", std::move(error)}});
+}
+
+void send_internal(httplib::Response& res, int status, const std::string& code,
+                   const std::string& detail) {
+  spdlog::error("request {}: {} {}", t_request_id.empty() ? "-" : t_request_id, status,
+                printable(detail));
+  send_error(res, status, code,
+             "the server failed (" + std::string(code) + "); its log has the details under " +
+                 "request id " + (t_request_id.empty() ? std::string("-") : t_request_id));
 }
 
 void send_status(httplib::Response& res, const Status& status) {
-  send_error(res, http_status(status.code), error_code(status.code), status.message);
+  const int http = http_status(status.code);
+  if (http >= 500 && status.code != StatusCode::kDeviceError) {
+    return send_internal(res, http, error_code(status.code), status.message);
+  }
+  send_error(res, http, error_code(status.code), redacted(status.message));
 }
 
 }  // namespace mpuface::service

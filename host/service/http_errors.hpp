@@ -21,10 +21,24 @@ int http_status(StatusCode code) noexcept;
 // "io_error", "internal".
 const char* error_code(StatusCode code) noexcept;
 
+// The request this thread handles: set by the pre-routing handler (new_request_id), named in
+// every error body and in the log's lines about it. Empty outside a request.
+std::string new_request_id();
+const std::string& current_request_id();
+void set_current_request_id(std::string id);
+// The gallery's path as the messages of the Engine name it: replaced by "the gallery" in what
+// clients see (set once by the Service).
+void set_redacted_path(const std::string& path);
+
 void send_json(httplib::Response& res, int status, const nlohmann::json& body);
 void send_error(httplib::Response& res, int status, const std::string& code,
                 const std::string& message);
-// A failed Status, translated once.
+// A failed Status, translated once. Nothing internal leaves: a 5xx says only that it failed and
+// under which request id the log has the message (paths, SQLite's text); a 4xx message names
+// the gallery "the gallery", never its path.
 void send_status(httplib::Response& res, const Status& status);
+// A 5xx whose details (`detail`) go to the log only, under the request id.
+void send_internal(httplib::Response& res, int status, const std::string& code,
+                   const std::string& detail);
 
 }  // namespace mpuface::service

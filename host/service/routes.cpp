@@ -76,9 +76,9 @@ void run_guarded(httplib::Response& res, const std::function<void()>& body) {
   try {
     body();
   } catch (const std::exception& e) {
-    send_error(res, 500, "internal", std::string("internal error: ") + e.what());
+    send_internal(res, 500, "internal", std::string("internal error: ") + e.what());
   } catch (...) {
-    send_error(res, 500, "internal", "internal error: an unknown exception");
+    send_internal(res, 500, "internal", "internal error: an unknown exception");
   }
 }
 

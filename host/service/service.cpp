@@ -74,9 +74,11 @@ void log_request(ServiceContext& ctx, const httplib::Request& req, const httplib
   const std::string in = req.has_header("Content-Length") ? req.get_header_value("Content-Length")
                          : req.has_header("Transfer-Encoding") ? "chunked"
                                                                : "0";
-  spdlog::info("{} {} {} {:.1f} ms ({} bytes in, {} out, {})", printable(req.method),
-               printable(req.path), res.status, ms, printable(in), res.body.size(),
-               printable(req.remote_addr));
+  const std::string& id = current_request_id();
+  spdlog::info("{} {} {} {} {:.1f} ms ({} bytes in, {} out, {})", id.empty() ? "-" : id,
+               printable(req.method), printable(req.path), res.status, ms, printable(in),
+               res.body.size(), printable(req.remote_addr));
+  set_current_request_id("");
 }
 
 }  // namespace
@@ -93,6 +95,7 @@ Service::Service(Engine& engine, ServiceSettings settings)
     : impl_(std::make_unique<Impl>(engine, std::move(settings))) {
   ServiceContext& ctx = impl_->ctx;
   httplib::Server& server = impl_->server;
+  set_redacted_path(engine.stats().gallery);
   // A keep-alive connection holds a worker for its life, so the pool is larger than the scan
   // limit: connections beyond max_concurrent still reach a handler and get 503, not a queue.
   const std::size_t workers = 2 * std::max<std::size_t>(ctx.settings.max_concurrent, 1) + 8;
@@ -116,6 +119,8 @@ Service::Service(Engine& engine, ServiceSettings settings)
   });
   server.set_pre_routing_handler([&ctx](const httplib::Request& req, httplib::Response& res) {
     t_request_start = Clock::now();
+    set_current_request_id(new_request_id());
+    res.set_header("X-Request-Id", current_request_id());
     // A request with neither Content-Length nor Transfer-Encoding has no body (RFC 9112 6.3),
     // but httplib 0.11 reads a POST / PUT / PATCH body until the client closes the connection
     // (the client waits out the read timeout). Saying "Content-Length: 0" makes it read nothing;
@@ -142,7 +147,7 @@ Service::Service(Engine& engine, ServiceSettings settings)
           what = e.what();
         } catch (...) {
         }
-        send_error(res, 500, "internal", "internal error: " + what);
+        send_internal(res, 500, "internal", "internal error: " + what);
       });
   server.set_logger([&ctx](const httplib::Request& req, const httplib::Response& res) {
     log_request(ctx, req, res);

@@ -15,6 +15,7 @@
 
 #include <gtest/gtest.h>
 
+#include "service/http_errors.hpp"
 #include "service/routes.hpp"
 #include "service_test_fixture.hpp"
 
@@ -242,6 +243,43 @@ TEST(ServiceHostile, ClientValuesAreLoggedWithoutControlBytes) {
             "/v1/x\\x0a[info] DELETE /v1/subjects/cara1");
   EXPECT_EQ(printable(std::string("a\0b\x1b[31m\x7f", 9)), "a\\x00b\\x1b[31m\\x7f");
   EXPECT_EQ(printable("plain /v1/identify?k=3"), "plain /v1/identify?k=3");
+}
+
+TEST(ServiceHostile, ErrorsCarryARequestIdAndNoInternals) {
+  Served served;
+  auto cli = served.client();
+  const httplib::Result r = cli->Delete("/v1/subjects/nobody");
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, 404);
+  const nlohmann::json j = nlohmann::json::parse(r->body);
+  const std::string id = r->get_header_value("X-Request-Id");
+  EXPECT_FALSE(id.empty());
+  EXPECT_EQ(j["error"]["request_id"], id);
+  const std::string message = j["error"]["message"];
+  EXPECT_NE(message.find("the gallery"), std::string::npos) << message;
+  EXPECT_EQ(message.find("gallery.db"), std::string::npos) << message;  // no path
+  EXPECT_EQ(message.find('/'), std::string::npos) << message;
+  // Every request gets its own id.
+  const httplib::Result again = cli->Delete("/v1/subjects/nobody");
+  ASSERT_TRUE(again);
+  EXPECT_NE(again->get_header_value("X-Request-Id"), id);
+}
+
+TEST(ServiceHostile, ServerFailuresTellOnlyTheRequestId) {
+  set_current_request_id("test-id-42");
+  httplib::Response res;
+  send_status(res, Status{StatusCode::kIoError,
+                          "/srv/secret/gallery.db: disk I/O error (SELECT blob FROM templates)"});
+  EXPECT_EQ(res.status, 500);
+  const nlohmann::json j = nlohmann::json::parse(res.body);
+  EXPECT_EQ(j["error"]["code"], "io_error");
+  EXPECT_EQ(j["error"]["request_id"], "test-id-42");
+  const std::string message = j["error"]["message"];
+  EXPECT_NE(message.find("request id test-id-42"), std::string::npos) << message;
+  for (const char* secret : {"/srv", "secret", "SELECT", "disk I/O"}) {
+    EXPECT_EQ(message.find(secret), std::string::npos) << message;
+  }
+  set_current_request_id("");
 }
 
 }  // namespace

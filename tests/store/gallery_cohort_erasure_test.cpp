@@ -2,7 +2,8 @@
 // round-trip; an unknown member rolls the whole change back; removing a subject removes its
 // member probe and its templates' statistics (no biometric copy stays behind); load_gallery
 // hands the statistics over in item order, with none for templates enrolled without them. And a
-// removed subject's data is gone from the file's bytes (main file and WAL), not only unlinked.
+// removed subject's data is gone from the file's bytes (main file and WAL), not only unlinked;
+// and ids of removed rows are never given again.
 #include <fstream>
 #include <iterator>
 
@@ -151,6 +152,28 @@ TEST(GalleryStoreErasure, ARemovedSubjectLeavesNoBytesInTheFile) {
   EXPECT_EQ(on_disk().find(marker), std::string::npos);
   EXPECT_EQ(store.subjects().size(), 1u);
   EXPECT_TRUE(store.check().ok());
+}
+
+// Template and subject ids are never given twice: a removed subject's ids stay retired, and a
+// label enrolled again gets new ones.
+TEST(GalleryStoreIds, IdsOfRemovedRowsAreNeverGivenAgain) {
+  GalleryStore store = GalleryStore::open(temp_dir("ids") / "g.db", true);
+  const std::int64_t a = store.enroll("ana", one_brick(1), patch(1));
+  const std::int64_t b = store.enroll("bo", one_brick(2), patch(2));
+  const std::int64_t bo_subject = store.subjects().back().id;
+  EXPECT_EQ(store.remove_subject("bo"), 1u);
+  const std::int64_t c = store.enroll("cy", one_brick(3), patch(3));
+  EXPECT_GT(c, b);
+  EXPECT_GT(store.subjects().back().id, bo_subject);
+  EXPECT_EQ(store.remove_subject("cy"), 1u);
+  const std::int64_t again = store.enroll("bo", one_brick(4), patch(4));  // the label returns
+  EXPECT_GT(again, c);
+  EXPECT_GT(store.subjects().back().id, bo_subject + 1);
+  EXPECT_LT(a, b);
+  // Replacing a subject's templates retires their ids too.
+  const std::int64_t replaced = store.enroll("ana", one_brick(5), patch(5), std::nullopt, true);
+  EXPECT_GT(replaced, again);
+  EXPECT_EQ(store.templates().size(), 2u);
 }
 
 }  // namespace
