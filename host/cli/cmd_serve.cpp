@@ -6,6 +6,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
+#include <vector>
 
 #include <spdlog/spdlog.h>
 
@@ -44,10 +46,12 @@ std::pair<std::string, int> parse_listen(const std::string& text) {
   return {host, std::stoi(port)};
 }
 
-// The first line of the token file, without surrounding blanks; a missing or empty one is an
-// error (a service that was meant to be protected must not start open).
-// Like ssh with its keys, a token file that group or others may read is refused.
-std::string read_token(const std::string& path) {
+// The token file: one token a line (blank lines and lines starting with # skipped), either the
+// token alone (a write token; the first is named "default", later ones "tokenN") or
+// "NAME read|write TOKEN". A file without a token is an error: a service that was meant to be
+// protected must not start open. Like ssh with its keys, a file that group or others may read
+// is refused.
+std::vector<service::ServiceSettings::Token> read_tokens(const std::string& path) {
   struct stat st {};
   if (::stat(path.c_str(), &st) != 0) {
     throw Error(ErrorKind::kIo, path + ": cannot read the token file");
@@ -60,14 +64,32 @@ std::string read_token(const std::string& path) {
   }
   std::ifstream in(path);
   if (!in) throw Error(ErrorKind::kIo, path + ": cannot read the token file");
+  std::vector<service::ServiceSettings::Token> out;
   std::string line;
-  std::getline(in, line);
-  const std::size_t begin = line.find_first_not_of(" \t\r");
-  const std::size_t end = line.find_last_not_of(" \t\r");
-  if (begin == std::string::npos) {
-    throw Error(ErrorKind::kUsage, path + ": the token file's first line is empty");
+  for (int number = 1; std::getline(in, line); ++number) {
+    std::istringstream fields(line);
+    std::vector<std::string> f;
+    for (std::string w; fields >> w;) f.push_back(w);
+    if (f.empty() || f.front().front() == '#') continue;
+    const std::string where = path + ":" + std::to_string(number) + ": ";
+    service::ServiceSettings::Token t;
+    if (f.size() == 1) {
+      t = {out.empty() ? "default" : "token" + std::to_string(out.size() + 1), true, f[0]};
+    } else if (f.size() == 3 && (f[1] == "read" || f[1] == "write")) {
+      t = {f[0], f[1] == "write", f[2]};
+    } else {
+      throw Error(ErrorKind::kUsage, where + "expected TOKEN or 'NAME read|write TOKEN', got " +
+                                         std::to_string(f.size()) + " fields");
+    }
+    for (const auto& o : out) {
+      if (o.secret == t.secret) throw Error(ErrorKind::kUsage, where + "a token given twice");
+      if (o.name == t.name)
+        throw Error(ErrorKind::kUsage, where + "the name '" + t.name + "' twice");
+    }
+    out.push_back(std::move(t));
   }
-  return line.substr(begin, end - begin + 1);
+  if (out.empty()) throw Error(ErrorKind::kUsage, path + ": the token file holds no token");
+  return out;
 }
 
 // Engine::open's Status as the CLI's error, so the exit status is that of its kind.
@@ -106,10 +128,10 @@ int run_serve(const ServeOptions& o, const GlobalOptions& global) {
   service::ServiceSettings ss = o.service;
   ss.max_body_bytes = static_cast<std::size_t>(o.max_body_mb * 1024 * 1024);
   ss.max_points = o.engine.max_points;  // one limit: the body's parse and the Engine's check
-  if (!o.token_file.empty()) ss.token = read_token(o.token_file);
+  if (!o.token_file.empty()) ss.tokens = read_tokens(o.token_file);
   const bool loopback =
       host == "127.0.0.1" || host == "localhost" || host == "::1" || host.rfind("127.", 0) == 0;
-  if (ss.token.empty() && !loopback) {
+  if (ss.tokens.empty() && !loopback) {
     spdlog::warn(
         "listening on {} without a token: anyone who reaches this address may enroll, delete "
         "and match (--token-file)",
@@ -133,7 +155,7 @@ int run_serve(const ServeOptions& o, const GlobalOptions& global) {
   const EngineStats stats = engine->stats();
   spdlog::info("serving {} ({} subjects, {} templates) with matcher {} on {}; auth {}", o.gallery,
                stats.subjects, stats.templates, stats.matcher, stats.device,
-               ss.token.empty() ? "off" : "on");
+               ss.tokens.empty() ? "off" : std::to_string(ss.tokens.size()) + " tokens");
   const std::string url_host = host.find(':') == std::string::npos ? host : "[" + host + "]";
   std::printf(
       "mpuface serve: listening on http://%s:%d (gallery %s: %zu subjects, %zu templates, "
@@ -167,8 +189,9 @@ void add_serve_command(CLI::App& app, const GlobalOptions& global, Handler& hand
   cmd->add_option("--listen", o->listen, "HOST:PORT to bind (PORT 0: a free port)")
       ->capture_default_str();
   cmd->add_option("--token-file", o->token_file,
-                  "Require 'Authorization: Bearer <token>', the token being this file's first "
-                  "line");
+                  "Require 'Authorization: Bearer <token>': one token a line, the token alone (may "
+                  "enroll and delete) or 'NAME read|write TOKEN' (read: identify and verify "
+                  "only); mode 600");
   cmd->add_option("--max-body-mb", o->max_body_mb, "Largest request body (MiB; larger: 413)")
       ->check(CLI::Range(0.001, 4096.0))
       ->capture_default_str();

@@ -42,6 +42,7 @@ const char* error_code(StatusCode code) noexcept {
 namespace {
 
 thread_local std::string t_request_id;
+thread_local std::string t_token_name;
 std::mutex g_redact_mutex;
 std::vector<std::string> g_redacted;  // the gallery path, as given and absolute
 
@@ -80,6 +81,14 @@ const std::string& current_request_id() {
 
 void set_current_request_id(std::string id) {
   t_request_id = std::move(id);
+}
+
+const std::string& current_token_name() {
+  return t_token_name;
+}
+
+void set_current_token_name(std::string name) {
+  t_token_name = std::move(name);
 }
 
 void set_redacted_path(const std::string& path) {

@@ -26,6 +26,9 @@ const char* error_code(StatusCode code) noexcept;
 std::string new_request_id();
 const std::string& current_request_id();
 void set_current_request_id(std::string id);
+// The name of the token the request came with (empty: no tokens configured), for the audit log.
+const std::string& current_token_name();
+void set_current_token_name(std::string name);
 // The gallery's path as the messages of the Engine name it: replaced by "the gallery" in what
 // clients see (set once by the Service).
 void set_redacted_path(const std::string& path);

@@ -29,10 +29,16 @@ httplib::Server::HandlerResponse screen_request(const ServiceContext& ctx,
                                                 const httplib::Request& req,
                                                 httplib::Response& res) {
   using HR = httplib::Server::HandlerResponse;
-  if (!authorized(ctx, req)) {
+  const ServiceSettings::Token* token = token_of(ctx, req);
+  if (!token) {
     send_unauthorized(res);
     res.set_header("Connection", "close");
     return HR::Handled;
+  }
+  set_current_token_name(token->name);
+  if (needs_write(req.method) && !token->write) {
+    return refuse(res, 403, "forbidden",
+                  "the token '" + token->name + "' may identify and verify, not enroll or delete");
   }
   const std::size_t lengths = req.get_header_value_count("Content-Length");
   const bool chunked = req.has_header("Transfer-Encoding");

@@ -8,7 +8,8 @@
 namespace mpuface::service {
 
 // Handled (the response is set, with `Connection: close`) for:
-//  - 401 a missing or wrong token (every route: health and metrics too);
+//  - 401 a missing or wrong token (every route: health and metrics too); 403 a read token on
+//    enroll or delete;
 //  - 400 a Content-Length that is repeated, negative or not a number; a Transfer-Encoding other
 //    than exactly "chunked"; both at once (RFC 9112 6.3: request smuggling); a body on GET,
 //    HEAD or DELETE;

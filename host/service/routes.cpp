@@ -129,11 +129,26 @@ bool valid_subject(const std::string& id) {
   return alnum;
 }
 
-bool authorized(const ServiceContext& ctx, const httplib::Request& req) {
-  if (ctx.settings.token.empty()) return true;
+const ServiceSettings::Token* token_of(const ServiceContext& ctx, const httplib::Request& req) {
+  static const ServiceSettings::Token kOpen{"", true, ""};
+  if (ctx.tokens.empty()) return &kOpen;
   const std::string header = req.get_header_value("Authorization");
-  if (!starts_with_bearer(header)) return false;
-  return same_secret(header.substr(7), ctx.settings.token);
+  if (!starts_with_bearer(header)) return nullptr;
+  const std::string guess = header.substr(7);
+  // Every token is compared (no early exit on a match), so the time does not tell which.
+  const ServiceSettings::Token* found = nullptr;
+  for (const ServiceSettings::Token& t : ctx.tokens) {
+    if (same_secret(guess, t.secret) && !found) found = &t;
+  }
+  return found;
+}
+
+bool authorized(const ServiceContext& ctx, const httplib::Request& req) {
+  return token_of(ctx, req) != nullptr;
+}
+
+bool needs_write(const std::string& method) {
+  return method == "PUT" || method == "DELETE";
 }
 
 void send_unauthorized(httplib::Response& res) {

@@ -20,9 +20,13 @@
 namespace mpuface::service {
 
 struct ServiceContext {
-  ServiceContext(Engine& e, ServiceSettings s) : engine(e), settings(std::move(s)) {}
+  ServiceContext(Engine& e, ServiceSettings s) : engine(e), settings(std::move(s)) {
+    if (!settings.token.empty()) tokens.push_back({"default", true, settings.token});
+    tokens.insert(tokens.end(), settings.tokens.begin(), settings.tokens.end());
+  }
   Engine& engine;
   const ServiceSettings settings;
+  std::vector<ServiceSettings::Token> tokens;  // settings.token (as "default") and settings.tokens
   Metrics metrics;
   std::atomic<std::size_t> scan_in_flight{0};
   const std::chrono::steady_clock::time_point started = std::chrono::steady_clock::now();
@@ -46,8 +50,12 @@ std::string allowed_methods(const std::string& path);
 std::string printable(const std::string& text);
 // Subject ids: 1-128 characters of [A-Za-z0-9._-], at least one of them a letter or a digit.
 bool valid_subject(const std::string& id);
-// With ServiceSettings::token set: the request carries `Authorization: Bearer <token>`.
+// The token the request carries (`Authorization: Bearer <token>`) among the service's, or
+// nullptr; without tokens configured every request passes as an unnamed write token.
+const ServiceSettings::Token* token_of(const ServiceContext& ctx, const httplib::Request& req);
 bool authorized(const ServiceContext& ctx, const httplib::Request& req);
+// Enroll and remove need a write token.
+bool needs_write(const std::string& method);
 void send_unauthorized(httplib::Response& res);
 
 using RouteBody = std::function<void(const httplib::Request&, httplib::Response&)>;

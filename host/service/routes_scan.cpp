@@ -4,6 +4,8 @@
 #include <chrono>
 #include <optional>
 
+#include <spdlog/spdlog.h>
+
 #include "core/clock.hpp"
 #include "service/http_errors.hpp"
 #include "service/quality_json.hpp"
@@ -15,6 +17,15 @@ namespace mpuface::service {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+
+// The audit log: one line an enroll or delete that changed the gallery, with the request id
+// and the token's name (ids are checked: no control bytes reach it).
+void audit(const char* action, const std::string& subject, const std::string& what) {
+  const std::string& token = current_token_name();
+  spdlog::info("audit: {} subject '{}' ({}) by token '{}', request {}", action, subject, what,
+               token.empty() ? "-" : token,
+               current_request_id().empty() ? "-" : current_request_id());
+}
 
 // The subject id of the path's first group; sends 400 and returns nullopt when malformed.
 std::optional<std::string> subject_of(const httplib::Request& req, httplib::Response& res) {
@@ -55,6 +66,7 @@ void enroll(ServiceContext& ctx, const httplib::Request& req, const std::string&
   Enrollment e;
   const Status st = ctx.engine.enroll(scan, *subject, e, "request body");
   if (!st.ok()) return send_status(res, st);
+  audit("enroll", *subject, "template " + std::to_string(e.template_id));
   send_json(res, 201,
             {{"subject", *subject},
              {"template_id", e.template_id},
@@ -70,6 +82,7 @@ void remove(ServiceContext& ctx, const httplib::Request& req, httplib::Response&
   std::size_t removed = 0;
   const Status st = ctx.engine.remove(*subject, &removed);
   if (!st.ok()) return send_status(res, st);
+  audit("delete", *subject, std::to_string(removed) + " templates");
   send_json(res, 200, {{"subject", *subject}, {"removed_templates", removed}});
 }
 

@@ -79,6 +79,7 @@ void log_request(ServiceContext& ctx, const httplib::Request& req, const httplib
                printable(req.method), printable(req.path), res.status, ms, printable(in),
                res.body.size(), printable(req.remote_addr));
   set_current_request_id("");
+  set_current_token_name("");
 }
 
 }  // namespace

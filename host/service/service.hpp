@@ -7,6 +7,7 @@
 #include <cstddef>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "mpuface/engine.hpp"
 
@@ -23,6 +24,15 @@ struct ServiceSettings {
   // Retry-After instead of waiting in a queue.
   std::size_t max_concurrent = 32;
   std::string token;  // non-empty: every request needs `Authorization: Bearer <token>`
+  // More tokens, each with a name (for the audit log) and a scope: a read token may identify,
+  // verify, and read health and metrics; a write token may also enroll and delete. `token`
+  // above is a write token named "default". Any token set: every request needs one of them.
+  struct Token {
+    std::string name;
+    bool write = false;
+    std::string secret;
+  };
+  std::vector<Token> tokens;
   // An idle keep-alive connection is closed after this (seconds). stop() waits for idle
   // connections to close, so it bounds how long a graceful stop takes.
   int keep_alive_s = 2;

@@ -46,3 +46,15 @@ mpuface_cli_test(serve_token_file_readable_by_others 2
 mpuface_cli_test(serve_missing_gallery_needs_create 3
     "nowhere.db: no such gallery \\(serve creates a new one only with --create\\)"
     ARGS serve --gallery ${MPUFACE_SERVE_TMP}/nowhere.db --listen 127.0.0.1:0)
+# A token file with a malformed line or no token at all is refused, naming the file and line.
+file(WRITE ${MPUFACE_SERVE_TMP}/bad_tokens.txt "# tokens\nreader read r-1\nwriter maybe w-2\n")
+file(WRITE ${MPUFACE_SERVE_TMP}/no_tokens.txt "# nothing here\n\n")
+file(CHMOD ${MPUFACE_SERVE_TMP}/bad_tokens.txt ${MPUFACE_SERVE_TMP}/no_tokens.txt
+     PERMISSIONS OWNER_READ OWNER_WRITE)
+mpuface_cli_test(serve_token_file_bad_line 2
+    "bad_tokens.txt:3: expected TOKEN or 'NAME read\\|write TOKEN', got 3 fields"
+    ARGS serve --gallery ${MPUFACE_SERVE_TMP}/g.db --create --listen 127.0.0.1:0
+         --token-file ${MPUFACE_SERVE_TMP}/bad_tokens.txt)
+mpuface_cli_test(serve_token_file_empty 2 "no_tokens.txt: the token file holds no token"
+    ARGS serve --gallery ${MPUFACE_SERVE_TMP}/g.db --create --listen 127.0.0.1:0
+         --token-file ${MPUFACE_SERVE_TMP}/no_tokens.txt)

@@ -10,10 +10,13 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <sstream>
 #include <string>
 #include <thread>
 
 #include <gtest/gtest.h>
+#include <spdlog/sinks/ostream_sink.h>
+#include <spdlog/spdlog.h>
 
 #include "service/http_errors.hpp"
 #include "service/routes.hpp"
@@ -280,6 +283,53 @@ TEST(ServiceHostile, ServerFailuresTellOnlyTheRequestId) {
     EXPECT_EQ(message.find(secret), std::string::npos) << message;
   }
   set_current_request_id("");
+}
+
+// Token scopes: a read token identifies and verifies, a write token also enrolls and deletes;
+// every enroll and delete leaves an audit line with its request id and the token's name.
+TEST(ServiceHostile, ReadTokensCannotWriteAndWritesAreAudited) {
+  ServiceSettings s;
+  s.tokens = {{"reader", false, "r-secret-1"}, {"writer", true, "w-secret-2"}};
+  Served served(s);
+  auto reader = served.client();
+  reader->set_bearer_token_auth("r-secret-1");
+  auto writer = served.client();
+  writer->set_bearer_token_auth("w-secret-2");
+  const httplib::Result health = reader->Get("/v1/health");
+  ASSERT_TRUE(health);
+  EXPECT_EQ(health->status, 200);
+  const httplib::Result denied = reader->Delete("/v1/subjects/ana");
+  ASSERT_TRUE(denied);
+  EXPECT_EQ(denied->status, 403) << denied->body;
+  EXPECT_NE(denied->body.find("'reader' may identify and verify"), std::string::npos);
+  const httplib::Result put_denied = reader->Put("/v1/subjects/ana/templates", "x", "model/ply");
+  ASSERT_TRUE(put_denied);
+  EXPECT_EQ(put_denied->status, 403);
+
+  std::ostringstream log;
+  const auto previous = spdlog::default_logger();
+  spdlog::set_default_logger(std::make_shared<spdlog::logger>(
+      "audit-test", std::make_shared<spdlog::sinks::ostream_sink_mt>(log)));
+  const httplib::Result put =
+      writer->Put("/v1/subjects/ana/templates", testing::ply_body(testing::face(1, "frontal1")),
+                  "application/ply");
+  const httplib::Result del = writer->Delete("/v1/subjects/ana");
+  spdlog::set_default_logger(previous);
+  ASSERT_TRUE(put);
+  ASSERT_EQ(put->status, 201) << put->body;
+  ASSERT_TRUE(del);
+  EXPECT_EQ(del->status, 200) << del->body;
+  const std::string lines = log.str();
+  const std::string id =
+      std::to_string(nlohmann::json::parse(put->body)["template_id"].get<long long>());
+  EXPECT_NE(lines.find("audit: enroll subject 'ana' (template " + id +
+                       ") by token 'writer', request " + put->get_header_value("X-Request-Id")),
+            std::string::npos)
+      << lines;
+  EXPECT_NE(lines.find("audit: delete subject 'ana' (1 templates) by token 'writer', request " +
+                       del->get_header_value("X-Request-Id")),
+            std::string::npos)
+      << lines;
 }
 
 }  // namespace
