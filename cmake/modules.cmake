@@ -69,7 +69,8 @@ endfunction()
 mpuface_module(core DIR host/core SOURCES clock.cpp error.cpp format.cpp PUBLIC_LIBS Eigen3::Eigen)
 target_include_directories(mpuface_core PUBLIC ${CMAKE_SOURCE_DIR}/host/include)
 mpuface_module(io DIR host/io DEPS core
-  SOURCES abs_reader.cpp bnt_reader.cpp grid_mesh.cpp lzf.cpp manifest.cpp obj_reader.cpp
+  SOURCES abs_reader.cpp bnt_reader.cpp declared_size.cpp grid_mesh.cpp lzf.cpp manifest.cpp
+          obj_reader.cpp
           off_reader.cpp pcd_header.cpp pcd_reader.cpp ply_header.cpp ply_reader.cpp ply_writer.cpp
           png_depth_reader.cpp reader_util.cpp scan.cpp scan_io.cpp scan_options.cpp
           text_cursor.cpp vrml_parser.cpp vrml_reader.cpp vrml_tokens.cpp vrml_writer.cpp

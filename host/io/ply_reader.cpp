@@ -130,7 +130,10 @@ void read_vertices(Source& source, const PlyElement& element, const VertexLayout
 template <typename Source>
 void read_faces(Source& source, const PlyElement& element, std::size_t list,
                 std::uint64_t vertex_count, Scan& scan) {
-  scan.triangles.reserve(scan.triangles.size() + element.count);
+  // A triangle row takes 4 bytes or more in either format (a count and three indices): the
+  // reservation stays within 3x the input, whatever the header claims.
+  scan.triangles.reserve(scan.triangles.size() +
+                         std::min<std::uint64_t>(element.count, source.remaining() / 4));
   for (std::uint64_t row = 0; row < element.count; ++row) {
     source.begin_row(element, row);
     for (std::size_t i = 0; i < element.properties.size(); ++i) {

@@ -19,6 +19,7 @@ class PlyAsciiSource {
  public:
   explicit PlyAsciiSource(TextCursor& cursor) : cursor_(cursor) {}
 
+  std::uint64_t remaining() const { return cursor_.remaining(); }
   void claim(const PlyElement& element) {
     // Each value takes at least one character and one separator; the last row may lack its LF.
     require_claim(element.count, 2 * element.properties.size(), cursor_.remaining() + 1,
@@ -110,6 +111,7 @@ class PlyBinarySource {
   PlyBinarySource(std::string_view bytes, std::size_t offset, const std::string& name, bool big)
       : cursor_(bytes, offset, name), big_(big) {}
 
+  std::uint64_t remaining() const { return cursor_.remaining(); }
   void claim(const PlyElement& element) {
     const std::uint64_t row = element.min_binary_row();
     if (element.count > cursor_.remaining() / row) {

@@ -105,6 +105,20 @@ bool read_scan_body(const httplib::Request& req, const std::string& body,
     send_error(res, 400, "bad_request", "empty body: send a scan (PLY, OBJ, OFF or VRML)");
     return false;
   }
+  // The declared size first: a header that claims more points than allowed is refused before
+  // anything is decoded or allocated.
+  const ScanFormat declared_format = format.empty()    ? ScanFormat::kUnknown
+                                     : format == "ply" ? ScanFormat::kPly
+                                     : format == "pcd" ? ScanFormat::kPcd
+                                     : format == "png" ? ScanFormat::kPng
+                                                       : ScanFormat::kObj;  // no declared count
+  if (const auto declared = declared_points(body, declared_format);
+      declared && *declared > settings.max_points) {
+    send_error(res, 413, "too_large",
+               "scan declaring " + std::to_string(*declared) + " points is over the limit of " +
+                   std::to_string(settings.max_points) + " points (--max-points)");
+    return false;
+  }
   const Status parsed = parse_scan_bytes(body, format, "request body", options, out);
   if (!parsed.ok()) {
     send_status(res, parsed);

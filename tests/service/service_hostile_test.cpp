@@ -332,5 +332,23 @@ TEST(ServiceHostile, ReadTokensCannotWriteAndWritesAreAudited) {
       << lines;
 }
 
+// --max-points is checked against the count the header declares, before the body is decoded.
+TEST(ServiceHostile, DeclaredPointCountsOverTheLimitAreRefusedBeforeDecoding) {
+  ServiceSettings s;
+  s.max_points = 1000;
+  Served served(s);
+  auto cli = served.client();
+  const std::string ply =
+      "ply\nformat binary_little_endian 1.0\nelement vertex 3000000\nproperty float x\n"
+      "property float y\nproperty float z\nend_header\n" +
+      std::string(36, '\0');
+  const httplib::Result r = cli->Post("/v1/identify", ply, "application/ply");
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, 413) << r->body;
+  EXPECT_NE(r->body.find("scan declaring 3000000 points is over the limit of 1000"),
+            std::string::npos)
+      << r->body;
+}
+
 }  // namespace
 }  // namespace mpuface::service

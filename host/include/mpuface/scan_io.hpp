@@ -1,7 +1,9 @@
 // Reading and writing scans by file extension (or by content where the extension is unknown).
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <string_view>
 
@@ -16,6 +18,11 @@ enum class ScanFormat { kUnknown, kPly, kObj, kOff, kVrml, kAbs, kXyz, kPcd, kPn
 const char* format_name(ScanFormat format) noexcept;
 ScanFormat format_from_extension(const std::filesystem::path& path);  // .ply .obj .off .wrl ...
 ScanFormat sniff_format(std::string_view bytes);  // by magic words; kUnknown when unsure
+// The points the header of a scan in `format` (kUnknown: sniffed) declares, read from the header
+// alone, before anything is decoded: PLY's vertex count, PCD's POINTS, a depth PNG's width x
+// height. Nullopt for formats without such a count, or a header that does not parse (the full
+// parse then says what is wrong).
+std::optional<std::uint64_t> declared_points(std::string_view bytes, ScanFormat format);
 
 // Parses `bytes`; `name` is used in error messages (usually the file name). `options` map the
 // parsed points and normals into millimetres and +y up (apply_read_options) and give a depth
