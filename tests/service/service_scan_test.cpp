@@ -214,12 +214,13 @@ TEST(ServiceScan, BadBodiesGetClearErrorsQuickly) {
                "request body");
   expect_error(cli->Post("/v1/verify/a", garbage, "application/ply"), 400, "refused_input",
                "request body");
-  // A header that claims 4e9 vertices: refused from the byte count, never allocated.
+  // A header that claims 4e9 vertices: refused from the declared count (over --max-points)
+  // before the body is decoded, never allocated.
   const std::string huge =
       "ply\nformat ascii 1.0\nelement vertex 4000000000\nproperty float x\nproperty float y\n"
       "property float z\nend_header\n1 2 3\n";
   const Clock::time_point t0 = Clock::now();
-  expect_error(cli->Post("/v1/identify", huge, "text/plain"), 400, "refused_input", "4000000000");
+  expect_error(cli->Post("/v1/identify", huge, "text/plain"), 413, "too_large", "4000000000");
   EXPECT_LT(ms_since(t0), 1000.0);
   // Types: an unknown one, a form (curl's default), and one that disagrees with the bytes.
   expect_error(cli->Post("/v1/identify", ply, "image/png"), 415, "unsupported_media_type",
