@@ -158,10 +158,10 @@ int run_serve(const ServeOptions& o, const GlobalOptions& global) {
                ss.tokens.empty() ? "off" : std::to_string(ss.tokens.size()) + " tokens");
   const std::string url_host = host.find(':') == std::string::npos ? host : "[" + host + "]";
   std::printf(
-      "mpuface serve: listening on http://%s:%d (gallery %s: %zu subjects, %zu templates, "
+      "mpuface serve: listening on %s://%s:%d (gallery %s: %zu subjects, %zu templates, "
       "matcher %s)\n",
-      url_host.c_str(), bound, o.gallery.c_str(), stats.subjects, stats.templates,
-      stats.matcher.c_str());
+      ss.tls_cert.empty() ? "http" : "https", url_host.c_str(), bound, o.gallery.c_str(),
+      stats.subjects, stats.templates, stats.matcher.c_str());
   std::fflush(stdout);
 
   int signal_number = 0;
@@ -192,6 +192,8 @@ void add_serve_command(CLI::App& app, const GlobalOptions& global, Handler& hand
                   "Require 'Authorization: Bearer <token>': one token a line, the token alone (may "
                   "enroll and delete) or 'NAME read|write TOKEN' (read: identify and verify "
                   "only); mode 600");
+  cmd->add_option("--tls-cert", o->service.tls_cert, "HTTPS: the certificate chain (PEM)");
+  cmd->add_option("--tls-key", o->service.tls_key, "HTTPS: the private key (PEM)");
   cmd->add_option("--max-body-mb", o->max_body_mb, "Largest request body (MiB; larger: 413)")
       ->check(CLI::Range(0.001, 4096.0))
       ->capture_default_str();

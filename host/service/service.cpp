@@ -84,10 +84,29 @@ void log_request(ServiceContext& ctx, const httplib::Request& req, const httplib
 
 }  // namespace
 
+// The HTTP server, or with a certificate and key the HTTPS one (httplib's SSLServer, OpenSSL);
+// Error(kUsage) naming the files when they do not load.
+std::unique_ptr<httplib::Server> make_server(const ServiceSettings& s) {
+  if (s.tls_cert.empty() && s.tls_key.empty()) return std::make_unique<httplib::Server>();
+  if (s.tls_cert.empty() || s.tls_key.empty()) {
+    throw Error(ErrorKind::kUsage,
+                "TLS needs both a certificate and a key (--tls-cert, --tls-key)");
+  }
+  auto server = std::make_unique<httplib::SSLServer>(s.tls_cert.c_str(), s.tls_key.c_str());
+  if (!server->is_valid()) {
+    throw Error(ErrorKind::kUsage, "cannot load the TLS certificate " + s.tls_cert + " and key " +
+                                       s.tls_key +
+                                       " (PEM files, the key matching the certificate)");
+  }
+  return server;
+}
+
 struct Service::Impl {
-  Impl(Engine& engine, ServiceSettings settings) : ctx(engine, std::move(settings)) {}
+  Impl(Engine& engine, ServiceSettings settings)
+      : ctx(engine, std::move(settings)), owned(make_server(ctx.settings)), server(*owned) {}
   ServiceContext ctx;
-  httplib::Server server;
+  std::unique_ptr<httplib::Server> owned;
+  httplib::Server& server;
   std::thread thread;
   std::atomic<bool> listen_ended{false};
 };

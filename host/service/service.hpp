@@ -36,6 +36,8 @@ struct ServiceSettings {
   // An idle keep-alive connection is closed after this (seconds). stop() waits for idle
   // connections to close, so it bounds how long a graceful stop takes.
   int keep_alive_s = 2;
+  // Both set: HTTPS with this certificate chain and private key (PEM files).
+  std::string tls_cert, tls_key;
 };
 
 class Service {

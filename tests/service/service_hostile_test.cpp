@@ -10,6 +10,8 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdlib>
+#include <filesystem>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -18,6 +20,7 @@
 #include <spdlog/sinks/ostream_sink.h>
 #include <spdlog/spdlog.h>
 
+#include "mpuface/error.hpp"
 #include "service/http_errors.hpp"
 #include "service/routes.hpp"
 #include "service_test_fixture.hpp"
@@ -348,6 +351,44 @@ TEST(ServiceHostile, DeclaredPointCountsOverTheLimitAreRefusedBeforeDecoding) {
   EXPECT_NE(r->body.find("scan declaring 3000000 points is over the limit of 1000"),
             std::string::npos)
       << r->body;
+}
+
+// HTTPS with a certificate and key (a self-signed pair made here with the openssl command).
+TEST(ServiceHostile, ServesHttpsWithACertificateAndKey) {
+  const std::filesystem::path dir =
+      std::filesystem::path(::testing::TempDir()) / ("mpuface_tls_" + std::to_string(getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string cert = (dir / "cert.pem").string(), key = (dir / "key.pem").string();
+  const std::string make =
+      "openssl req -x509 -newkey rsa:2048 -nodes -days 1 -subj /CN=localhost "
+      "-keyout " +
+      key + " -out " + cert + " > /dev/null 2>&1";
+  if (std::system(make.c_str()) != 0) GTEST_SKIP() << "no openssl command to make a certificate";
+  ServiceSettings s = with_token();
+  s.tls_cert = cert;
+  s.tls_key = key;
+  Served served(s);
+  httplib::SSLClient tls("127.0.0.1", served.port());
+  tls.enable_server_certificate_verification(false);  // self-signed
+  tls.set_bearer_token_auth("hostile-test-token");
+  const httplib::Result health = tls.Get("/v1/health");
+  ASSERT_TRUE(health) << httplib::to_string(health.error());
+  EXPECT_EQ(health->status, 200);
+  // Plain HTTP to the HTTPS port gets no HTTP answer.
+  Raw plain(served.port());
+  ASSERT_TRUE(plain.send("GET /v1/health HTTP/1.1\r\nHost: x\r\n" + kAuth + "\r\n"));
+  EXPECT_EQ(status_of(plain.read_until_closed(5000)), 0);
+
+  ServiceSettings broken;
+  broken.tls_cert = cert;
+  broken.tls_key = cert;  // not a key
+  try {
+    Served fails(broken);
+    FAIL() << "started with a certificate as its key";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("cannot load the TLS certificate"), std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace
