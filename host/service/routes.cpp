@@ -176,7 +176,12 @@ httplib::Server::HandlerWithContentReader guarded_scan(ServiceContext& ctx, Scan
     bool over_limit = false, too_slow = false;
     // The body's chunks as they come: over the limit (a chunked upload) or past the request's
     // deadline (a client trickling bytes in under the socket timeout), reading stops there.
+    bool stopped = false;
     const auto keep = [&](const char* data, std::size_t n) {
+      if (ctx.stopping.load()) {
+        stopped = true;
+        return false;
+      }
       if (std::chrono::steady_clock::now() > deadline) {
         too_slow = true;
         return false;
@@ -194,6 +199,10 @@ httplib::Server::HandlerWithContentReader guarded_scan(ServiceContext& ctx, Scan
                           ? reader([](const httplib::MultipartFormData&) { return true; },
                                    [](const char*, std::size_t) { return true; })
                           : reader(keep);
+    if (stopped) {
+      res.set_header("Connection", "close");
+      return send_error(res, 503, "overloaded", "the server is stopping: retry elsewhere or later");
+    }
     if (too_slow) {
       res.set_header("Connection", "close");
       return send_error(res, 408, "timeout",

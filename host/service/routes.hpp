@@ -29,6 +29,9 @@ struct ServiceContext {
   std::vector<ServiceSettings::Token> tokens;  // settings.token (as "default") and settings.tokens
   Metrics metrics;
   std::atomic<std::size_t> scan_in_flight{0};
+  // Set by Service::stop(): bodies still arriving are cut (503), so a graceful stop does not wait
+  // for a slow client's upload.
+  std::atomic<bool> stopping{false};
   const std::chrono::steady_clock::time_point started = std::chrono::steady_clock::now();
 };
 

@@ -208,6 +208,7 @@ int Service::start(const std::string& host, int port) {
 
 void Service::stop() {
   if (!impl_->thread.joinable()) return;
+  impl_->ctx.stopping = true;  // uploads in progress end at their next chunk
   impl_->server.stop();
   impl_->thread.join();
 }

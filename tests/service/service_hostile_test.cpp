@@ -9,6 +9,7 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
@@ -389,6 +390,37 @@ TEST(ServiceHostile, ServesHttpsWithACertificateAndKey) {
     EXPECT_NE(std::string(e.what()).find("cannot load the TLS certificate"), std::string::npos)
         << e.what();
   }
+}
+
+// A graceful stop does not wait for a slow upload: the body is cut at its next chunk. The slow
+// client is held open (sending a byte at a time) while stop() runs in another thread, which
+// must return while the client still sends.
+TEST(ServiceHostile, StopDoesNotWaitForATricklingUpload) {
+  ServiceSettings s = with_token();
+  s.request_timeout_s = 600;  // the deadline must not be what ends it
+  s.timeout_s = 600;
+  auto served = std::make_unique<Served>(s);
+  Raw slow(served->port());
+  ASSERT_TRUE(slow.send("POST /v1/identify HTTP/1.1\r\nHost: x\r\n" + kAuth +
+                        "Content-Length: 100000\r\n\r\nx"));
+  std::atomic<bool> stopped{false};
+  std::thread stopper([&] {
+    served->service().stop();
+    stopped = true;
+  });
+  std::string r;
+  for (int i = 0; i < 2000 && !stopped; ++i) {  // 200 s of trickling at most
+    slow.send("x");
+    r += slow.read_available(100);
+  }
+  stopper.join();
+  EXPECT_TRUE(stopped);
+  // The upload ends with the connection: a 503 "stopping" where the answer could still be
+  // written, else closed unanswered; never a matched result.
+  r += slow.read_until_closed(5000);
+  EXPECT_TRUE(slow.closed());
+  const int status = status_of(r);
+  EXPECT_TRUE(status == 503 || status == 0) << r;
 }
 
 }  // namespace
