@@ -194,11 +194,8 @@ httplib::Server::HandlerWithContentReader guarded_scan(ServiceContext& ctx, Scan
       bytes.append(data, n);
       return true;
     };
-    // A multipart body must go through httplib's multipart reader; it is dropped (415 below).
-    const bool read = req.is_multipart_form_data()
-                          ? reader([](const httplib::MultipartFormData&) { return true; },
-                                   [](const char*, std::size_t) { return true; })
-                          : reader(keep);
+    // Multipart bodies never come here: the screen refused them (415) unread.
+    const bool read = reader(keep);
     if (stopped) {
       res.set_header("Connection", "close");
       return send_error(res, 503, "overloaded", "the server is stopping: retry elsewhere or later");
