@@ -7,9 +7,10 @@
 //   4  the score normalisation's cohort (a probe a member subject) and each template's statistics
 //      against it (identify/score_norm.hpp), both removed with their subject or template.
 // A new gallery is created at version 1 and migrated at once, so that every gallery goes through
-// the same steps. An older gallery is read as it is (its templates have no quality) and migrated
-// by its first enrollment, in that enrollment's transaction: listing, checking and matching leave
-// its schema as it was, so the mpuface that wrote it keeps opening it until then.
+// the same steps. An older gallery is migrated when it is opened, after a copy of the file as it
+// was (GalleryStore::open: G.db.schemaN.bak, for the mpuface that wrote it); where that cannot
+// be written (a read-only file) it is read as it is (its templates have no quality, ...) and
+// migrated by its first enrollment, in that enrollment's transaction.
 #pragma once
 
 #include <optional>

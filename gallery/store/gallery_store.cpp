@@ -98,6 +98,10 @@ const std::filesystem::path& GalleryStore::path() const {
   return impl_->path;
 }
 
+const std::optional<GalleryMigration>& GalleryStore::migration() const {
+  return impl_->migration;
+}
+
 std::int64_t GalleryStore::data_version() const {
   auto st = impl_->db.prepare("PRAGMA data_version");
   return st.step() ? st.integer(0) : 0;
@@ -114,13 +118,38 @@ GalleryStore GalleryStore::open(const std::filesystem::path& path, bool create) 
   }
   sqlite::Database db(path, create);
   gallery_schema::open(db, create);
+  // An older schema is brought up to date on open, after a copy of the file as it was
+  // (G.db.schemaN.bak). Where the copy or the migration cannot be written (a read-only file),
+  // the gallery is read as it is: every reader here handles the older versions.
+  std::optional<GalleryMigration> migration;
+  const int from = gallery_schema::version(db);
+  if (from < kGallerySchemaVersion) {
+    try {
+      std::filesystem::path backup = path;
+      backup += ".schema" + std::to_string(from) + ".bak";
+      for (int n = 1; std::filesystem::exists(backup); ++n) {
+        backup = path;
+        backup += ".schema" + std::to_string(from) + "." + std::to_string(n) + ".bak";
+      }
+      {
+        const sqlite::Database copy(backup, true);
+        sqlite::copy_database(db, copy);
+      }
+      sqlite::Transaction tx(db);
+      gallery_schema::migrate(db);
+      tx.commit();
+      migration = GalleryMigration{from, backup};
+    } catch (const Error&) {
+      // left as it was: read-only, or out of space
+    }
+  }
   db.exec("PRAGMA journal_mode = WAL");
   db.exec("PRAGMA foreign_keys = ON");
   db.exec("PRAGMA synchronous = FULL");
   // Erasure is real: freed pages are overwritten with zeros (a removed subject's templates and
   // scans do not stay readable in the file), and remove_subject checkpoints the WAL.
   db.exec("PRAGMA secure_delete = ON");
-  return GalleryStore(std::make_unique<Impl>(Impl{path, std::move(db)}));
+  return GalleryStore(std::make_unique<Impl>(Impl{path, std::move(db), migration}));
 }
 
 std::int64_t GalleryStore::enroll(const std::string& subject, const Template& t,

@@ -60,6 +60,13 @@ struct CheckReport {
   bool ok() const { return problems.empty(); }
 };
 
+// What open() did to a gallery of an older schema: migrated it, after a copy of the file as it
+// was.
+struct GalleryMigration {
+  int from_version = 0;
+  std::filesystem::path backup;
+};
+
 // One GalleryStore (one SQLite connection) is used from one thread at a time; it may move between
 // threads. Several stores, in one process or several, may open the same file at once (WAL: readers
 // never wait for the writer; writers wait up to a busy timeout for each other).
@@ -67,8 +74,10 @@ class GalleryStore {
  public:
   // Opens (create = true: creates when missing) a gallery. A file that is not an mpuface
   // gallery, or has a newer schema, gives Error(kUsage) naming the file; SQLite failures give
-  // Error(kIo) with SQLite's message. An older schema is read as it is (nothing is written).
+  // Error(kIo) with SQLite's message. An older schema is migrated in place, after a copy of the
+  // file beside it (migration() says where); where that cannot be written, it is read as it is.
   static GalleryStore open(const std::filesystem::path& path, bool create);
+  const std::optional<GalleryMigration>& migration() const;
   ~GalleryStore();
   GalleryStore(GalleryStore&&) noexcept;
   GalleryStore& operator=(GalleryStore&&) noexcept;

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <filesystem>
+#include <optional>
 
 #include "store/gallery_store.hpp"
 #include "store/sqlite_db.hpp"
@@ -12,6 +13,7 @@ namespace mpuface {
 struct GalleryStore::Impl {
   std::filesystem::path path;
   sqlite::Database db;
+  std::optional<GalleryMigration> migration;  // what open() did to an older schema
 };
 
 }  // namespace mpuface
