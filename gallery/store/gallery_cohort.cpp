@@ -18,22 +18,9 @@ bool has_cohort_tables(const sqlite::Database& db) {
   return gallery_schema::version(db) >= 4;
 }
 
-void set_meta(const sqlite::Database& db, const std::string& key, const std::string& value) {
-  db.prepare("INSERT OR REPLACE INTO meta(key, value) VALUES (?1, ?2)")
-      .bind(1, key)
-      .bind(2, value)
-      .run();
-}
-
-std::string meta(const sqlite::Database& db, const std::string& key) {
-  auto st = db.prepare("SELECT value FROM meta WHERE key = ?1");
-  st.bind(1, key);
-  return st.step() ? st.text(0) : std::string();
-}
-
 // A stored real: "" (absent) reads as 0; anything else that is not a number is damage.
 double meta_real(const sqlite::Database& db, const std::string& key) {
-  const std::string text = meta(db, key);
+  const std::string text = gallery_schema::meta_value(db, key);
   if (text.empty()) return 0;
   double v = 0;
   const auto r = std::from_chars(text.data(), text.data() + text.size(), v);
@@ -93,9 +80,9 @@ void GalleryStore::set_cohort(const std::vector<CohortMember>& members,
     norm.bind(4, static_cast<std::int64_t>(stats.members)).run();
     norm.reset();
   }
-  set_meta(db, "cohort_scale_mean", real_text(scale.mean));
-  set_meta(db, "cohort_scale_sd", real_text(scale.sd));
-  set_meta(db, "cohort_matcher", matcher);
+  gallery_schema::set_meta_value(db, "cohort_scale_mean", real_text(scale.mean));
+  gallery_schema::set_meta_value(db, "cohort_scale_sd", real_text(scale.sd));
+  gallery_schema::set_meta_value(db, "cohort_matcher", matcher);
   tx.commit();
 }
 
@@ -135,7 +122,7 @@ CohortInfo GalleryStore::cohort_info() const {
   if (norms.step()) info.normalised_templates = static_cast<std::size_t>(norms.integer(0));
   info.scale.mean = meta_real(db, "cohort_scale_mean");
   info.scale.sd = meta_real(db, "cohort_scale_sd");
-  info.matcher = meta(db, "cohort_matcher");
+  info.matcher = gallery_schema::meta_value(db, "cohort_matcher");
   return info;
 }
 

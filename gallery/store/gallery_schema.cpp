@@ -49,12 +49,6 @@ constexpr std::array<Column, kQualityColumnCount> kQualityColumns{{
   throw Error(ErrorKind::kUsage, file + " is not an mpuface gallery");
 }
 
-std::string meta_value(const sqlite::Database& db, const std::string& key) {
-  auto st = db.prepare("SELECT value FROM meta WHERE key = ?1");
-  st.bind(1, key);
-  return st.step() ? st.text(0) : std::string();
-}
-
 std::int64_t schema_objects(const sqlite::Database& db) {
   auto st = db.prepare("SELECT count(*) FROM sqlite_master");
   return st.step() ? st.integer(0) : 0;
@@ -67,6 +61,19 @@ void set_version(const sqlite::Database& db, int v) {
 }
 
 }  // namespace
+
+std::string meta_value(const sqlite::Database& db, const std::string& key) {
+  auto st = db.prepare("SELECT value FROM meta WHERE key = ?1");
+  st.bind(1, key);
+  return st.step() ? st.text(0) : std::string();
+}
+
+void set_meta_value(const sqlite::Database& db, const std::string& key, const std::string& value) {
+  db.prepare("INSERT OR REPLACE INTO meta(key, value) VALUES (?1, ?2)")
+      .bind(1, key)
+      .bind(2, value)
+      .run();
+}
 
 int version(const sqlite::Database& db) {
   const std::string& file = db.file();

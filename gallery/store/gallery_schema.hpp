@@ -28,6 +28,10 @@ void open(const sqlite::Database& db, bool create);
 // The file's schema version, read now (another connection may have migrated it).
 int version(const sqlite::Database& db);
 
+// A `meta` row's value ("" when absent), and writing one (inside the caller's transaction).
+std::string meta_value(const sqlite::Database& db, const std::string& key);
+void set_meta_value(const sqlite::Database& db, const std::string& key, const std::string& value);
+
 // Brings the schema to kGallerySchemaVersion; nothing when it is there. Runs inside the caller's
 // write transaction (BEGIN IMMEDIATE), so that concurrent writers migrate once.
 void migrate(const sqlite::Database& db);

@@ -74,10 +74,7 @@ std::int64_t next_id(const sqlite::Database& db, const std::string& table, const
 }
 
 void take_id(const sqlite::Database& db, const std::string& key, std::int64_t id) {
-  db.prepare("INSERT OR REPLACE INTO meta(key, value) VALUES (?1, ?2)")
-      .bind(1, key)
-      .bind(2, std::to_string(id + 1))
-      .run();
+  gallery_schema::set_meta_value(db, key, std::to_string(id + 1));
 }
 
 std::optional<std::int64_t> subject_id(const sqlite::Database& db, const std::string& label) {
