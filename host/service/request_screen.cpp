@@ -1,20 +1,15 @@
 #include "service/request_screen.hpp"
 
-#include <cctype>
 #include <charconv>
 #include <string>
 #include <system_error>
 
 #include "service/http_errors.hpp"
+#include "service/scan_body.hpp"
 
 namespace mpuface::service {
 
 namespace {
-
-std::string lower(std::string s) {
-  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return s;
-}
 
 httplib::Server::HandlerResponse refuse(httplib::Response& res, int status, const char* code,
                                         const std::string& message) {
@@ -55,7 +50,7 @@ httplib::Server::HandlerResponse screen_request(const ServiceContext& ctx,
   }
   if (chunked) {
     if (req.get_header_value_count("Transfer-Encoding") > 1 ||
-        lower(req.get_header_value("Transfer-Encoding")) != "chunked") {
+        lower_trimmed(req.get_header_value("Transfer-Encoding")) != "chunked") {
       return refuse(res, 400, "bad_request", "the only Transfer-Encoding accepted is 'chunked'");
     }
     if (lengths > 0) {
@@ -67,7 +62,7 @@ httplib::Server::HandlerResponse screen_request(const ServiceContext& ctx,
     return refuse(res, 400, "bad_request", req.method + " requests take no body");
   }
   if (req.has_header("Content-Encoding") &&
-      lower(req.get_header_value("Content-Encoding")) != "identity") {
+      lower_trimmed(req.get_header_value("Content-Encoding")) != "identity") {
     return refuse(res, 415, "unsupported_media_type",
                   "Content-Encoding is not accepted: send the scan as it is");
   }

@@ -36,16 +36,6 @@ constexpr std::array<std::pair<std::string_view, std::string_view>, 14> kMediaTy
 constexpr std::array<std::string_view, 9> kFormatNames = {"ply", "obj", "off", "wrl", "vrml",
                                                           "abs", "xyz", "pcd", "png"};
 
-std::string lower_trimmed(std::string_view text) {
-  const std::size_t begin = text.find_first_not_of(" \t");
-  if (begin == std::string_view::npos) return "";
-  const std::size_t end = text.find_last_not_of(" \t");
-  std::string out(text.substr(begin, end - begin + 1));
-  std::transform(out.begin(), out.end(), out.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return out;
-}
-
 // The scan-reading options of the query (intrinsics=, units=, up_axis=: the command line's
 // --intrinsics, --units, --up-axis). Sends 400 and returns false for a bad value.
 bool query_read_options(const httplib::Request& req, ScanReadOptions& out, httplib::Response& res) {
@@ -63,6 +53,16 @@ bool query_read_options(const httplib::Request& req, ScanReadOptions& out, httpl
 }
 
 }  // namespace
+
+std::string lower_trimmed(std::string_view text) {
+  const std::size_t begin = text.find_first_not_of(" \t");
+  if (begin == std::string_view::npos) return "";
+  const std::size_t end = text.find_last_not_of(" \t");
+  std::string out(text.substr(begin, end - begin + 1));
+  std::transform(out.begin(), out.end(), out.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return out;
+}
 
 std::optional<std::string> format_of_content_type(const std::string& content_type) {
   const std::string type =

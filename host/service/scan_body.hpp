@@ -4,6 +4,7 @@
 
 #include <optional>
 #include <string>
+#include <string_view>
 
 // Eigen (through mpuface/scan.hpp) before httplib.h: httplib includes <resolv.h>, whose `_res`
 // macro breaks Eigen headers included after it.
@@ -18,6 +19,8 @@ namespace mpuface::service {
 // nothing (application/octet-stream, text/plain, none), nullopt for any other type (415).
 // Parameters (`; charset=...`) and case are ignored.
 std::optional<std::string> format_of_content_type(const std::string& content_type);
+// `text` without surrounding blanks, in lower case (header values and query words compare so).
+std::string lower_trimmed(std::string_view text);
 
 // Parses `body` (the request's, read by guarded_scan) into `out`, read with the query's
 // intrinsics=fx,fy,cx,cy[,scale] (depth images: ?format=png), units=mm|cm|m and
