@@ -20,6 +20,20 @@ Scan cohort_probe(const Scan& registered, float spacing_mm) {
   return crop;
 }
 
+std::vector<CohortMember> cohort_members(const std::vector<std::string>& subjects,
+                                         const std::function<Scan(std::size_t)>& registered,
+                                         std::size_t max_subjects, float spacing_mm) {
+  std::vector<CohortMember> members;
+  std::set<std::string> seen;
+  for (std::size_t i = 0; i < subjects.size() && members.size() < max_subjects; ++i) {
+    if (!seen.insert(subjects[i]).second) continue;
+    Scan probe = cohort_probe(registered(i), spacing_mm);
+    if (probe.points.empty()) continue;  // nothing in the crop: not a usable member
+    members.push_back({subjects[i], std::move(probe)});
+  }
+  return members;
+}
+
 std::vector<CohortStats> cohort_statistics(
     const Matcher& matcher, const std::vector<std::string>& item_subjects,
     const std::vector<CohortMember>& members, const IcpSettings& icp,
@@ -60,15 +74,11 @@ CohortBuild build_cohort(GalleryStore& store, const CohortSettings& settings,
   const std::vector<GalleryStore::Loaded> loaded = store.load_templates();
   // Members: each subject's first template's scan, subjects in the order of their first
   // template (enrollment order), at most max_subjects of them.
-  std::vector<CohortMember> members;
-  std::set<std::string> seen;
-  for (const GalleryStore::Loaded& l : loaded) {
-    if (members.size() >= settings.max_subjects) break;
-    if (!seen.insert(l.row.subject).second) continue;
-    Scan probe = cohort_probe(store.load_scan(l.row.id), settings.probe_spacing_mm);
-    if (probe.points.empty()) continue;  // nothing in the crop: not a usable member
-    members.push_back({l.row.subject, std::move(probe)});
-  }
+  std::vector<std::string> subjects;
+  for (const GalleryStore::Loaded& l : loaded) subjects.push_back(l.row.subject);
+  const std::vector<CohortMember> members = cohort_members(
+      subjects, [&](std::size_t i) { return store.load_scan(loaded[i].row.id); },
+      settings.max_subjects, settings.probe_spacing_mm);
   CohortBuild out;
   if (members.size() < 2) {
     store.clear_cohort();
@@ -76,11 +86,7 @@ CohortBuild build_cohort(GalleryStore& store, const CohortSettings& settings,
     return out;
   }
   std::vector<GalleryItem> items;
-  std::vector<std::string> subjects;
-  for (const GalleryStore::Loaded& l : loaded) {
-    items.push_back({&l.tmpl, nullptr});
-    subjects.push_back(l.row.subject);
-  }
+  for (const GalleryStore::Loaded& l : loaded) items.push_back({&l.tmpl, nullptr});
   std::unique_ptr<Matcher> matcher = make_matcher(settings.matcher, settings.options);
   matcher->prepare(items);
   const std::vector<CohortStats> stats =

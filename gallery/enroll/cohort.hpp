@@ -31,6 +31,13 @@ struct CohortSettings {
 // probes' upper-face crop and resampled, as prepare_probe hands a probe over.
 Scan cohort_probe(const Scan& registered, float spacing_mm);
 
+// The members of a gallery's cohort: for each subject in item order (`subjects`), its first
+// item's registered scan (`registered(item)`, read only for the items chosen) as a probe, at
+// most max_subjects of them; a scan whose crop is empty is no member.
+std::vector<CohortMember> cohort_members(const std::vector<std::string>& subjects,
+                                         const std::function<Scan(std::size_t)>& registered,
+                                         std::size_t max_subjects, float spacing_mm);
+
 // The statistics of each item of `matcher` (prepared on items with these subjects) against the
 // members whose subject differs from the item's. `progress(done, total)` after each chunk of
 // members.

@@ -21,15 +21,13 @@ namespace {
 // as members) and m.scores normalised by them, in place.
 void normalise(MatcherEval& m, const EvalSettings& s, const Matcher& matcher,
                const BenchGallery& gallery, const EvalProgress& progress) {
-  std::vector<CohortMember> members;
-  std::vector<std::string> seen;
-  for (std::size_t i = 0; i < gallery.scans.size() && i < gallery.subjects.size(); ++i) {
-    if (members.size() >= s.cohort_subjects) break;
-    if (std::find(seen.begin(), seen.end(), gallery.subjects[i]) != seen.end()) continue;
-    seen.push_back(gallery.subjects[i]);
-    Scan probe = cohort_probe(gallery.scans[i], s.probe.spacing_mm);
-    if (!probe.points.empty()) members.push_back({gallery.subjects[i], std::move(probe)});
-  }
+  const std::vector<std::string> subjects(
+      gallery.subjects.begin(),
+      gallery.subjects.begin() +
+          static_cast<std::ptrdiff_t>(std::min(gallery.subjects.size(), gallery.scans.size())));
+  const std::vector<CohortMember> members = cohort_members(
+      subjects, [&](std::size_t i) { return gallery.scans[i]; }, s.cohort_subjects,
+      s.probe.spacing_mm);
   const std::string stage = "cohort " + m.name;
   const std::vector<CohortStats> stats = cohort_statistics(
       matcher, m.scores.gallery_subjects, members, s.icp, [&](std::size_t done, std::size_t all) {
