@@ -27,9 +27,10 @@ if(TARGET fuzz_template)
 endif()
 # The service's request-body path (Content-Type, ?format=, sniffing, every reader, the JSON
 # errors): its three sources compiled straight in, with Debian's cpp-httplib (not instrumented:
-# its request parsing is not ours) and nlohmann-json.
+# its request parsing is not ours), nlohmann-json and spdlog (the 5xx log line).
 if(TARGET fuzz_http_body)
   find_package(nlohmann_json REQUIRED)
+  find_package(spdlog REQUIRED)
   find_package(Threads REQUIRED)
   find_package(PkgConfig REQUIRED)
   pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
@@ -37,5 +38,5 @@ if(TARGET fuzz_http_body)
                                         ${CMAKE_SOURCE_DIR}/host/service/scan_body.cpp
                                         ${CMAKE_SOURCE_DIR}/host/service/http_errors.cpp)
   target_link_libraries(fuzz_http_body PRIVATE nlohmann_json::nlohmann_json
-                                               PkgConfig::HTTPLIB Threads::Threads)
+                                               PkgConfig::HTTPLIB spdlog::spdlog Threads::Threads)
 endif()

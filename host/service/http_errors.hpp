@@ -43,5 +43,7 @@ void send_status(httplib::Response& res, const Status& status);
 // A 5xx whose details (`detail`) go to the log only, under the request id.
 void send_internal(httplib::Response& res, int status, const std::string& code,
                    const std::string& detail);
+// `text` with every control byte and DEL written \xNN: what the log may show of a client's value.
+std::string printable(const std::string& text);
 
 }  // namespace mpuface::service

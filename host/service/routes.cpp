@@ -3,7 +3,6 @@
 #include <array>
 #include <cctype>
 #include <chrono>
-#include <cstdio>
 #include <exception>
 #include <optional>
 #include <regex>
@@ -101,22 +100,6 @@ std::string allowed_methods(const std::string& path) {
 
 // `text` with every control byte (and DEL) as \xNN, so that a value from a client cannot start a
 // forged log line (a %0A in a path) or hide one (NUL, escape sequences).
-std::string printable(const std::string& text) {
-  std::string out;
-  out.reserve(text.size());
-  for (const char c : text) {
-    const auto u = static_cast<unsigned char>(c);
-    if (u < 0x20 || u == 0x7f) {
-      char hex[8];
-      std::snprintf(hex, sizeof hex, "\\x%02x", u);
-      out += hex;
-    } else {
-      out += c;
-    }
-  }
-  return out;
-}
-
 bool valid_subject(const std::string& id) {
   if (id.empty() || id.size() > 128) return false;
   bool alnum = false;  // "." and ".." are no ids: clients that normalise paths cannot reach them

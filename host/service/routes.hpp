@@ -49,8 +49,6 @@ std::string endpoint_of(const std::string& method, const std::string& path);
 // The methods the route table has for `path` ("PUT, DELETE"); empty for an unknown path.
 std::string allowed_methods(const std::string& path);
 
-// `text` with every control byte and DEL written \xNN: what the log may show of a client's value.
-std::string printable(const std::string& text);
 // Subject ids: 1-128 characters of [A-Za-z0-9._-], at least one of them a letter or a digit.
 bool valid_subject(const std::string& id);
 // The token the request carries (`Authorization: Bearer <token>`) among the service's, or
