@@ -21,13 +21,13 @@ IdentifyBatcher::~IdentifyBatcher() {
   thread_.join();
 }
 
-BatchOutcome IdentifyBatcher::submit(const Scan& probe) {
+BatchOutcome IdentifyBatcher::submit(ProbeFrames probe) {
   std::future<BatchOutcome> result;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     if (stopping_) throw Error(ErrorKind::kInternal, "identify: the engine is closing");
     Pending p;
-    p.probe = &probe;
+    p.probe = std::move(probe);
     p.queued = Clock::now();
     result = p.done.get_future();
     queue_.push_back(std::move(p));
@@ -87,7 +87,7 @@ void IdentifyBatcher::loop() {
 
 void IdentifyBatcher::run_batch(std::vector<Pending>& batch) {
   const Clock::time_point start = Clock::now();
-  std::vector<const Scan*> probes;
+  std::vector<ProbeFrames> probes;
   for (const Pending& p : batch) probes.push_back(p.probe);
   try {
     BatchRun run = run_(probes);

@@ -35,7 +35,7 @@ class IdentifyBatcher {
   };
   // Matches probes[i] against the current gallery; may throw (every probe of the batch then
   // gets the exception).
-  using RunFn = std::function<BatchRun(const std::vector<const Scan*>& probes)>;
+  using RunFn = std::function<BatchRun(const std::vector<ProbeFrames>& probes)>;
 
   // max_batch >= 1 probes a batch; window_ms > 0: a batch waits that long after its first probe
   // for more (up to max_batch).
@@ -44,8 +44,10 @@ class IdentifyBatcher {
   IdentifyBatcher(const IdentifyBatcher&) = delete;
   IdentifyBatcher& operator=(const IdentifyBatcher&) = delete;
 
-  // Blocks until the probe's batch has run; rethrows the batch's exception.
-  BatchOutcome submit(const Scan& probe);
+  // Blocks until the probe's batch has run; rethrows the batch's exception. The frames must
+  // outlive the call.
+  BatchOutcome submit(const Scan& probe) { return submit(ProbeFrames{&probe}); }
+  BatchOutcome submit(ProbeFrames probe);
 
   std::uint64_t batches() const;
   std::uint64_t probes() const;
@@ -59,7 +61,7 @@ class IdentifyBatcher {
  private:
   using Clock = std::chrono::steady_clock;
   struct Pending {
-    const Scan* probe = nullptr;
+    ProbeFrames probe;
     Clock::time_point queued;
     std::promise<BatchOutcome> done;
   };

@@ -74,17 +74,17 @@ Engine::Impl::Impl(GalleryStore s, const EngineSettings& es) : settings(es), sto
   matcher = make_matcher(es.matcher, MatcherOptions{es.device, es.threads});
   batcher = std::make_unique<api::IdentifyBatcher>(
       es.max_batch, es.batch_window_ms,
-      [this](const std::vector<const Scan*>& probes) { return match_probes(probes); });
+      [this](const std::vector<ProbeFrames>& probes) { return match_probes(probes); });
 }
 
-api::IdentifyBatcher::BatchRun Engine::Impl::match_probes(const std::vector<const Scan*>& probes) {
+api::IdentifyBatcher::BatchRun Engine::Impl::match_probes(const std::vector<ProbeFrames>& probes) {
   std::shared_lock<api::WriterFirstMutex> lock(match_mutex);
   api::IdentifyBatcher::BatchRun run;
   run.templates = current->index.size();
   if (run.templates == 0) {
     run.candidates.assign(probes.size(), {});
   } else {
-    run.candidates = identify_batch(*matcher, current->index, probes, identify);
+    run.candidates = identify_batch_frames(*matcher, current->index, probes, identify);
   }
   return run;
 }
@@ -129,7 +129,8 @@ Status Engine::identify(const Scan& probe, std::size_t k, IdentifyResult& out,
     out.prepare_ms = p.ms;
     out.quality = acquisition_quality(p);
     as_corrupt_gallery([&] { m.refresh_if_changed(); });
-    api::BatchOutcome o = m.batcher->submit(p.scan);
+    out.frames = p.frames().size();
+    api::BatchOutcome o = m.batcher->submit(p.frames());
     const std::size_t n = k == 0 ? o.candidates.size() : std::min(k, o.candidates.size());
     for (std::size_t i = 0; i < n; ++i) out.candidates.push_back(ranked(o.candidates[i]));
     out.templates = o.templates;
@@ -163,7 +164,7 @@ Status Engine::verify(const Scan& probe, const std::string& subject, VerifyResul
     as_corrupt_gallery([&] { m.refresh_if_changed(); });  // a change during the preparation
     std::shared_lock<api::WriterFirstMutex> lock(m.match_mutex);
     if (!known(*m.current)) throw not_found();  // removed meanwhile
-    const Verification v = mpuface::verify(*m.matcher, m.current->index, p.scan, subject,
+    const Verification v = mpuface::verify(*m.matcher, m.current->index, p.frames(), subject,
                                            m.settings.verify_threshold, m.identify.icp);
     out.subject = subject;
     out.score = v.best.result.score;
@@ -171,6 +172,7 @@ Status Engine::verify(const Scan& probe, const std::string& subject, VerifyResul
     out.threshold = v.threshold;
     out.accepted = v.accepted;
     out.template_id = v.best.template_id;
+    out.frames = p.frames().size();
     out.quality = acquisition_quality(p);
     out.total_ms = ms_since(t0);
     ++m.verifies;

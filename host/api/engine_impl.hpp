@@ -85,7 +85,7 @@ struct Engine::Impl {
   void refresh_if_changed();
   std::shared_ptr<const GalleryVersion> snapshot();
   // The batcher's work: probes against the current version, one match_batch.
-  api::IdentifyBatcher::BatchRun match_probes(const std::vector<const Scan*>& probes);
+  api::IdentifyBatcher::BatchRun match_probes(const std::vector<ProbeFrames>& probes);
   Status count(Status s);  // counts a failure, returns s
   // f() while holding a preparation slot.
   template <class F>

@@ -124,6 +124,11 @@ void add_eval_command(CLI::App& app, const GlobalOptions& global, Handler& handl
   cmd->add_option("--cache", o->cache,
                   "Folder of the enrolled gallery and prepared probes, reused by later runs "
                   "(default: REPORT_DIR/cache; never the dataset folder)");
+  cmd->add_option("--alternative-frames", o->settings.probe.max_alternatives,
+                  "Other frames a probe is also matched in where its frame is uncertain, each "
+                  "template keeping the best (0: the chosen frame only)")
+      ->check(CLI::Range(0, 4))
+      ->capture_default_str();
   add_weighting_option(cmd, o->settings.icp.weighting);
   add_normalise_option(cmd, o->settings.norm);
   cmd->add_option("--iterations", o->settings.icp.max_iterations, "ICP iterations at most")

@@ -51,6 +51,7 @@ void print_identify_json(const IdentifyOptions& o, const IdentifyRun& run, const
                         {"matcher", matcher.name()},
                         {"normal", normal_name(icp.normal)},
                         {"probe_points", probe.prepared.scan.points.size()},
+                        {"frames", probe.prepared.frames().size()},
                         {"quality", quality_json(probe)},
                         {"gallery", o.gallery},
                         {"templates", templates},
@@ -119,7 +120,7 @@ int run_identify(const IdentifyOptions& o, const GlobalOptions& global) {
   run.normalised = o.norm.enabled && !gallery.norms.empty() &&
                    norms_apply(matcher->name(), gallery.norm_matcher);
   t0 = Clock::now();
-  run.candidates = identify(*matcher, gallery, probe.prepared.scan, settings);
+  run.candidates = identify(*matcher, gallery, probe.prepared.frames(), settings);
   run.match_ms = ms_since(t0);
   run.ms = ms_since(t_ident);
   run.total_ms = ms_since(t_total);

@@ -32,7 +32,7 @@ int run_verify(const VerifyOptions& o, const GlobalOptions& global) {
   const double prepare_ms = ms_since(t0);
   t0 = Clock::now();
   const Verification v =
-      verify(*matcher, gallery, probe.prepared.scan, o.subject, o.threshold, icp);
+      verify(*matcher, gallery, probe.prepared.frames(), o.subject, o.threshold, icp);
   const double match_ms = ms_since(t0);
   const double ms = ms_since(t_ident);
   const MatchResult& r = v.best.result;
@@ -44,6 +44,7 @@ int run_verify(const VerifyOptions& o, const GlobalOptions& global) {
                                 {"threshold", v.threshold},
                                 {"template_id", v.best.template_id},
                                 {"templates", templates},
+                                {"frames", probe.prepared.frames().size()},
                                 {"mse_mm2", r.mse_mm2},
                                 {"mse", r.mse_mm2},  // deprecated alias of mse_mm2
                                 {"inlier_fraction", r.inlier_fraction},

@@ -152,6 +152,7 @@ void record_probes(EvalReport& r, const std::vector<BenchProbe>& main,
     o.landmarks = o.acquired ? (p.landmarks.empty() ? "ok" : p.landmarks) : "failed: " + p.error;
     o.has_mate = std::find(gallery.subjects.begin(), gallery.subjects.end(), p.subject) !=
                  gallery.subjects.end();
+    o.frames = o.acquired ? 1 + p.alternatives.size() : 0;
     if (!o.acquired) ++r.failed_to_acquire;
     if (o.acquired) {
       points += static_cast<double>(p.scan.points.size());

@@ -70,6 +70,7 @@ struct ProbeOutcome {
   std::string landmarks = "ok";  // "ok", "fallback" or "failed: <reason>"
   bool acquired = true;          // prepared and matched
   bool has_mate = true;          // its subject is enrolled
+  std::size_t frames = 0;  // matched in: 1 + its other frames (ProbeFrames); 0 if not acquired
 };
 
 struct MatcherEval {

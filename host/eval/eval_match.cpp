@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <limits>
 
 #include "core/clock.hpp"
@@ -59,12 +60,18 @@ void run_matcher(MatcherEval& m, const EvalSettings& s, const std::vector<Galler
   const MatcherOptions options{s.device, s.threads};
   std::unique_ptr<Matcher> matcher = make_matcher(m.name, options);
   matcher->prepare(items);
+  // Every frame of every acquired probe (its own, then its alternatives): rows[f] is frame f's
+  // probe, whose score on an item is the best over its frames (identify.hpp's ProbeFrames).
   std::vector<std::size_t> rows;
   std::vector<const Scan*> scans;
   for (std::size_t i = 0; i < probes.size(); ++i) {
     if (!probes[i].error.empty()) continue;
     rows.push_back(i);
     scans.push_back(&probes[i].scan);
+    for (const Scan& alt : probes[i].alternatives) {
+      rows.push_back(i);
+      scans.push_back(&alt);
+    }
   }
   const std::size_t cols = items.size();
   m.scores.scores.assign(probes.size() * cols, std::numeric_limits<double>::quiet_NaN());
@@ -89,7 +96,8 @@ void run_matcher(MatcherEval& m, const EvalSettings& s, const std::vector<Galler
     wall += seconds_since(t0);
     cpu += process_cpu_ms() - cpu0;
     for (std::size_t k = 0; k < pairs.size(); ++k) {
-      m.scores.scores[rows[pairs[k].probe] * cols + pairs[k].item] = results[k].score;
+      double& v = m.scores.scores[rows[pairs[k].probe] * cols + pairs[k].item];
+      if (std::isnan(v) || results[k].score > v) v = results[k].score;
     }
     m.pairs += pairs.size();
     if (progress) progress(stage, last, scans.size());

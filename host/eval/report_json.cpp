@@ -67,8 +67,9 @@ ordered_json matcher_json(const EvalReport& report, const MatcherEval& m) {
 
 std::string report_json(const EvalReport& report) {
   ordered_json failed_probes = ordered_json::array();
-  std::size_t fallback = 0, without_mate = 0;
+  std::size_t fallback = 0, without_mate = 0, with_other_frames = 0;
   for (const ProbeOutcome& p : report.probes) {
+    if (p.frames > 1) ++with_other_frames;
     if (!p.acquired) failed_probes.push_back({{"label", p.label}, {"landmarks", p.landmarks}});
     if (p.landmarks == "fallback") ++fallback;
     if (!p.has_mate) ++without_mate;
@@ -100,7 +101,8 @@ std::string report_json(const EvalReport& report) {
                       {"failures", std::move(failed_probes)},
                       {"fallback_landmarks", fallback},
                       {"without_mate", without_mate},
-                      {"mean_points", report.probe_points}}},
+                      {"mean_points", report.probe_points},
+                      {"with_other_frames", with_other_frames}}},
                     {"stages", std::move(stages)},
                     {"matchers", std::move(matchers)}};
   if (!report.scale.empty()) {

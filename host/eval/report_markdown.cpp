@@ -53,8 +53,11 @@ std::string rank1_cell(const Identification* id, bool ci) {
 std::string header(const EvalReport& r) {
   std::string name = r.dataset_name.empty() ? r.dataset : r.dataset_name;
   std::string out = "# mpuface evaluation" + (name.empty() ? "" : ": " + name) + "\n\n";
-  std::size_t acquired = 0;
-  for (const ProbeOutcome& p : r.probes) acquired += p.acquired ? 1 : 0;
+  std::size_t acquired = 0, other_frames = 0;
+  for (const ProbeOutcome& p : r.probes) {
+    acquired += p.acquired ? 1 : 0;
+    other_frames += p.frames > 1 ? 1 : 0;
+  }
   std::vector<std::string> names;
   for (const MatcherEval& m : r.matchers) names.push_back(m.name);
   const std::string matchers = std::accumulate(
@@ -73,8 +76,10 @@ std::string header(const EvalReport& r) {
   out += row({"Score normalisation", cell(r.normalisation)});
   out += row({"Gallery", format("%zu subjects enrolled from %zu scans", r.gallery_subjects.size(),
                                 r.gallery_scans)});
-  out += row({"Probes", format("%zu (%zu matched, %zu failed to acquire), %.0f points on average",
-                               r.probes.size(), acquired, r.failed_to_acquire, r.probe_points)});
+  out += row({"Probes", format("%zu (%zu matched, %zu failed to acquire), %.0f points on average; "
+                               "%zu also matched in other frames, each template keeping its best",
+                               r.probes.size(), acquired, r.failed_to_acquire, r.probe_points,
+                               other_frames)});
   out += row({"Matchers", cell(matchers)});
   return out;
 }

@@ -51,11 +51,12 @@ BenchGallery load_bench_gallery(const std::filesystem::path& dataset,
 
 struct BenchProbe {
   std::string subject, category, path;
-  Scan scan;              // canonical upper face, resampled (empty when preparation failed)
-  std::string error;      // why prepare_probe refused it (the probe then counts as a miss)
-  std::string landmarks;  // how its frame was found: "hk" or "fallback" (empty on failure)
-  double prep_ms = 0;     // prepare_probe's time (when it ran; the cache keeps the first run's)
-  bool cached = false;    // read back from DIR/bench_probes/ (same source bytes and settings)
+  Scan scan;  // canonical upper face, resampled (empty when preparation failed)
+  std::vector<Scan> alternatives;  // the same in other frames (PreparedProbe::alternatives)
+  std::string error;               // why prepare_probe refused it (the probe then counts as a miss)
+  std::string landmarks;           // how its frame was found: "hk" or "fallback" (empty on failure)
+  double prep_ms = 0;   // prepare_probe's time (when it ran; the cache keeps the first run's)
+  bool cached = false;  // read back from DIR/bench_probes/ (same source bytes and settings)
   Scan raw;  // the capture through prepare_raw, for the raw-scan matchers (see BenchGallery::raw)
 };
 

@@ -3,6 +3,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <charconv>
 #include <cstdio>
 #include <fstream>
 #include <map>
@@ -88,6 +89,8 @@ std::string probe_key(const std::string& source_bytes, const ProbeSettings& s) {
       << f.allow_fallback << "\nclean " << f.min_points << ' ' << f.remove_spikes << ' '
       << f.remove_outliers << "\nrefine fallback frame " << f.refine_fallback_frame
       << " check hk frame " << f.check_hk_frame << '\n';
+  // Only where there are any: entries cached without alternatives stay valid for 0.
+  if (s.max_alternatives > 0) key << "alternatives " << s.max_alternatives << '\n';
   return key.str();
 }
 constexpr const char* kResultMarker = "-- result\n";
@@ -110,9 +113,21 @@ bool load_cached_probe(const std::filesystem::path& stem, const std::string& key
     return true;
   }
   if (word.rfind("landmarks ", 0) == 0) p.landmarks = word.substr(10);
+  std::size_t alternatives = 0;
+  if (std::getline(result, word) && word.rfind("alternatives ", 0) == 0) {
+    const char* first = word.data() + 13;
+    if (std::from_chars(first, word.data() + word.size(), alternatives).ec != std::errc{} ||
+        alternatives > 16) {
+      return false;  // a broken cache entry: prepare again
+    }
+  }
   try {
     p.scan = read_scan(stem.string() + ".ply");
+    for (std::size_t k = 1; k <= alternatives; ++k) {
+      p.alternatives.push_back(read_scan(stem.string() + ".alt" + std::to_string(k) + ".ply"));
+    }
   } catch (const Error&) {
+    p.alternatives.clear();
     return false;  // a broken cache entry: prepare again
   }
   return true;
@@ -122,9 +137,15 @@ void store_cached_probe(const std::filesystem::path& stem, const std::string& ke
                         const BenchProbe& p) {
   try {
     if (p.error.empty()) write_scan(p.scan, stem.string() + ".ply");
+    for (std::size_t k = 0; k < p.alternatives.size(); ++k) {
+      write_scan(p.alternatives[k], stem.string() + ".alt" + std::to_string(k + 1) + ".ply");
+    }
     std::string text = key + kResultMarker + "ms " + std::to_string(p.prep_ms) + "\n";
     if (!p.error.empty()) text += "error " + p.error + "\n";
     if (p.error.empty()) text += "landmarks " + p.landmarks + "\n";
+    if (!p.alternatives.empty()) {
+      text += "alternatives " + std::to_string(p.alternatives.size()) + "\n";
+    }
     write_file_bytes(stem.string() + ".key", text);  // last: a half-written entry has no key
   } catch (const Error&) {
     // A read-only dataset only loses the cache.
@@ -239,6 +260,8 @@ std::vector<BenchProbe> load_probe_jobs(const std::vector<ProbeJob>& jobs,
         const Scan raw = parse_scan(bytes, detect_format(p.path, bytes), p.path);
         PreparedProbe prepared = prepare_probe(raw, p.path, settings);
         p.scan = std::move(prepared.scan);
+        for (FrameAlternative& a : prepared.alternatives)
+          p.alternatives.push_back(std::move(a.crop));
         p.prep_ms = prepared.ms;
         p.landmarks = landmark_method_name(prepared.landmarks.method);
       }

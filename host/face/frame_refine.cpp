@@ -192,17 +192,27 @@ std::string fit_text(const MeanFaceFit& f) {
 
 }  // namespace
 
-void confirm_or_replace_frame(LandmarkResult& lm, const FaceLocation& location,
-                              const ScanQuality& quality, const Scan& clean,
-                              const FaceSettings& settings, const FrameRefineSettings& given) {
+Eigen::Isometry3d refine_located_frame(const Scan& clean, const Eigen::Isometry3d& to_canonical,
+                                       const FaceSettings& settings,
+                                       const FrameRefineSettings& given) {
+  const FrameRefinement f = refine_frame_to_reference(clean, to_canonical, for_scan(given, settings));
+  return f.accepted ? f.to_canonical : to_canonical;
+}
+
+std::optional<Eigen::Isometry3d> confirm_or_replace_frame(LandmarkResult& lm,
+                                                          const FaceLocation& location,
+                                                          const ScanQuality& quality,
+                                                          const Scan& clean,
+                                                          const FaceSettings& settings,
+                                                          const FrameRefineSettings& given) {
   const FrameRefineSettings s = for_scan(given, settings);
   std::string why = lm.reason.empty() ? "no landmarks" : lm.reason;
   MeanFaceFit hk_fit;
   const bool hk = lm.method == LandmarkMethod::kHk;
   if (hk) {
-    if (!settings.check_hk_frame) return;
+    if (!settings.check_hk_frame) return std::nullopt;
     const FrameRefinement f = refine_frame_to_reference(clean, lm.to_canonical, s);
-    if (f.rotation_deg <= s.hk_max_rotation_deg) return;
+    if (f.rotation_deg <= s.hk_max_rotation_deg) return std::nullopt;
     why = "HK frame " + fixed(f.rotation_deg, 0) + " deg from the mean face (limit " +
           fixed(s.hk_max_rotation_deg, 0) + " deg)";
     hk_fit = fit_mean_face(clean, quality, lm.to_canonical, settings.locate);
@@ -241,14 +251,17 @@ void confirm_or_replace_frame(LandmarkResult& lm, const FaceLocation& location,
       (hk_fit.inlier_fraction >= best.fit.inlier_fraction - s.hk_keep_margin || !best.f.accepted)) {
     lm.reason += (lm.reason.empty() ? "" : "; ") + why + ", kept: it fits " + fit_text(hk_fit) +
                  " (the best other frame " + fit_text(best.fit) + ")";
-    return;
+    return best.lm.to_canonical;
   }
+  std::optional<Eigen::Isometry3d> rival;
+  if (hk) rival = lm.to_canonical;
   best.lm.reason =
       (hk ? why + ", rejected (fits " + fit_text(hk_fit) + ")" : why) + "; " + best.lm.reason;
   best.lm.coarse_samples = std::move(lm.coarse_samples);
   best.lm.fine_samples = std::move(lm.fine_samples);
   best.lm.ms = lm.ms;
   lm = std::move(best.lm);
+  return rival;
 }
 
 void check_and_refine_frame(LandmarkResult& lm, const Scan& clean, const FaceSettings& settings,

@@ -14,6 +14,7 @@
 // symmetry fallback's frame replaces it.
 #pragma once
 
+#include <optional>
 #include <string>
 
 #include <Eigen/Geometry>
@@ -117,8 +118,20 @@ void check_and_refine_frame(LandmarkResult& lm, const Scan& clean, const FaceSet
 // located one (method kReference; the eye corners are the mean face's, found = false) and the
 // symmetry fallback's, each refined against the mean face; the better fit wins. A scan the
 // detector found nothing on takes the better of the two.
-void confirm_or_replace_frame(LandmarkResult& lm, const FaceLocation& location,
-                              const ScanQuality& quality, const Scan& clean,
-                              const FaceSettings& settings, const FrameRefineSettings& s = {});
+// Returns the frame that lost where the two disagreed (an HK frame over the rotation limit, kept
+// or replaced): the runner-up, which matching may try beside the winner.
+std::optional<Eigen::Isometry3d> confirm_or_replace_frame(LandmarkResult& lm,
+                                                          const FaceLocation& location,
+                                                          const ScanQuality& quality,
+                                                          const Scan& clean,
+                                                          const FaceSettings& settings,
+                                                          const FrameRefineSettings& s = {});
+
+// A located frame (scan -> mean face, e.g. one of FaceLocation::alternatives) refined against
+// the mean face as confirm_or_replace_frame refines the chosen one; unchanged when the
+// refinement is not accepted.
+Eigen::Isometry3d refine_located_frame(const Scan& clean, const Eigen::Isometry3d& to_canonical,
+                                       const FaceSettings& settings,
+                                       const FrameRefineSettings& s = {});
 
 }  // namespace mpuface

@@ -89,6 +89,41 @@ IcpSettings tolerances_for(const LocateFaceSettings& s, const ScanQuality& q) {
   return icp;
 }
 
+// A registration refined on the fine points: how far its tip stands out, and whether it is
+// face-like (enough of the mean face on the scan, a nose at its tip).
+struct Finalist {
+  Trial t;
+  double protrusion = 0;
+  bool face_like = false;
+};
+
+// The other face-like finalists whose nose stands out more than the chosen one's, the most
+// protruding first, each far enough from the chosen tip and from those taken before it.
+std::vector<Eigen::Isometry3d> alternatives(const std::vector<Finalist>& finalists,
+                                            const Finalist& chosen, const LocateFaceSettings& s) {
+  std::vector<const Finalist*> order;
+  for (const Finalist& f : finalists) {
+    if (&f != &chosen && f.face_like && f.protrusion > chosen.protrusion) order.push_back(&f);
+  }
+  std::stable_sort(order.begin(), order.end(), [](const Finalist* a, const Finalist* b) {
+    return a->protrusion > b->protrusion;
+  });
+  std::vector<Eigen::Vector3d> taken{chosen.t.r.pose.translation()};
+  std::vector<Eigen::Isometry3d> out;
+  for (const Finalist* f : order) {
+    if (static_cast<int>(out.size()) >= s.max_alternatives) break;
+    const Eigen::Vector3d tip = f->t.r.pose.translation();
+    if (std::any_of(taken.begin(), taken.end(), [&](const Eigen::Vector3d& t) {
+          return (t - tip).norm() < s.alternative_min_distance_mm;
+        })) {
+      continue;
+    }
+    taken.push_back(tip);
+    out.push_back(f->t.r.pose.inverse());
+  }
+  return out;
+}
+
 }  // namespace
 
 MeanFaceFit fit_mean_face(const Scan& scan, const ScanQuality& quality,
@@ -176,11 +211,6 @@ FaceLocation locate_face(const Scan& scan, const ScanQuality& quality,
   final_icp.tolerance_start_mm = std::min(icp.tolerance_start_mm, 3.0 * icp.tolerance_end_mm);
   const double min_protrusion = std::max(0.5 * s.min_nose_protrusion_mm,
                                          s.min_nose_protrusion_mm - 0.5 * quality.depth_step_mm);
-  struct Finalist {
-    Trial t;
-    double protrusion = 0;
-    bool face_like = false;
-  };
   std::vector<Finalist> finalists;
   for (const Trial& quick_trial : trials) {
     if (static_cast<int>(finalists.size()) >= s.finalists || !quick_trial.plausible) break;
@@ -217,6 +247,7 @@ FaceLocation locate_face(const Scan& scan, const ScanQuality& quality,
     }
   }
   const Finalist chosen = pick ? *pick : Finalist{};  // none: candidate -1, not plausible
+  if (pick) out.alternatives = alternatives(finalists, *pick, s);
   const Trial& best = chosen.t;
   const std::string what = std::to_string(n_candidates) + " nose candidates, " +
                            std::to_string(trials.size()) +

@@ -100,6 +100,13 @@ struct LocateFaceSettings {
   // depth step; located_protrusion in locate_face.cpp).
   double min_nose_protrusion_mm = 10.0;
   float max_tilt_deg = 70.0f;  // the face's up within this of the scan's +y (scans are upright)
+  // Other places offered beside the chosen one (FaceLocation::alternatives): face-like finalists
+  // whose located nose stands further out than the chosen one's, at least
+  // alternative_min_distance_mm from it and from each other, the most protruding first. The
+  // choice keeps the search's order (see locate_face.cpp: the most protruding finalist as the
+  // winner fixed as many probes as it broke), and matching tries both.
+  int max_alternatives = 1;
+  float alternative_min_distance_mm = 25.0f;
   // The region kept around the found face, a box in its canonical frame (mm): generous, so
   // that a face-only scan loses nothing; hair above, neck and shoulders below, the back of the
   // head and the room behind are dropped.
@@ -122,6 +129,9 @@ struct FaceLocation {
   double confidence = 0;       // 0..1 from the inlier share
   int candidates = 0;          // nose candidates registered
   std::string reason;          // why not found, else what was found
+  // Scan -> mean-face frames of other places the mean face fits as a face and whose nose stands
+  // out more (LocateFaceSettings::max_alternatives): where the search may have chosen wrong.
+  std::vector<Eigen::Isometry3d> alternatives;
 };
 
 FaceLocation locate_face(const Scan& scan, const ScanQuality& quality,

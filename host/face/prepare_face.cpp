@@ -1,6 +1,7 @@
 #include "face/prepare_face.hpp"
 
 #include <chrono>
+#include <optional>
 #include <utility>
 
 #include "core/clock.hpp"
@@ -32,6 +33,55 @@ void check_face_sized(const Scan& scan, const std::string& name, const FaceSetti
     throw_parse(name, "not a face-sized object: its largest extent is " + fixed(extent, 3) +
                           " mm, expected " + fixed(s.min_extent_mm, 0) + "-" +
                           fixed(s.max_extent_mm, 0) + " mm (is it in millimetres?)");
+  }
+}
+
+// The part of `raw` that `location` says is the face, or `raw` itself where that part would drop
+// less than region_min_cut of it; nullptr where it keeps fewer than min_points.
+const Scan* face_region(const Scan& raw, const FaceLocation& location, const FaceSettings& s,
+                        Scan& region) {
+  region = cut_face_region(raw, location, s.locate);
+  if (region.points.size() < s.min_points) return nullptr;
+  const double kept = double(region.points.size()) / double(raw.points.size());
+  return kept <= 1.0 - s.locate.region_min_cut ? &region : &raw;
+}
+
+Scan face_crop(const Scan& clean, const Eigen::Isometry3d& to_canonical, const FaceSettings& s,
+               const PrepareFaceOptions& options) {
+  Scan crop = options.upper_face_only ? crop_upper_face(clean, to_canonical, s.crop)
+                                      : transform_scan(clean, to_canonical);
+  if (options.spacing_mm > 0 && !crop.empty()) crop = resample_uniform(crop, options.spacing_mm);
+  return crop;
+}
+
+// The other frames worth matching (PrepareFaceOptions::max_alternatives): the runner-up of the
+// frame choice on the same cleaned scan, then the other places the face search offers, each cut,
+// cleaned and refined against the mean face on its own. One that cannot be prepared is left out.
+void add_alternatives(PreparedFace& out, const std::optional<Eigen::Isometry3d>& runner_up,
+                      const Scan& raw, const std::string& source_name, const FaceSettings& s,
+                      const PrepareFaceOptions& options) {
+  const auto offer = [&](const Scan& clean, const Eigen::Isometry3d& frame, const char* origin) {
+    if (out.alternatives.size() >= options.max_alternatives) return;
+    Scan crop = face_crop(clean, frame, s, options);
+    if (crop.points.size() >= s.min_crop_points) {
+      out.alternatives.push_back({frame, std::move(crop), origin});
+    }
+  };
+  if (runner_up) offer(out.clean, *runner_up, "runner-up");
+  if (!out.location.found) return;
+  for (const Eigen::Isometry3d& place : out.location.alternatives) {
+    if (out.alternatives.size() >= options.max_alternatives) return;
+    FaceLocation there = out.location;
+    there.to_canonical = place;
+    Scan region;
+    const Scan* face = face_region(raw, there, s, region);
+    if (!face) continue;
+    try {
+      const Scan clean = clean_scan(*face, source_name, s);
+      offer(clean, refine_located_frame(clean, place, s), "another place");
+    } catch (const Error&) {
+      // too few points left after cleaning: no alternative here
+    }
   }
 }
 
@@ -73,10 +123,8 @@ PreparedFace prepare_face(const Scan& raw, const std::string& source_name,
   if (settings.locate.enabled) {
     out.location = locate_face(raw, out.quality, settings.locate);
     if (out.location.found) {
-      region = cut_face_region(raw, out.location, settings.locate);
-      const double kept = double(region.points.size()) / double(raw.points.size());
-      if (region.points.size() >= settings.min_points) {
-        if (kept <= 1.0 - settings.locate.region_min_cut) face = &region;
+      if (const Scan* cut = face_region(raw, out.location, settings, region)) {
+        face = cut;
       } else {
         out.location.found = false;  // a region that small is no face: search the whole scan
         out.location.reason = "the located face's region keeps only " +
@@ -109,8 +157,10 @@ PreparedFace prepare_face(const Scan& raw, const std::string& source_name,
   } else {
     out.landmarks = locate_landmarks(out.clean, settings.mpu, detect.landmarks);
   }
+  std::optional<Eigen::Isometry3d> runner_up;
   if (out.location.found) {
-    confirm_or_replace_frame(out.landmarks, out.location, out.quality, out.clean, settings);
+    runner_up =
+        confirm_or_replace_frame(out.landmarks, out.location, out.quality, out.clean, settings);
   } else {
     // A misdetected HK frame gives way to the fallback, and a fallback frame, which follows
     // another convention than HK frames, is brought over to theirs (Salah, Alyuz & Akarun 2008).
@@ -130,11 +180,7 @@ PreparedFace prepare_face(const Scan& raw, const std::string& source_name,
   out.landmarks_ms = ms_since(t);
 
   t = Clock::now();
-  out.crop = options.upper_face_only ? crop_upper_face(out.clean, out.to_canonical, settings.crop)
-                                     : transform_scan(out.clean, out.to_canonical);
-  if (options.spacing_mm > 0 && !out.crop.empty()) {
-    out.crop = resample_uniform(out.crop, options.spacing_mm);
-  }
+  out.crop = face_crop(out.clean, out.to_canonical, settings, options);
   if (out.crop.points.size() < settings.min_crop_points) {
     throw_parse(source_name,
                 std::string(options.upper_face_only ? "the upper-face crop" : "the face") +
@@ -144,6 +190,11 @@ PreparedFace prepare_face(const Scan& raw, const std::string& source_name,
                     out.landmarks.reason + ")");
   }
   out.crop_ms = ms_since(t);
+  if (options.max_alternatives > 0) {
+    t = Clock::now();
+    add_alternatives(out, runner_up, raw, source_name, settings, options);
+    out.alternatives_ms = ms_since(t);
+  }
   return out;
 }
 

@@ -9,6 +9,7 @@
 #include <cstddef>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <Eigen/Geometry>
 
@@ -26,6 +27,18 @@ struct PrepareFaceOptions {
   FaceFit fit = FaceFit::kCoarse;
   bool upper_face_only = true;  // false: the whole face in the canonical frame (kdtree-classic)
   float spacing_mm = 0.0f;      // > 0: the crop resampled uniformly to this spacing (mm)
+  // At most this many other frames (PreparedFace::alternatives) where the frame is uncertain;
+  // 0 prepares none (enrollment).
+  std::size_t max_alternatives = 0;
+};
+
+// The scan in another frame than the chosen one, for matching to try beside it: the frame that
+// lost the choice between the HK landmarks and the mean face ("runner-up"), or the mean face
+// registered at another place of the scan whose nose stands out more ("another place").
+struct FrameAlternative {
+  Eigen::Isometry3d to_canonical = Eigen::Isometry3d::Identity();  // input -> canonical
+  Scan crop;           // as PreparedFace::crop, in this frame
+  std::string origin;  // "runner-up" or "another place"
 };
 
 struct PreparedFace {
@@ -38,7 +51,9 @@ struct PreparedFace {
   ScanQuality quality;             // of the raw scan
   FaceLocation location;           // the landmark-free search (found = false when off)
   std::size_t region_points = 0;   // of the raw scan inside the face's region
+  std::vector<FrameAlternative> alternatives;  // PrepareFaceOptions::max_alternatives
   double locate_ms = 0, clean_ms = 0, fit_ms = 0, landmarks_ms = 0, crop_ms = 0;
+  double alternatives_ms = 0;
 };
 
 // The checks and cleaning alone: a face-sized scan, spikes and outliers removed, normals

@@ -14,6 +14,7 @@ PreparedProbe prepare_probe(const Scan& raw, const std::string& source_name,
   options.fit = FaceFit::kCoarse;
   options.upper_face_only = settings.upper_face_only;
   options.spacing_mm = settings.spacing_mm;
+  options.max_alternatives = settings.max_alternatives;
   PreparedFace face = prepare_face(raw, source_name, settings.face, options);
   PreparedProbe out;
   out.scan = std::move(face.crop);
@@ -21,7 +22,14 @@ PreparedProbe prepare_probe(const Scan& raw, const std::string& source_name,
   out.to_canonical = face.to_canonical;
   out.quality = face.quality;
   out.location = std::move(face.location);
+  out.alternatives = std::move(face.alternatives);
   out.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  return out;
+}
+
+std::vector<const Scan*> PreparedProbe::frames() const {
+  std::vector<const Scan*> out{&scan};
+  for (const FrameAlternative& a : alternatives) out.push_back(&a.crop);
   return out;
 }
 

@@ -4,13 +4,16 @@
 // whatever its scanner's density.
 #pragma once
 
+#include <cstddef>
 #include <string>
+#include <vector>
 
 #include <Eigen/Geometry>
 
 #include "face/face_settings.hpp"
 #include "face/landmarks.hpp"
 #include "face/locate_face.hpp"
+#include "face/prepare_face.hpp"
 #include "face/scan_quality.hpp"
 #include "mpuface/quality.hpp"
 #include "mpuface/scan.hpp"
@@ -21,6 +24,9 @@ struct ProbeSettings {
   FaceSettings face;            // the same checks, cleaning, landmarks and crop as enrollment
   bool upper_face_only = true;  // false: the whole canonical face (kdtree-classic)
   float spacing_mm = 2.0f;      // uniform resampling of the crop (0 keeps every point)
+  // Other frames prepared where the frame is uncertain (prepare_face.hpp's FrameAlternative):
+  // matching tries each and every template keeps the best (identify.hpp). 0: none.
+  std::size_t max_alternatives = 2;
 };
 
 struct PreparedProbe {
@@ -29,7 +35,12 @@ struct PreparedProbe {
   Eigen::Isometry3d to_canonical = Eigen::Isometry3d::Identity();  // input scan -> canonical
   ScanQuality quality;                                             // of the raw scan (prepare_face)
   FaceLocation location;  // the landmark-free search (found = false when off)
-  double ms = 0;          // wall time of the whole preparation
+  // The probe in other frames (crop = scan in that frame), most often none.
+  std::vector<FrameAlternative> alternatives;
+  double ms = 0;  // wall time of the whole preparation
+
+  // scan, then every alternative's: the frames matching tries.
+  std::vector<const Scan*> frames() const;
 };
 
 // The public quality record of a prepared scan (mpuface/quality.hpp), weak by its rule.

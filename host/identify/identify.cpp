@@ -120,6 +120,67 @@ std::vector<MatchResult> screen(const Matcher& matcher, const std::vector<const 
   return run_batch(matcher, sparse_ptrs, pairs, icp);
 }
 
+// Every frame of every probe in one list: probe p owns frames first[p] .. first[p + 1] - 1.
+struct FlatFrames {
+  std::vector<const Scan*> scans;
+  std::vector<std::size_t> owner, first;
+};
+
+FlatFrames flatten(const std::vector<ProbeFrames>& probes) {
+  FlatFrames flat;
+  flat.first.push_back(0);
+  for (std::size_t p = 0; p < probes.size(); ++p) {
+    if (probes[p].empty()) {
+      throw Error(ErrorKind::kInternal, "identify: probe " + std::to_string(p) + " has no frame");
+    }
+    for (const Scan* s : probes[p]) {
+      flat.scans.push_back(s);
+      flat.owner.push_back(p);
+    }
+    flat.first.push_back(flat.scans.size());
+  }
+  return flat;
+}
+
+// One probe's best result on each item over its frames: the fully matched ones first (a
+// screening result only stands in for an item no frame matched fully), then the higher raw
+// score, ties to the earlier frame (frames are offered in order).
+class BestFrames {
+ public:
+  explicit BestFrames(std::size_t n) : results_(n), frame_(n, 0), state_(n, kNone) {}
+  void offer(std::size_t item, std::size_t frame, MatchResult r) {
+    take(item, frame, std::move(r), kRefined);
+  }
+  void offer_screened(std::size_t item, std::size_t frame, const MatchResult& r) {
+    take(item, frame, r, kScreened);
+  }
+  bool refined(std::size_t item) const { return state_[item] == kRefined; }
+  std::vector<Candidate> candidates(const LoadedGallery& gallery, const ScoreNormSettings* norm) {
+    std::vector<Candidate> cs;
+    for (std::size_t i = 0; i < results_.size(); ++i) {
+      if (state_[i] == kNone) continue;
+      Candidate c = make_candidate(gallery, i, std::move(results_[i]), norm);
+      c.refined = state_[i] == kRefined;
+      c.frame = frame_[i];
+      cs.push_back(std::move(c));
+    }
+    return cs;
+  }
+
+ private:
+  enum State : unsigned char { kNone, kScreened, kRefined };
+  void take(std::size_t item, std::size_t frame, MatchResult r, State state) {
+    if (state_[item] > state) return;
+    if (state_[item] == state && !(rank_key(r.score) > rank_key(results_[item].score))) return;
+    results_[item] = std::move(r);
+    frame_[item] = frame;
+    state_[item] = state;
+  }
+  std::vector<MatchResult> results_;
+  std::vector<std::size_t> frame_;
+  std::vector<State> state_;
+};
+
 }  // namespace
 
 bool norms_apply(const std::string& matcher, const std::string& cohort_matcher) {
@@ -137,87 +198,118 @@ std::vector<std::vector<Candidate>> identify_batch(const Matcher& matcher,
                                                    const LoadedGallery& gallery,
                                                    const std::vector<const Scan*>& probes,
                                                    const IdentifySettings& settings) {
+  std::vector<ProbeFrames> one_frame;
+  one_frame.reserve(probes.size());
+  for (const Scan* p : probes) one_frame.push_back({p});
+  return identify_batch_frames(matcher, gallery, one_frame, settings);
+}
+
+std::vector<std::vector<Candidate>> identify_batch_frames(const Matcher& matcher,
+                                                          const LoadedGallery& gallery,
+                                                          const std::vector<ProbeFrames>& probes,
+                                                          const IdentifySettings& settings) {
   check_gallery(gallery);
   const std::size_t n = gallery.size();
   const bool cascade = settings.rerank > 0 && n > settings.rerank;
-  // Probe-major pairs, each from the identity (both sides are in the canonical frame), or, with
-  // the cascade, the screening's best items (from the identity too, unless asked otherwise).
+  const FlatFrames flat = flatten(probes);
+  // Frame-major pairs, each from the identity (both sides are in the canonical frame), or, with
+  // the cascade, the items each probe's best frame screened best, in every frame of the probe.
   std::vector<MatchResult> screened;
   std::vector<MatchPair> pairs;
   if (cascade) {
-    screened = screen(matcher, probes, n, settings);
+    screened = screen(matcher, flat.scans, n, settings);
     for (std::size_t p = 0; p < probes.size(); ++p) {
+      std::vector<double> key(n, -std::numeric_limits<double>::infinity());
+      for (std::size_t f = flat.first[p]; f < flat.first[p + 1]; ++f) {
+        for (std::size_t i = 0; i < n; ++i)
+          key[i] = std::max(key[i], rank_key(screened[f * n + i].score));
+      }
       std::vector<std::size_t> order(n);
       for (std::size_t i = 0; i < n; ++i) order[i] = i;
-      const MatchResult* r = screened.data() + p * n;
       std::partial_sort(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(settings.rerank),
-                        order.end(), [r](std::size_t a, std::size_t b) {
-                          const double ka = rank_key(r[a].score), kb = rank_key(r[b].score);
-                          return ka != kb ? ka > kb : a < b;
+                        order.end(), [&key](std::size_t a, std::size_t b) {
+                          return key[a] != key[b] ? key[a] > key[b] : a < b;
                         });
-      for (std::size_t k = 0; k < settings.rerank; ++k) {
-        pairs.push_back({p, order[k],
-                         settings.refine_from_screening_pose ? r[order[k]].pose
-                                                             : Eigen::Isometry3d::Identity()});
+      for (std::size_t f = flat.first[p]; f < flat.first[p + 1]; ++f) {
+        for (std::size_t k = 0; k < settings.rerank; ++k) {
+          const std::size_t i = order[k];
+          pairs.push_back({f, i,
+                           settings.refine_from_screening_pose ? screened[f * n + i].pose
+                                                               : Eigen::Isometry3d::Identity()});
+        }
       }
     }
   } else {
-    pairs.reserve(probes.size() * n);
-    for (std::size_t p = 0; p < probes.size(); ++p) {
-      for (std::size_t i = 0; i < n; ++i) pairs.push_back({p, i, Eigen::Isometry3d::Identity()});
+    pairs.reserve(flat.scans.size() * n);
+    for (std::size_t f = 0; f < flat.scans.size(); ++f) {
+      for (std::size_t i = 0; i < n; ++i) pairs.push_back({f, i, Eigen::Isometry3d::Identity()});
     }
   }
-  std::vector<MatchResult> results = run_batch(matcher, probes, pairs, settings.icp);
+  std::vector<MatchResult> results = run_batch(matcher, flat.scans, pairs, settings.icp);
   const ScoreNormSettings* norm =
       normalises(matcher, gallery, settings.norm) ? &settings.norm : nullptr;
-  std::vector<std::vector<Candidate>> out(probes.size());
-  std::vector<std::vector<Candidate>> per_probe(probes.size());
+  std::vector<BestFrames> best(probes.size(), BestFrames(n));
   for (std::size_t k = 0; k < pairs.size(); ++k) {
-    per_probe[pairs[k].probe].push_back(
-        make_candidate(gallery, pairs[k].item, std::move(results[k]), norm));
+    const std::size_t f = pairs[k].probe;
+    best[flat.owner[f]].offer(pairs[k].item, f - flat.first[flat.owner[f]], std::move(results[k]));
   }
-  for (std::size_t p = 0; p < probes.size(); ++p) {
-    std::vector<Candidate>& cs = per_probe[p];
-    if (cascade) {
-      std::vector<bool> done(n, false);
-      for (const Candidate& c : cs) done[c.item] = true;
-      for (std::size_t i = 0; i < n; ++i) {
-        if (done[i]) continue;
-        Candidate c = make_candidate(gallery, i, std::move(screened[p * n + i]), norm);
-        c.refined = false;
-        cs.push_back(std::move(c));
+  if (cascade) {
+    for (std::size_t p = 0; p < probes.size(); ++p) {
+      for (std::size_t f = flat.first[p]; f < flat.first[p + 1]; ++f) {
+        for (std::size_t i = 0; i < n; ++i) {
+          if (!best[p].refined(i))
+            best[p].offer_screened(i, f - flat.first[p], screened[f * n + i]);
+        }
       }
     }
-    out[p] = rank(std::move(cs), settings);
+  }
+  std::vector<std::vector<Candidate>> out(probes.size());
+  for (std::size_t p = 0; p < probes.size(); ++p) {
+    out[p] = rank(best[p].candidates(gallery, norm), settings);
   }
   return out;
 }
 
 std::vector<Candidate> identify(const Matcher& matcher, const LoadedGallery& gallery,
                                 const Scan& probe, const IdentifySettings& settings) {
-  return std::move(identify_batch(matcher, gallery, {&probe}, settings).front());
+  return identify(matcher, gallery, ProbeFrames{&probe}, settings);
+}
+
+std::vector<Candidate> identify(const Matcher& matcher, const LoadedGallery& gallery,
+                                const ProbeFrames& probe, const IdentifySettings& settings) {
+  return std::move(identify_batch_frames(matcher, gallery, {probe}, settings).front());
 }
 
 Verification verify(const Matcher& matcher, const LoadedGallery& gallery, const Scan& probe,
                     const std::string& subject, double threshold, const IcpSettings& icp,
                     const ScoreNormSettings& norm_settings) {
+  return verify(matcher, gallery, ProbeFrames{&probe}, subject, threshold, icp, norm_settings);
+}
+
+Verification verify(const Matcher& matcher, const LoadedGallery& gallery, const ProbeFrames& probe,
+                    const std::string& subject, double threshold, const IcpSettings& icp,
+                    const ScoreNormSettings& norm_settings) {
   check_gallery(gallery);
+  const FlatFrames flat = flatten({probe});
   std::vector<MatchPair> pairs;
-  for (std::size_t i = 0; i < gallery.size(); ++i) {
-    if (gallery.subjects[i] == subject) pairs.push_back({0, i, Eigen::Isometry3d::Identity()});
+  for (std::size_t f = 0; f < flat.scans.size(); ++f) {
+    for (std::size_t i = 0; i < gallery.size(); ++i) {
+      if (gallery.subjects[i] == subject) pairs.push_back({f, i, Eigen::Isometry3d::Identity()});
+    }
   }
   if (pairs.empty()) {
     const std::set<std::string> known(gallery.subjects.begin(), gallery.subjects.end());
     throw Error(ErrorKind::kUsage, gallery.name + ": no subject '" + subject + "' (" +
                                        std::to_string(known.size()) + " subjects enrolled)");
   }
-  std::vector<MatchResult> results = run_batch(matcher, {&probe}, pairs, icp);
+  std::vector<MatchResult> results = run_batch(matcher, flat.scans, pairs, icp);
   const ScoreNormSettings* norm =
       normalises(matcher, gallery, norm_settings) ? &norm_settings : nullptr;
-  std::vector<Candidate> cs;
+  BestFrames best(gallery.size());
   for (std::size_t k = 0; k < pairs.size(); ++k) {
-    cs.push_back(make_candidate(gallery, pairs[k].item, std::move(results[k]), norm));
+    best.offer(pairs[k].item, pairs[k].probe, std::move(results[k]));
   }
+  std::vector<Candidate> cs = best.candidates(gallery, norm);
   sort_candidates(cs);
   Verification v;
   v.subject = subject;

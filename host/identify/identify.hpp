@@ -68,8 +68,15 @@ struct Candidate {
   std::size_t item = 0;
   MatchResult result;
   double normalised_score = 0;  // result.score normalised (score_norm.hpp); the raw score if none
-  bool refined = true;  // false: only the cascade's screening match was run (IdentifySettings)
+  bool refined = true;    // false: only the cascade's screening match was run (IdentifySettings)
+  std::size_t frame = 0;  // which of the probe's frames gave `result` (0: the probe's own)
 };
+
+// One probe as matched: its scan in the canonical frame first, then the same probe in other
+// frames where its frame was uncertain (PreparedProbe::frames). Every template keeps the result
+// of the frame that scores best on it (the raw score; ties to the earlier frame), so a probe
+// whose chosen frame was wrong still meets its mate in the right one.
+using ProbeFrames = std::vector<const Scan*>;
 
 // `matcher` must have been prepared with gallery.items(). Every pair starts from the identity:
 // probe and templates are both in the canonical frame. Ranks by normalised score, higher first;
@@ -83,6 +90,14 @@ std::vector<std::vector<Candidate>> identify_batch(const Matcher& matcher,
                                                    const LoadedGallery& gallery,
                                                    const std::vector<const Scan*>& probes,
                                                    const IdentifySettings& settings = {});
+// The same with several frames a probe: every frame of every probe in the one batch (with the
+// cascade, an item is shortlisted by its best frame's screening and then matched in every frame).
+std::vector<std::vector<Candidate>> identify_batch_frames(const Matcher& matcher,
+                                                          const LoadedGallery& gallery,
+                                                          const std::vector<ProbeFrames>& probes,
+                                                          const IdentifySettings& settings = {});
+std::vector<Candidate> identify(const Matcher& matcher, const LoadedGallery& gallery,
+                                const ProbeFrames& probe, const IdentifySettings& settings = {});
 
 struct Verification {
   std::string subject;
@@ -95,6 +110,10 @@ struct Verification {
 // subject and the gallery for an unknown subject. The decision is on the raw score (the
 // threshold's scale); best.normalised_score is reported beside it.
 Verification verify(const Matcher& matcher, const LoadedGallery& gallery, const Scan& probe,
+                    const std::string& subject, double threshold, const IcpSettings& icp = {},
+                    const ScoreNormSettings& norm = {});
+// ... with every frame of the probe (ProbeFrames), each template keeping its best frame.
+Verification verify(const Matcher& matcher, const LoadedGallery& gallery, const ProbeFrames& probe,
                     const std::string& subject, double threshold, const IcpSettings& icp = {},
                     const ScoreNormSettings& norm = {});
 

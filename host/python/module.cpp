@@ -180,6 +180,7 @@ class Error(RuntimeError):
   py::class_<IdentifyResult>(m, "IdentifyResult")
       .def_readonly("candidates", &IdentifyResult::candidates)
       .def_readonly("templates", &IdentifyResult::templates)
+      .def_readonly("frames", &IdentifyResult::frames)
       .def_readonly("total_ms", &IdentifyResult::total_ms)
       .def_readonly("quality", &IdentifyResult::quality);
   py::class_<VerifyResult>(m, "VerifyResult")
@@ -189,6 +190,7 @@ class Error(RuntimeError):
       .def_readonly("threshold", &VerifyResult::threshold)
       .def_readonly("accepted", &VerifyResult::accepted)
       .def_readonly("template_id", &VerifyResult::template_id)
+      .def_readonly("frames", &VerifyResult::frames)
       .def_readonly("quality", &VerifyResult::quality);
   py::class_<Enrollment>(m, "Enrollment")
       .def_readonly("template_id", &Enrollment::template_id)

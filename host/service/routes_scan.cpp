@@ -116,6 +116,7 @@ void identify(ServiceContext& ctx, const httplib::Request& req, const std::strin
             {{"candidates", std::move(candidates)},
              {"templates", r.templates},
              {"batch_probes", r.batch_probes},
+             {"frames", r.frames},
              {"quality", quality_json(r.quality)},
              {"timings_ms", timings},
              {"ms", timings}});  // "ms": the earlier name of timings_ms, a deprecated alias
@@ -137,6 +138,7 @@ void verify(ServiceContext& ctx, const httplib::Request& req, const std::string&
              {"threshold", v.threshold},
              {"accepted", v.accepted},
              {"template_id", v.template_id},
+             {"frames", v.frames},
              {"quality", quality_json(v.quality)},
              {"timings_ms", {{"total", ms_since(t0)}}},
              {"ms", ms_since(t0)}});  // deprecated alias of timings_ms.total

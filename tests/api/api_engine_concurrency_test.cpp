@@ -73,12 +73,13 @@ TEST(ApiEngineConcurrency, ConcurrentIdentifiesAreBatchedAndSeeEnrollsThatReturn
 
 using api::IdentifyBatcher;
 
-IdentifyBatcher::BatchRun fake_run(const std::vector<const Scan*>& probes) {
+IdentifyBatcher::BatchRun fake_run(const std::vector<ProbeFrames>& probes) {
   IdentifyBatcher::BatchRun r;
   r.templates = 7;
-  for (const Scan* p : probes) {
+  for (const ProbeFrames& p : probes) {
     Candidate c;
-    c.subject = "n" + std::to_string(p->points.size());
+    c.subject = "n" + std::to_string(p.front()->points.size()) +
+                (p.size() > 1 ? "+" + std::to_string(p.size() - 1) : "");
     r.candidates.push_back({c});
   }
   return r;
@@ -99,7 +100,7 @@ TEST(ApiBatcher, ProbesQueuedDuringABatchGoTogetherUpToMaxBatch) {
   std::promise<void> release;
   std::shared_future<void> gate = release.get_future().share();
   std::atomic<int> runs{0};
-  IdentifyBatcher b(4, 0, [&](const std::vector<const Scan*>& probes) {
+  IdentifyBatcher b(4, 0, [&](const std::vector<ProbeFrames>& probes) {
     if (runs++ == 0) gate.wait();  // the first batch blocks until every probe is queued
     return fake_run(probes);
   });
@@ -126,7 +127,7 @@ TEST(ApiBatcher, ProbesQueuedDuringABatchGoTogetherUpToMaxBatch) {
 }
 
 TEST(ApiBatcher, ABatchsExceptionReachesEveryProbeInIt) {
-  IdentifyBatcher b(8, 0, [](const std::vector<const Scan*>&) -> IdentifyBatcher::BatchRun {
+  IdentifyBatcher b(8, 0, [](const std::vector<ProbeFrames>&) -> IdentifyBatcher::BatchRun {
     throw std::runtime_error("device lost");
   });
   b.hold_next_batch_until(2);  // both probes in the one failing batch

@@ -5,6 +5,7 @@
 
 #include "api/engine_testing.hpp"
 #include "api_engine_test_util.hpp"
+#include "face_acquisition_fixture.hpp"
 #include "mpuface/engine.hpp"
 
 namespace mpuface {
@@ -129,6 +130,31 @@ TEST(ApiEngine, EnrollmentsReturnAndKeepTheirScansQuality) {
   EXPECT_FALSE(last.created.empty());
   ASSERT_TRUE(last.quality.has_value());
   expect_same_quality(*last.quality, en.quality);
+}
+
+// A capture of two faces side by side (acquisition_test::two_faces): the face search chooses one
+// and offers the other, which stands out more, as another frame. The Engine matches the probe in
+// both and says so.
+TEST(ApiEngine, AProbeWhoseFrameIsUncertainIsMatchedInEveryFrame) {
+  const std::unique_ptr<Engine> e = open_for_quality(base_gallery());
+  const Scan two = acquisition_test::two_faces().scan;
+  const Scan face = engine_scan(2, "frontal2");
+  IdentifyResult r;
+  Status st = e->identify(two, 0, r);
+  ASSERT_TRUE(st.ok()) << st.message;
+  EXPECT_GE(r.frames, 2u);
+  EXPECT_FALSE(r.candidates.empty());
+  VerifyResult v;
+  ASSERT_TRUE(e->verify(two, "s2", v).ok());
+  EXPECT_EQ(v.frames, r.frames);
+
+  IdentifyResult one;  // a plain capture: no other frame
+  ASSERT_TRUE(e->identify(face, 0, one).ok());
+  EXPECT_EQ(one.frames, 1u);
+
+  EngineTesting::probe_settings(*e).max_alternatives = 0;
+  ASSERT_TRUE(e->identify(two, 0, r).ok());
+  EXPECT_EQ(r.frames, 1u);
 }
 
 }  // namespace

@@ -246,4 +246,29 @@ inline Scan front_half_sphere(float r) {
   return s;
 }
 
+// Two faces side by side: the capture (subject 4, frontal1), and 200 mm to +x a copy with
+// +-1.5 mm of depth noise whose points within 20 mm (x/y) of its nose tip are pushed towards
+// the viewer by up to 8 mm. Points only. The face search chooses the first (it fits the mean
+// face better) and offers the second, whose nose stands out more, as another frame.
+struct TwoFaces {
+  Scan scan;
+  Eigen::Vector3d tip, other_tip;  // the plain face's nose tip, the pushed one's
+};
+
+inline TwoFaces two_faces() {
+  const synth::Capture& c = depth_capture(4, "frontal1");
+  TwoFaces t;
+  t.tip = truth(c, "nose_tip");
+  t.other_tip = t.tip + Eigen::Vector3d(200.0, 0.0, 8.0);
+  t.scan.points = c.scan.points;
+  for (std::size_t i = 0; i < c.scan.points.size(); ++i) {
+    const Eigen::Vector3f& p = c.scan.points[i];
+    Eigen::Vector3f q = p + Eigen::Vector3f(200.0f, 0.0f, i % 2 ? 1.5f : -1.5f);
+    const float r = (p.head<2>() - t.tip.head<2>().cast<float>()).norm();
+    if (r < 20.0f) q.z() += 8.0f * (1.0f - r / 20.0f);
+    t.scan.points.push_back(q);
+  }
+  return t;
+}
+
 }  // namespace mpuface::acquisition_test

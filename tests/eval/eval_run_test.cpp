@@ -114,7 +114,15 @@ TEST(EvalRun, RanksReadTheScoreMatrixBruteForce) {
     EXPECT_EQ(m.all.hits, hits) << m.name;
     EXPECT_EQ(m.verify.genuine, genuine) << m.name;
     EXPECT_EQ(m.verify.impostor, impostor) << m.name;
-    EXPECT_EQ(m.pairs, genuine + impostor) << m.name;
+    // Every pair once a frame: the probes matched in other frames too count each of them (the
+    // matchers of whole faces and raw captures have probe sets of their own).
+    std::size_t frame_pairs = 0;
+    for (const ProbeOutcome& p : r.probes) frame_pairs += p.frames * s.cols();
+    if (m.name == "kdtree-classic" || matcher_raw_scans(m.name)) {
+      EXPECT_GE(m.pairs, genuine + impostor) << m.name;
+    } else {
+      EXPECT_EQ(m.pairs, frame_pairs) << m.name;
+    }
   }
 }
 

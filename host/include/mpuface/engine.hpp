@@ -97,11 +97,15 @@ struct IdentifyResult {
   std::vector<RankedCandidate> candidates;  // descending normalised score; one a subject
   std::size_t templates = 0;                // templates the probe was matched against
   std::size_t batch_probes = 0;             // probes in the batch this probe was matched in
-  double prepare_ms = 0;                    // probe preparation (cleaning, landmarks, crop)
-  double queue_ms = 0;                      // waiting for the batch to start
-  double match_ms = 0;                      // the batch's matching
-  double total_ms = 0;                      // the whole call
-  AcquisitionQuality quality;               // of the probe: weak = a less reliable answer
+  // Frames the probe was matched in: 1, or more where its face frame was uncertain (the frame
+  // of the landmarks and the mean face's disagreed, or another place of the scan looked as much
+  // like a face); every template kept the best of them.
+  std::size_t frames = 1;
+  double prepare_ms = 0;       // probe preparation (cleaning, landmarks, crop)
+  double queue_ms = 0;         // waiting for the batch to start
+  double match_ms = 0;         // the batch's matching
+  double total_ms = 0;         // the whole call
+  AcquisitionQuality quality;  // of the probe: weak = a less reliable answer
 };
 
 struct VerifyResult {
@@ -111,6 +115,7 @@ struct VerifyResult {
   double threshold = 0;
   bool accepted = false;         // score >= threshold
   std::int64_t template_id = 0;  // the best template
+  std::size_t frames = 1;        // as IdentifyResult::frames
   double total_ms = 0;
   AcquisitionQuality quality;  // of the probe: weak = a less reliable answer
 };
