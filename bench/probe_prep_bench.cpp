@@ -55,26 +55,32 @@ Scan kinect_capture(const synth::FaceModel& model) {
                  kPoints);
 }
 
-void time_prepare(benchmark::State& state, const Scan& raw, const std::string& name) {
-  prepare_probe(raw, name);  // warm-up: the embedded reference face, thread pools, page faults
+// `alternatives`: ProbeSettings::max_alternatives (the default, or 0: the chosen frame only, the
+// same-run baseline of the other frames' cost).
+void time_prepare(benchmark::State& state, const Scan& raw, const std::string& name,
+                  std::size_t alternatives) {
+  ProbeSettings settings;
+  settings.max_alternatives = alternatives;
+  prepare_probe(raw, name, settings);  // warm-up: the embedded reference face, thread pools
   PreparedProbe p;
   for (auto _ : state) {
-    p = prepare_probe(raw, name);
+    p = prepare_probe(raw, name, settings);
     benchmark::DoNotOptimize(p.scan.points.data());
   }
   state.counters["points"] = static_cast<double>(raw.points.size());
   state.counters["probe_points"] = static_cast<double>(p.scan.points.size());
   state.counters["hk"] = p.landmarks.method == LandmarkMethod::kHk ? 1 : 0;
+  state.counters["frames"] = static_cast<double>(p.frames().size());
   state.counters["threads"] = omp_get_max_threads();
 }
 
 // The built-in face, or the MPUFACE_PREP_SCAN file as read.
-void BM_PrepareProbe(benchmark::State& state) {
+void BM_PrepareProbe(benchmark::State& state, std::size_t alternatives) {
   static const Scan scan = [] {
     if (const char* path = scan_path()) return read_scan(path);
     return kinect_capture(synth::subdivide(synth::builtin_face_model()));
   }();
-  time_prepare(state, scan, scan_path() ? scan_path() : "builtin_kinect_frontal2");
+  time_prepare(state, scan, scan_path() ? scan_path() : "builtin_kinect_frontal2", alternatives);
   state.counters["real_scan"] = scan_path() ? 1 : 0;
 }
 
@@ -82,7 +88,7 @@ void BM_PrepareProbe(benchmark::State& state) {
 // the shared sfm3448 model is present and no MPUFACE_PREP_SCAN is given).
 void BM_PrepareProbeSfm3448(benchmark::State& state) {
   static const Scan scan = kinect_capture(synth::subdivide(synth::load_fmm(kSfm)));
-  time_prepare(state, scan, "sfm3448_kinect_frontal2");
+  time_prepare(state, scan, "sfm3448_kinect_frontal2", ProbeSettings{}.max_alternatives);
 }
 
 // Single runs, process CPU time beside the wall time (the CPU figure is steadier on a shared
@@ -97,7 +103,11 @@ void configure(benchmark::internal::Benchmark* b) {
 }
 
 const bool kRegistered = [] {
-  configure(benchmark::RegisterBenchmark("BM_PrepareProbe", BM_PrepareProbe));
+  const std::size_t by_default = ProbeSettings{}.max_alternatives;
+  configure(benchmark::RegisterBenchmark(
+      "BM_PrepareProbe", [by_default](benchmark::State& s) { BM_PrepareProbe(s, by_default); }));
+  configure(benchmark::RegisterBenchmark("BM_PrepareProbe/one_frame",
+                                         [](benchmark::State& s) { BM_PrepareProbe(s, 0); }));
   if (have_sfm() && !scan_path()) {
     configure(benchmark::RegisterBenchmark("BM_PrepareProbeSfm3448", BM_PrepareProbeSfm3448));
   }

@@ -118,7 +118,8 @@ mpuface_module(match DIR host/match DEPS bake cl embree registration
   SOURCES adaptive_cpu.cpp adaptive_ocl.cpp adaptive_ocl_apron.cpp adaptive_ocl_batch.cpp
           adaptive_ocl_device.cpp embree_matcher.cpp kdtree_centroid.cpp kdtree_matcher.cpp
           matcher.cpp matcher_registry.cpp)
-mpuface_module(identify DIR host/identify DEPS match SOURCES identify.cpp score_norm.cpp)
+mpuface_module(identify DIR host/identify DEPS match SOURCES identify.cpp identify_detail.cpp verify.cpp
+               score_norm.cpp)
 mpuface_module(store DIR gallery/store DEPS identify
   SOURCES gallery_cohort.cpp gallery_load.cpp gallery_schema.cpp gallery_store.cpp sqlite_db.cpp
   PUBLIC_LIBS SQLite::SQLite3)
