@@ -145,10 +145,10 @@ mpuface_module(synth DIR host/synth DEPS face embree
 mpuface_embed(MPUFACE_EVAL_SCRIPTS_CPP eval_embedded host/eval/
               ${CMAKE_SOURCE_DIR}/host/eval/plot_eval.py)
 mpuface_module(eval DIR host/eval DEPS enroll synth
-  SOURCES basin.cpp clopper_pearson.cpp deviation_colors.cpp eval.cpp eval_inputs.cpp
+  SOURCES basin.cpp clopper_pearson.cpp deviation_colors.cpp eval.cpp eval_inputs.cpp open_set.cpp
           eval_match.cpp landmark_eval.cpp
           metrics.cpp plots.cpp protocol.cpp raw_captures.cpp report.cpp report_json.cpp
-          report_markdown.cpp score_files.cpp side_by_side.cpp side_by_side_data.cpp
+          report_markdown.cpp report_open_set.cpp score_files.cpp side_by_side.cpp side_by_side_data.cpp
           side_by_side_items.cpp side_by_side_report.cpp side_by_side_setup.cpp
           ${MPUFACE_EVAL_SCRIPTS_CPP}
   PUBLIC_LIBS nlohmann_json::nlohmann_json)

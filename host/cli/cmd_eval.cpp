@@ -124,6 +124,12 @@ void add_eval_command(CLI::App& app, const GlobalOptions& global, Handler& handl
   cmd->add_option("--cache", o->cache,
                   "Folder of the enrolled gallery and prepared probes, reused by later runs "
                   "(default: REPORT_DIR/cache; never the dataset folder)");
+  cmd->add_option("--non-mated", o->settings.non_mated_subjects,
+                  "Leave this many subjects (evenly spread) out of the gallery: their probes are "
+                  "non-mated searches, and the report adds open-set identification (FNIR at FPIR "
+                  "1 % and 0.1 %)")
+      ->check(CLI::Range(0, 100000))
+      ->capture_default_str();
   cmd->add_option("--alternative-frames", o->settings.probe.max_alternatives,
                   "Other frames a probe is also matched in where its frame is uncertain, each "
                   "template keeping the best (0: the chosen frame only)")

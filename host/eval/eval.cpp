@@ -137,6 +137,26 @@ BenchGallery enroll_gallery(EvalReport& r, const EvalSettings& s, const Protocol
 }
 
 // One outcome a probe (acquired or not, with a mate in the gallery or not) and the mean points.
+// The subjects non_mated_subjects() picks leave the gallery; their probes stay, as non-mated
+// searches.
+void leave_out(Protocol& protocol, std::size_t count, EvalReport& r) {
+  std::vector<std::string> subjects;
+  for (const EnrollJob& j : protocol.gallery) {
+    if (std::find(subjects.begin(), subjects.end(), j.subject) == subjects.end()) {
+      subjects.push_back(j.subject);
+    }
+  }
+  r.non_mated_subjects = non_mated_subjects(subjects, count);
+  const auto left_out = [&](const EnrollJob& j) {
+    return std::find(r.non_mated_subjects.begin(), r.non_mated_subjects.end(), j.subject) !=
+           r.non_mated_subjects.end();
+  };
+  protocol.gallery.erase(std::remove_if(protocol.gallery.begin(), protocol.gallery.end(), left_out),
+                         protocol.gallery.end());
+  protocol.description +=
+      "; " + std::to_string(count) + " subjects left out of the gallery " + "(non-mated searches)";
+}
+
 void record_probes(EvalReport& r, const std::vector<BenchProbe>& main,
                    const BenchGallery& gallery) {
   r.categories = ordered_categories(main);
@@ -153,6 +173,8 @@ void record_probes(EvalReport& r, const std::vector<BenchProbe>& main,
     o.has_mate = std::find(gallery.subjects.begin(), gallery.subjects.end(), p.subject) !=
                  gallery.subjects.end();
     o.frames = o.acquired ? 1 + p.alternatives.size() : 0;
+    o.non_mated = std::find(r.non_mated_subjects.begin(), r.non_mated_subjects.end(), p.subject) !=
+                  r.non_mated_subjects.end();
     if (!o.acquired) ++r.failed_to_acquire;
     if (o.acquired) {
       points += static_cast<double>(p.scan.points.size());
@@ -192,6 +214,21 @@ std::string eval_device(const EvalSettings& s) {
 
 }  // namespace
 
+std::vector<std::string> non_mated_subjects(const std::vector<std::string>& subjects,
+                                            std::size_t count) {
+  const std::size_t n = subjects.size();
+  if (count >= n) {
+    throw Error(ErrorKind::kUsage, "eval: cannot leave " + std::to_string(count) + " of " +
+                                       std::to_string(n) +
+                                       " subjects out of the gallery (--non-mated)");
+  }
+  std::vector<std::string> out;
+  for (std::size_t i = 0; i < n; ++i) {
+    if ((i + 1) * count / n > i * count / n) out.push_back(subjects[i]);
+  }
+  return out;
+}
+
 EvalReport run_eval(const EvalSettings& s, const EvalProgress& progress) {
   if (s.matchers.empty()) throw Error(ErrorKind::kUsage, "eval: no matchers given (--matchers)");
   for (const std::string& name : s.matchers) matcher_info(name);  // Error(kUsage) when unknown
@@ -204,9 +241,10 @@ EvalReport run_eval(const EvalSettings& s, const EvalProgress& progress) {
   r.weighting = weighting_name(s.icp.weighting);
   r.normalisation = s.norm.enabled ? "znorm-blend" : "none";
   read_dataset_json(s.dataset, r);
-  const Protocol protocol =
+  Protocol protocol =
       make_protocol(s.dataset, s.gallery_category, s.probe_categories, s.use_manifest_roles);
   r.protocol = protocol.description;
+  if (s.non_mated_subjects > 0) leave_out(protocol, s.non_mated_subjects, r);
   // The caches live in cache_dir, never in the user's dataset folder.
   if (s.cache_dir.empty()) throw Error(ErrorKind::kUsage, "eval: no cache folder given");
   const std::filesystem::path cache = s.cache_dir;

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "eval/metrics.hpp"
+#include "eval/open_set.hpp"
 #include "eval/side_by_side.hpp"
 #include "identify/score_norm.hpp"
 
@@ -63,7 +64,16 @@ struct EvalSettings {
   float whole_gallery_spacing_mm = 2.0f;  // ... and its whole-face targets
   std::size_t max_rank = 10;              // CMC length
   std::size_t histogram_bins = 50;
+  // Open-set identification (open_set.hpp): this many subjects, evenly spread over the gallery's
+  // subject order (non_mated_subjects()), are left out of the gallery; their probes are the
+  // non-mated searches, and the closed-set figures count the other probes only.
+  std::size_t non_mated_subjects = 0;
 };
+
+// The `count` subjects of `subjects` (distinct, in order) left out by non_mated_subjects:
+// every (n / count)-th, evenly spread. Error(kUsage) unless count < the number of subjects.
+std::vector<std::string> non_mated_subjects(const std::vector<std::string>& subjects,
+                                            std::size_t count);
 
 struct ProbeOutcome {
   std::string label, subject, category, path;
@@ -71,6 +81,7 @@ struct ProbeOutcome {
   bool acquired = true;          // prepared and matched
   bool has_mate = true;          // its subject is enrolled
   std::size_t frames = 0;  // matched in: 1 + its other frames (ProbeFrames); 0 if not acquired
+  bool non_mated = false;  // its subject was left out of the gallery (a non-mated search)
 };
 
 struct MatcherEval {
@@ -86,6 +97,7 @@ struct MatcherEval {
   std::map<std::string, Identification> categories;  // by manifest category
   Verification verify;
   ScoreHistograms histograms;
+  OpenSet open_set;  // where the protocol has non-mated searches (EvalSettings)
 };
 
 // Rank-1 of one matcher over every probe against the first `gallery_size` gallery columns.
@@ -111,12 +123,13 @@ struct EvalReport {
   std::string started_utc;
   std::string device;
   int threads = 0;
-  std::string weighting;                      // the matchers' height weighting (weighting_name)
-  std::string normalisation;                  // "znorm-blend" (identify/score_norm.hpp) or "none"
-  std::vector<std::string> gallery_subjects;  // enrolled, column order
-  std::vector<std::string> failed_to_enroll;  // "path: reason"
-  std::size_t gallery_scans = 0;              // attempted
-  std::vector<ProbeOutcome> probes;           // row order
+  std::string weighting;                        // the matchers' height weighting (weighting_name)
+  std::string normalisation;                    // "znorm-blend" (identify/score_norm.hpp) or "none"
+  std::vector<std::string> gallery_subjects;    // enrolled, column order
+  std::vector<std::string> non_mated_subjects;  // left out of the gallery (EvalSettings)
+  std::vector<std::string> failed_to_enroll;    // "path: reason"
+  std::size_t gallery_scans = 0;                // attempted
+  std::vector<ProbeOutcome> probes;             // row order
   std::size_t failed_to_acquire = 0;
   std::vector<std::string> categories;  // probe categories present, kCategoryNames order first
   std::vector<MatcherEval> matchers;

@@ -50,6 +50,16 @@ void normalise(MatcherEval& m, const EvalSettings& s, const Matcher& matcher,
   m.normalised = true;
 }
 
+// The closed-set figures count the mated searches only (every probe without left-out
+// subjects); the probes of subjects left out are the non-mated searches of the open set.
+std::vector<std::size_t> mated_rows(const EvalReport& r) {
+  std::vector<std::size_t> rows;
+  for (std::size_t i = 0; i < r.probes.size(); ++i) {
+    if (!r.probes[i].non_mated) rows.push_back(i);
+  }
+  return rows;
+}
+
 }  // namespace
 
 // The matcher on every (acquired probe x template) pair, in chunks of probes so that progress
@@ -112,16 +122,20 @@ void run_matcher(MatcherEval& m, const EvalSettings& s, const std::vector<Galler
 
 void score(MatcherEval& m, const EvalReport& r, const EvalSettings& s) {
   m.ranks = probe_ranks(m.scores);
-  std::vector<std::size_t> all(r.probes.size());
-  for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
-  m.all = identification(m.ranks, all, s.max_rank);
+  const std::vector<std::size_t> mated = mated_rows(r);
+  m.all = identification(m.ranks, mated, s.max_rank);
   for (const std::string& c : r.categories) {
     std::vector<std::size_t> rows;
-    for (std::size_t i = 0; i < r.probes.size(); ++i) {
+    for (const std::size_t i : mated) {
       if (r.probes[i].category == c) rows.push_back(i);
     }
     m.categories[c] = identification(m.ranks, rows, s.max_rank);
   }
+  std::vector<std::size_t> non_mated;
+  for (std::size_t i = 0; i < r.probes.size(); ++i) {
+    if (r.probes[i].non_mated) non_mated.push_back(i);
+  }
+  if (!non_mated.empty()) m.open_set = open_set(m.ranks, mated, non_mated);
   m.verify = verification(m.scores);
   m.histograms = score_histograms(m.scores, s.histogram_bins);
 }
@@ -143,8 +157,7 @@ void score_scale(EvalReport& r, const EvalSettings& s) {
       for (std::size_t p = 0; p < sub.rows(); ++p) {
         for (std::size_t g = 0; g < n; ++g) sub.scores.push_back(m.scores.at(p, g));
       }
-      std::vector<std::size_t> all(sub.rows());
-      for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
+      const std::vector<std::size_t> all = mated_rows(r);
       ScaleRow row;
       row.matcher = m.name;
       row.gallery_size = n;

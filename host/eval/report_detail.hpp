@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "core/format.hpp"
 #include "eval/eval.hpp"
 
@@ -27,5 +29,10 @@ double speedup_vs_kdtree(const EvalReport& report, const MatcherEval& m);
 
 // The shortest text that reads back as exactly `value` (std::to_chars); "" for NaN/inf.
 std::string number_text(double value);
+
+// The open-set section of report.md ("" without non-mated searches), and one matcher's
+// open-set figures in report.json (report_open_set.cpp).
+std::string open_set_section(const EvalReport& report);
+nlohmann::ordered_json open_set_json(const OpenSet& open_set);
 
 }  // namespace mpuface::eval::detail

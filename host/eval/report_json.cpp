@@ -60,19 +60,22 @@ ordered_json matcher_json(const EvalReport& report, const MatcherEval& m) {
           {"impostor", v.impostor},
           {"not_compared", v.not_compared},
           {"all", identification_json(m.all)},
-          {"categories", std::move(categories)}};
+          {"categories", std::move(categories)},
+          {"open_set", report.non_mated_subjects.empty() ? ordered_json(nullptr)
+                                                         : detail::open_set_json(m.open_set)}};
 }
 
 }  // namespace
 
 std::string report_json(const EvalReport& report) {
   ordered_json failed_probes = ordered_json::array();
-  std::size_t fallback = 0, without_mate = 0, with_other_frames = 0;
+  std::size_t fallback = 0, without_mate = 0, with_other_frames = 0, non_mated = 0;
   for (const ProbeOutcome& p : report.probes) {
     if (p.frames > 1) ++with_other_frames;
     if (!p.acquired) failed_probes.push_back({{"label", p.label}, {"landmarks", p.landmarks}});
     if (p.landmarks == "fallback") ++fallback;
     if (!p.has_mate) ++without_mate;
+    if (p.non_mated) ++non_mated;
   }
   ordered_json stages = ordered_json::array();
   for (const StageTime& s : report.stages) {
@@ -102,7 +105,8 @@ std::string report_json(const EvalReport& report) {
                       {"fallback_landmarks", fallback},
                       {"without_mate", without_mate},
                       {"mean_points", report.probe_points},
-                      {"with_other_frames", with_other_frames}}},
+                      {"with_other_frames", with_other_frames},
+                      {"non_mated", non_mated}}},
                     {"stages", std::move(stages)},
                     {"matchers", std::move(matchers)}};
   if (!report.scale.empty()) {

@@ -1,0 +1,84 @@
+#include "eval/open_set.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <string>
+
+#include "mpuface/error.hpp"
+
+namespace mpuface::eval {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+void check(const std::vector<std::size_t>& rows, std::size_t n, const char* what) {
+  for (const std::size_t r : rows) {
+    if (r >= n) {
+      throw Error(ErrorKind::kUsage, std::string("open_set: ") + what + " row " +
+                                         std::to_string(r) + " of " + std::to_string(n));
+    }
+  }
+}
+
+// The top score of a non-mated search: its best candidate (NaN: it returned none).
+double top_score(const ProbeRank& r) {
+  return r.best_impostor;
+}
+
+double share(std::size_t k, std::size_t n) {
+  return n ? static_cast<double>(k) / static_cast<double>(n) : 0.0;
+}
+
+}  // namespace
+
+OpenSet open_set(const std::vector<ProbeRank>& ranks, const std::vector<std::size_t>& mated,
+                 const std::vector<std::size_t>& non_mated,
+                 const std::vector<double>& target_fpir) {
+  check(mated, ranks.size(), "mated");
+  check(non_mated, ranks.size(), "non-mated");
+  OpenSet out;
+  out.mated = mated.size();
+  out.non_mated = non_mated.size();
+  std::size_t rank1 = 0, rank10 = 0;
+  for (const std::size_t r : mated) {
+    rank1 += ranks[r].rank == 1 ? 1 : 0;
+    rank10 += ranks[r].rank >= 1 && ranks[r].rank <= 10 ? 1 : 0;
+  }
+  out.fnir_rank1 = 1.0 - share(rank1, out.mated);
+  out.fnir_rank10 = 1.0 - share(rank10, out.mated);
+  // The non-mated top scores, highest first.
+  std::vector<double> top;
+  for (const std::size_t r : non_mated) {
+    if (std::isfinite(top_score(ranks[r]))) top.push_back(top_score(ranks[r]));
+  }
+  std::sort(top.begin(), top.end(), std::greater<>());
+  for (const double target : target_fpir) {
+    if (!(target > 0 && target < 1)) {
+      throw Error(ErrorKind::kUsage, "open_set: a target FPIR must lie in (0, 1)");
+    }
+    OpenSetPoint p;
+    p.target_fpir = target;
+    p.resolved = static_cast<double>(out.non_mated) * target >= 3.0;
+    // At most `allowed` non-mated searches may reach the threshold: it lies just above the
+    // (allowed + 1)-th highest top score (ties above it count too, so fewer may reach it).
+    const auto allowed = static_cast<std::size_t>(std::floor(target * out.non_mated + 1e-9));
+    p.threshold = allowed < top.size() ? std::nextafter(top[allowed], kInf) : -kInf;
+    std::size_t false_positives = 0;
+    for (const double s : top) false_positives += s >= p.threshold ? 1 : 0;
+    p.fpir = share(false_positives, out.non_mated);
+    std::size_t found = 0;
+    for (const std::size_t r : mated) {
+      found += ranks[r].rank == 1 && ranks[r].genuine >= p.threshold ? 1 : 0;
+    }
+    p.fnir = 1.0 - share(found, out.mated);
+    const Interval hits = clopper_pearson(found, out.mated);
+    p.fnir_ci = {1.0 - hits.hi, 1.0 - hits.lo};
+    out.points.push_back(p);
+  }
+  return out;
+}
+
+}  // namespace mpuface::eval
