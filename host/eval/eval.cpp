@@ -243,8 +243,8 @@ EvalReport run_eval(const EvalSettings& s, const EvalProgress& progress) {
   read_dataset_json(s.dataset, r);
   Protocol protocol =
       make_protocol(s.dataset, s.gallery_category, s.probe_categories, s.use_manifest_roles);
-  r.protocol = protocol.description;
   if (s.non_mated_subjects > 0) leave_out(protocol, s.non_mated_subjects, r);
+  r.protocol = protocol.description;
   // The caches live in cache_dir, never in the user's dataset folder.
   if (s.cache_dir.empty()) throw Error(ErrorKind::kUsage, "eval: no cache folder given");
   const std::filesystem::path cache = s.cache_dir;

@@ -4,6 +4,7 @@
 // matcher's scores against its CPU oracle, the whole-face classic baseline, the report files,
 // the naive peer on the raw captures, and the scale study (distractors that tie with the mates
 // count against them).
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -267,6 +268,52 @@ TEST(EvalRun, UsageErrors) {
   EXPECT_THROW(run_eval(s), Error);
   s.matchers = {"kdtree"};
   s.dataset = dataset() / "nowhere";
+  EXPECT_THROW(run_eval(s), Error);
+}
+
+// Two of the five subjects left out of the gallery: their probes are non-mated searches, the
+// closed-set figures count the other probes only, and the open set is scored from the same
+// ranks (open_set.hpp) and reported.
+TEST(EvalRun, NonMatedSubjectsLeaveTheGalleryAndScoreTheOpenSet) {
+  EvalSettings s = settings({"adaptive-cpu"});
+  s.cache_dir = dataset() / "cache_open_set";
+  s.non_mated_subjects = 2;
+  const EvalReport r = run_eval(s);
+  ASSERT_EQ(r.non_mated_subjects.size(), 2u);
+  EXPECT_NE(r.protocol.find("2 subjects left out"), std::string::npos) << r.protocol;
+  for (const std::string& left : r.non_mated_subjects) {
+    EXPECT_EQ(std::count(r.gallery_subjects.begin(), r.gallery_subjects.end(), left), 0) << left;
+  }
+  std::vector<std::size_t> mated, non_mated;
+  for (std::size_t i = 0; i < r.probes.size(); ++i) {
+    const ProbeOutcome& p = r.probes[i];
+    const bool left =
+        std::count(r.non_mated_subjects.begin(), r.non_mated_subjects.end(), p.subject) > 0;
+    EXPECT_EQ(p.non_mated, left) << p.label;
+    (left ? non_mated : mated).push_back(i);
+  }
+  EXPECT_EQ(non_mated.size(), 6u);  // 2 subjects x 3 probe categories
+  ASSERT_EQ(r.matchers.size(), 1u);
+  const MatcherEval& m = r.matchers.front();
+  ASSERT_TRUE(m.error.empty()) << m.error;
+  EXPECT_EQ(m.all.probes, mated.size());
+  const OpenSet want = open_set(m.ranks, mated, non_mated);
+  EXPECT_EQ(m.open_set.mated, mated.size());
+  EXPECT_EQ(m.open_set.non_mated, non_mated.size());
+  ASSERT_EQ(m.open_set.points.size(), want.points.size());
+  for (std::size_t k = 0; k < want.points.size(); ++k) {
+    EXPECT_EQ(m.open_set.points[k].threshold, want.points[k].threshold);
+    EXPECT_EQ(m.open_set.points[k].fnir, want.points[k].fnir);
+  }
+  const nlohmann::json j = nlohmann::json::parse(report_json(r));
+  EXPECT_EQ(j["probes"]["non_mated"], 6);
+  EXPECT_EQ(j["matchers"]["adaptive-cpu"]["open_set"]["non_mated"], 6);
+  EXPECT_NE(report_markdown(r, {}).find("## Open-set identification"), std::string::npos);
+  // Without left-out subjects there is no open set to report.
+  EXPECT_TRUE(
+      nlohmann::json::parse(report_json(report()))["matchers"]["adaptive"]["open_set"].is_null());
+
+  s.non_mated_subjects = 5;  // every subject: no gallery left
   EXPECT_THROW(run_eval(s), Error);
 }
 
