@@ -118,13 +118,14 @@ mpuface_module(match DIR host/match DEPS bake cl embree registration
   SOURCES adaptive_cpu.cpp adaptive_ocl.cpp adaptive_ocl_apron.cpp adaptive_ocl_batch.cpp
           adaptive_ocl_device.cpp embree_matcher.cpp kdtree_centroid.cpp kdtree_matcher.cpp
           matcher.cpp matcher_registry.cpp)
-mpuface_module(identify DIR host/identify DEPS match SOURCES identify.cpp identify_detail.cpp verify.cpp
-               score_norm.cpp)
+mpuface_module(identify DIR host/identify DEPS match
+  SOURCES decision_threshold.cpp identify.cpp identify_detail.cpp score_norm.cpp verify.cpp)
 mpuface_module(store DIR gallery/store DEPS identify
-  SOURCES gallery_cohort.cpp gallery_load.cpp gallery_schema.cpp gallery_store.cpp sqlite_db.cpp
+  SOURCES gallery_calibration.cpp gallery_cohort.cpp gallery_load.cpp gallery_schema.cpp
+          gallery_store.cpp sqlite_db.cpp
   PUBLIC_LIBS SQLite::SQLite3)
 mpuface_module(enroll DIR gallery/enroll DEPS store face
-  SOURCES cohort.cpp duplicate_check.cpp enroll.cpp enroll_batch.cpp)
+  SOURCES calibrate.cpp cohort.cpp duplicate_check.cpp enroll.cpp enroll_batch.cpp)
 mpuface_module(api DIR host/api DEPS enroll
   SOURCES batcher.cpp c_api.cpp c_api_results.cpp engine.cpp engine_gallery.cpp status.cpp
           version.cpp

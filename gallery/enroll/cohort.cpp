@@ -4,9 +4,11 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <set>
 
+#include "enroll/calibrate.hpp"
 #include "face/crop.hpp"
 #include "geometry/preprocess.hpp"
 #include "identify/identify.hpp"
@@ -34,12 +36,12 @@ std::vector<CohortMember> cohort_members(const std::vector<std::string>& subject
   return members;
 }
 
-std::vector<CohortStats> cohort_statistics(
-    const Matcher& matcher, const std::vector<std::string>& item_subjects,
-    const std::vector<CohortMember>& members, const IcpSettings& icp,
-    const std::function<void(std::size_t, std::size_t)>& progress) {
+std::vector<double> cohort_scores(const Matcher& matcher,
+                                  const std::vector<std::string>& item_subjects,
+                                  const std::vector<CohortMember>& members, const IcpSettings& icp,
+                                  const std::function<void(std::size_t, std::size_t)>& progress) {
   const std::size_t n = item_subjects.size();
-  std::vector<std::vector<double>> impostor(n);
+  std::vector<double> out(members.size() * n, std::numeric_limits<double>::quiet_NaN());
   // Chunks of about 2,000 pairs: one OpenCL launch each, and a progress step.
   const std::size_t chunk = std::max<std::size_t>(1, 2000 / std::max<std::size_t>(n, 1));
   if (progress) progress(0, members.size());
@@ -57,15 +59,35 @@ std::vector<CohortStats> cohort_statistics(
     if (!pairs.empty()) {
       const std::vector<MatchResult> results = matcher.match_batch(probes, pairs, icp);
       for (std::size_t k = 0; k < pairs.size(); ++k) {
-        impostor[pairs[k].item].push_back(results[k].score);
+        out[(first + pairs[k].probe) * n + pairs[k].item] = results[k].score;
       }
     }
     if (progress) progress(last, members.size());
   }
-  std::vector<CohortStats> out;
-  out.reserve(n);
-  for (const std::vector<double>& scores : impostor) out.push_back(cohort_stats(scores));
   return out;
+}
+
+std::vector<CohortStats> cohort_statistics(const std::vector<double>& scores, std::size_t members,
+                                           std::size_t items) {
+  std::vector<CohortStats> out;
+  out.reserve(items);
+  std::vector<double> column;
+  for (std::size_t i = 0; i < items; ++i) {
+    column.clear();
+    for (std::size_t m = 0; m < members; ++m) {
+      if (!std::isnan(scores[m * items + i])) column.push_back(scores[m * items + i]);
+    }
+    out.push_back(cohort_stats(column));
+  }
+  return out;
+}
+
+std::vector<CohortStats> cohort_statistics(
+    const Matcher& matcher, const std::vector<std::string>& item_subjects,
+    const std::vector<CohortMember>& members, const IcpSettings& icp,
+    const std::function<void(std::size_t, std::size_t)>& progress) {
+  return cohort_statistics(cohort_scores(matcher, item_subjects, members, icp, progress),
+                           members.size(), item_subjects.size());
 }
 
 CohortBuild build_cohort(GalleryStore& store, const CohortSettings& settings,
@@ -89,8 +111,9 @@ CohortBuild build_cohort(GalleryStore& store, const CohortSettings& settings,
   for (const GalleryStore::Loaded& l : loaded) items.push_back({&l.tmpl, nullptr});
   std::unique_ptr<Matcher> matcher = make_matcher(settings.matcher, settings.options);
   matcher->prepare(items);
-  const std::vector<CohortStats> stats =
-      cohort_statistics(*matcher, subjects, members, settings.icp, progress);
+  const std::vector<double> scores =
+      cohort_scores(*matcher, subjects, members, settings.icp, progress);
+  const std::vector<CohortStats> stats = cohort_statistics(scores, members.size(), subjects.size());
   std::vector<std::pair<std::int64_t, CohortStats>> norms;
   for (std::size_t i = 0; i < loaded.size(); ++i) {
     norms.emplace_back(loaded[i].row.id, stats[i]);
@@ -98,6 +121,14 @@ CohortBuild build_cohort(GalleryStore& store, const CohortSettings& settings,
   }
   out.scale = cohort_scale(stats);
   store.set_cohort(members, norms, out.scale, matcher->name());
+  // The thresholds from the same matches, normalised as identification will normalise them
+  // (a template with too few impostors keeps its raw score there too).
+  std::vector<std::string> member_subjects;
+  for (const CohortMember& m : members) member_subjects.push_back(m.subject);
+  out.calibration = calibrate_thresholds(scores, member_subjects, subjects, stats, out.scale,
+                                         settings.norm, settings.targets);
+  out.calibration.matcher = matcher->name();
+  store.set_calibration(out.calibration);
   out.members = members.size();
   out.templates = loaded.size();
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "enroll/calibrate.hpp"
 #include "identify/score_norm.hpp"
 #include "match/matcher.hpp"
 #include "mpuface/scan.hpp"
@@ -25,6 +26,7 @@ struct CohortSettings {
   MatcherOptions options;
   IcpSettings icp;  // as identification matches (IdentifySettings::icp)
   ScoreNormSettings norm;
+  CalibrationTargets targets;  // the decision thresholds measured on the same matches
 };
 
 // A member's probe from its enrolled scan: the registered scan (canonical frame) cut to the
@@ -38,9 +40,19 @@ std::vector<CohortMember> cohort_members(const std::vector<std::string>& subject
                                          const std::function<Scan(std::size_t)>& registered,
                                          std::size_t max_subjects, float spacing_mm);
 
-// The statistics of each item of `matcher` (prepared on items with these subjects) against the
-// members whose subject differs from the item's. `progress(done, total)` after each chunk of
-// members.
+// The raw scores of every member against every item of `matcher` (prepared on items with these
+// subjects) whose subject differs from the member's: members x items, row-major, NaN for the
+// genuine pairs (not matched). `progress(done, total)` after each chunk of members.
+std::vector<double> cohort_scores(
+    const Matcher& matcher, const std::vector<std::string>& item_subjects,
+    const std::vector<CohortMember>& members, const IcpSettings& icp,
+    const std::function<void(std::size_t, std::size_t)>& progress = {});
+// Each item's statistics over its column of those scores (NaNs left out).
+std::vector<CohortStats> cohort_statistics(const std::vector<double>& scores, std::size_t members,
+                                           std::size_t items);
+
+// The statistics of each item against the members whose subject differs from the item's
+// (cohort_scores, then cohort_statistics).
 std::vector<CohortStats> cohort_statistics(
     const Matcher& matcher, const std::vector<std::string>& item_subjects,
     const std::vector<CohortMember>& members, const IcpSettings& icp,
@@ -49,11 +61,13 @@ std::vector<CohortStats> cohort_statistics(
 struct CohortBuild {
   std::size_t members = 0, templates = 0, pairs = 0;
   CohortScale scale;
+  GalleryCalibration calibration;  // stored beside the cohort (calibrate.hpp)
   double seconds = 0;
 };
 
 // Replaces the store's cohort: members from the registered scans, statistics for every template,
-// the scale; one transaction at the end. A gallery with fewer than two subjects gets none.
+// the scale; one transaction at the end. Then the decision thresholds measured on the same
+// matches (calibrate.hpp). A gallery with fewer than two subjects gets neither.
 CohortBuild build_cohort(GalleryStore& store, const CohortSettings& settings,
                          const std::function<void(std::size_t, std::size_t)>& progress = {});
 

@@ -1,9 +1,6 @@
 // The score normalisation's cohort in the gallery (schema 4, gallery_schema.hpp): the member
 // probes, each template's statistics and the cohort's scale. A gallery of an older schema has
 // none; the first write migrates it.
-#include <charconv>
-#include <system_error>
-
 #include "mpuface/error.hpp"
 #include "mpuface/scan_io.hpp"
 #include "store/gallery_schema.hpp"
@@ -18,31 +15,15 @@ bool has_cohort_tables(const sqlite::Database& db) {
   return gallery_schema::version(db) >= 4;
 }
 
-// A stored real: "" (absent) reads as 0; anything else that is not a number is damage.
-double meta_real(const sqlite::Database& db, const std::string& key) {
-  const std::string text = gallery_schema::meta_value(db, key);
-  if (text.empty()) return 0;
-  double v = 0;
-  const auto r = std::from_chars(text.data(), text.data() + text.size(), v);
-  if (r.ec != std::errc() || r.ptr != text.data() + text.size()) {
-    throw Error(ErrorKind::kParse,
-                db.file() + ": meta '" + key + "' is not a number ('" + text + "')");
-  }
-  return v;
-}
-
-std::string real_text(double v) {
-  char buffer[64];
-  const auto r = std::to_chars(buffer, buffer + sizeof buffer, v);  // shortest round trip
-  return std::string(buffer, r.ptr);
-}
+using gallery_schema::meta_real;
+using gallery_schema::real_text;
 
 void delete_cohort(const sqlite::Database& db) {
   db.exec("DELETE FROM cohort");
   db.exec("DELETE FROM template_norms");
   db.exec(
       "DELETE FROM meta WHERE key IN ('cohort_scale_mean', 'cohort_scale_sd', "
-      "'cohort_matcher')");
+      "'cohort_matcher') OR key LIKE 'calibration_%'");  // thresholds measured on it
 }
 
 }  // namespace

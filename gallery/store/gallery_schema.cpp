@@ -75,6 +75,24 @@ void set_meta_value(const sqlite::Database& db, const std::string& key, const st
       .run();
 }
 
+double meta_real(const sqlite::Database& db, const std::string& key) {
+  const std::string text = meta_value(db, key);
+  if (text.empty()) return 0;
+  double v = 0;
+  const auto r = std::from_chars(text.data(), text.data() + text.size(), v);
+  if (r.ec != std::errc() || r.ptr != text.data() + text.size()) {
+    throw Error(ErrorKind::kParse,
+                db.file() + ": meta '" + key + "' is not a number ('" + text + "')");
+  }
+  return v;
+}
+
+std::string real_text(double v) {
+  char buffer[64];
+  const auto r = std::to_chars(buffer, buffer + sizeof buffer, v);  // shortest round trip
+  return std::string(buffer, r.ptr);
+}
+
 int version(const sqlite::Database& db) {
   const std::string& file = db.file();
   const std::string text = meta_value(db, "schema_version");

@@ -31,6 +31,10 @@ int version(const sqlite::Database& db);
 // A `meta` row's value ("" when absent), and writing one (inside the caller's transaction).
 std::string meta_value(const sqlite::Database& db, const std::string& key);
 void set_meta_value(const sqlite::Database& db, const std::string& key, const std::string& value);
+// A stored real: "" (absent) reads as 0; anything else that is not a number is damage
+// (Error(kParse) naming the file and the key). real_text: the shortest text that reads back.
+double meta_real(const sqlite::Database& db, const std::string& key);
+std::string real_text(double v);
 
 // Brings the schema to kGallerySchemaVersion; nothing when it is there. Runs inside the caller's
 // write transaction (BEGIN IMMEDIATE), so that concurrent writers migrate once.

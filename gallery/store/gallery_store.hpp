@@ -54,6 +54,18 @@ struct CohortInfo {
   std::string matcher;
 };
 
+// Decision thresholds measured on the cohort (enroll/calibrate.hpp): every member's probe
+// against the templates of the other subjects, as a non-mated search and as impostor pairs.
+struct GalleryCalibration {
+  double verify_threshold = 0;    // raw score: at most target_fmr of the impostor pairs reach it
+  double identify_threshold = 0;  // normalised score: at most target_fpir of the searches have a
+                                  // top candidate reaching it
+  double target_fmr = 0, target_fpir = 0;
+  std::size_t impostor_pairs = 0, searches = 0;
+  std::size_t templates = 0;  // the gallery's size when calibrated (a larger one needs a rerun)
+  std::string matcher;        // the cohort's
+};
+
 struct CheckReport {
   std::size_t templates = 0, scans = 0;
   std::vector<std::string> problems;  // one line each: "template 12 (cara3): checksum mismatch"
@@ -101,6 +113,9 @@ class GalleryStore {
   void clear_cohort();                            // members, statistics and scale
   std::vector<CohortMember> load_cohort() const;  // in subject id order; empty before schema 4
   CohortInfo cohort_info() const;
+  // The thresholds (gallery_calibration.cpp): stored in `meta`, removed with the cohort.
+  void set_calibration(const GalleryCalibration& c);
+  std::optional<GalleryCalibration> calibration() const;  // nullopt: not calibrated
   // Template id -> statistics; empty before schema 4.
   std::vector<std::pair<std::int64_t, CohortStats>> template_norms() const;
 

@@ -261,7 +261,7 @@ void add_gallery_command(CLI::App& app, const GlobalOptions& global, Handler& ha
   exp->add_flag("--valid-only", options->valid_only, "Leave out voxels without input samples");
   exp->callback([&handler, options] { handler = [options] { return run_export(*options); }; });
 
-  add_gallery_cohort_command(cmd, global, handler);
+  add_gallery_cohort_command(cmd, "cohort", global, handler);
 }
 
 }  // namespace mpuface::cli

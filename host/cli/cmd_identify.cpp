@@ -2,10 +2,14 @@
 // the probe prepared like a gallery scan (canonical frame, upper face, 2 mm resampling) and
 // matched against every template in one batch (host/identify/identify.hpp), ranked by the score
 // normalised against the gallery's cohort where it has one (`mpuface gallery cohort`).
+#include <cmath>
 #include <cstdio>
+#include <optional>
 #include <set>
 
 #include "cli/match_cli.hpp"
+#include "core/format.hpp"
+#include "mpuface/defaults.hpp"
 #include "mpuface/error.hpp"
 
 namespace mpuface::cli {
@@ -25,7 +29,24 @@ struct IdentifyRun {
   std::size_t subjects = 0;
   double load_ms = 0, prepare_ms = 0, match_ms = 0, ms = 0, total_ms = 0, per_s = 0;
   bool normalised = false;  // ranked by the cohort-normalised score
+  // The open-set decision: the top candidate names a mate when its normalised score reaches the
+  // threshold, the gallery's calibrated one (`mpuface calibrate`) or the uncalibrated default.
+  std::optional<GalleryCalibration> calibration;
+  double threshold = kDefaultVerifyThreshold;
+  bool mate_found = false;
 };
+
+nlohmann::json decision_json(const IdentifyRun& run) {
+  const std::optional<GalleryCalibration>& c = run.calibration;
+  return {{"mate_found", run.mate_found},
+          {"subject", run.mate_found ? nlohmann::json(run.candidates.front().subject)
+                                     : nlohmann::json(nullptr)},
+          {"threshold",
+           std::isfinite(run.threshold) ? nlohmann::json(run.threshold) : nlohmann::json(nullptr)},
+          {"calibrated", c.has_value()},
+          {"target_fpir", c ? nlohmann::json(c->target_fpir) : nlohmann::json(nullptr)},
+          {"calibrated_templates", c ? nlohmann::json(c->templates) : nlohmann::json(nullptr)}};
+}
 
 void print_identify_json(const IdentifyOptions& o, const IdentifyRun& run, const CliProbe& probe,
                          const Matcher& matcher, const IcpSettings& icp, std::size_t templates) {
@@ -56,7 +77,8 @@ void print_identify_json(const IdentifyOptions& o, const IdentifyRun& run, const
                         {"gallery", o.gallery},
                         {"templates", templates},
                         {"subjects", run.subjects},
-                        {"normalised", run.normalised}};
+                        {"normalised", run.normalised},
+                        {"decision", decision_json(run)}};
   for (const Candidate& c : run.candidates) {
     out["candidates"].push_back({{"rank", c.rank},
                                  {"subject", c.subject},
@@ -92,6 +114,18 @@ void print_identify_table(const IdentifyOptions& o, const IdentifyRun& run, cons
     if (run.normalised) {
       std::printf("ranked by the normalised score (Z-norm against the gallery's cohort)\n");
     }
+    const std::string rule = run.calibration
+                                 ? format("calibrated for FPIR %g on %zu templates",
+                                          run.calibration->target_fpir, run.calibration->templates)
+                                 : std::string("uncalibrated default; run `mpuface calibrate`");
+    if (run.mate_found) {
+      std::printf("decision: mate found, %s (normalised score %.4f >= %.4f, %s)\n",
+                  run.candidates.front().subject.c_str(), run.candidates.front().normalised_score,
+                  run.threshold, rule.c_str());
+    } else {
+      std::printf("decision: no mate in the gallery (top normalised score %.4f < %.4f, %s)\n",
+                  run.candidates.front().normalised_score, run.threshold, rule.c_str());
+    }
   }
   std::printf(
       "matcher %s: %zu matches in %.1f ms (%.0f matches/s, prepare %.0f ms); identification %.0f "
@@ -126,12 +160,17 @@ int run_identify(const IdentifyOptions& o, const GlobalOptions& global) {
   run.total_ms = ms_since(t_total);
   run.per_s = run.match_ms > 0 ? 1000.0 * static_cast<double>(gallery.size()) / run.match_ms : 0;
   run.subjects = std::set<std::string>(gallery.subjects.begin(), gallery.subjects.end()).size();
+  run.calibration = gallery_calibration(o.gallery, matcher->name());
+  if (run.calibration) run.threshold = run.calibration->identify_threshold;
+  run.mate_found = !run.candidates.empty() &&
+                   std::isfinite(run.candidates.front().normalised_score) &&
+                   run.candidates.front().normalised_score >= run.threshold;
   if (o.match.json) {
     print_identify_json(o, run, probe, *matcher, icp, gallery.size());
   } else {
     print_identify_table(o, run, probe, *matcher, gallery.size());
   }
-  return 0;
+  return run.mate_found ? 0 : kExitNoMate;
 }
 
 }  // namespace
@@ -145,7 +184,11 @@ void add_identify_command(CLI::App& app, const GlobalOptions& global, Handler& h
       "Times: \"ms\" (JSON) is the identification after the gallery is loaded: reading and "
       "preparing the probe, preparing the matcher (kd-trees, device upload) and matching; "
       "\"match_ms\" is the matching alone, \"probe_ms\", \"prepare_ms\" and \"load_ms\" (gallery) "
-      "the other parts.");
+      "the other parts.\n"
+      "Decision: the top candidate names a mate when its normalised score reaches the gallery's "
+      "calibrated threshold (`mpuface calibrate`, for a target FPIR at the gallery's size then) "
+      "or, uncalibrated, the default 0.80. Exit status: 0 mate found, 11 no mate (errors keep "
+      "their codes).");
   auto o = std::make_shared<IdentifyOptions>();
   cmd->add_option("--gallery", o->gallery, "Gallery database")->required();
   cmd->add_option("SCAN", o->scan, "Probe scan file")->required();

@@ -2,8 +2,10 @@
 // 1:1, the probe against the claimed subject's templates only; accepted when the best score
 // reaches the threshold. Exit 0 accepted, kExitRejected (10) rejected.
 #include <cstdio>
+#include <optional>
 
 #include "cli/match_cli.hpp"
+#include "core/format.hpp"
 #include "mpuface/error.hpp"
 
 namespace mpuface::cli {
@@ -13,6 +15,7 @@ namespace {
 struct VerifyOptions {
   std::string gallery, subject, scan;
   double threshold = kDefaultVerifyThreshold;
+  bool threshold_given = false;  // --threshold on the command line: it wins over a calibration
   MatchCliOptions match;
 };
 
@@ -30,9 +33,14 @@ int run_verify(const VerifyOptions& o, const GlobalOptions& global) {
   Clock::time_point t0 = Clock::now();
   matcher->prepare(gallery.items());
   const double prepare_ms = ms_since(t0);
+  // The threshold: --threshold, else the gallery's calibrated one (`mpuface calibrate`), else
+  // the default.
+  const std::optional<GalleryCalibration> calibration =
+      o.threshold_given ? std::nullopt : gallery_calibration(o.gallery, matcher->name());
+  const double threshold = calibration ? calibration->verify_threshold : o.threshold;
   t0 = Clock::now();
   const Verification v =
-      verify(*matcher, gallery, probe.prepared.frames(), o.subject, o.threshold, icp);
+      verify(*matcher, gallery, probe.prepared.frames(), o.subject, threshold, icp);
   const double match_ms = ms_since(t0);
   const double ms = ms_since(t_ident);
   const MatchResult& r = v.best.result;
@@ -42,6 +50,7 @@ int run_verify(const VerifyOptions& o, const GlobalOptions& global) {
                                 {"score", r.score},
                                 {"normalised_score", v.best.normalised_score},
                                 {"threshold", v.threshold},
+                                {"calibrated", calibration.has_value()},
                                 {"template_id", v.best.template_id},
                                 {"templates", templates},
                                 {"frames", probe.prepared.frames().size()},
@@ -64,9 +73,10 @@ int run_verify(const VerifyOptions& o, const GlobalOptions& global) {
                                 {"match_ms", match_ms}};
     std::printf("%s\n", out.dump(2).c_str());
   } else {
-    std::printf("%s as '%s': %s (score %.4f %s threshold %.4f)\n", o.scan.c_str(),
-                o.subject.c_str(), v.accepted ? "ACCEPTED" : "REJECTED", r.score,
-                v.accepted ? ">=" : "<", v.threshold);
+    std::printf(
+        "%s as '%s': %s (score %.4f %s threshold %.4f%s)\n", o.scan.c_str(), o.subject.c_str(),
+        v.accepted ? "ACCEPTED" : "REJECTED", r.score, v.accepted ? ">=" : "<", v.threshold,
+        calibration ? format(", calibrated for FMR %g", calibration->target_fmr).c_str() : "");
     std::printf(
         "best of %zu template(s): template %lld, mse %.4f mm^2, inliers %.3f, %d iterations%s\n",
         templates, static_cast<long long>(v.best.template_id), r.mse_mm2, r.inlier_fraction,
@@ -88,7 +98,8 @@ void add_verify_command(CLI::App& app, const GlobalOptions& global, Handler& han
                 "540 impostor pairs passes it (max 0.765) and 6 of 60 genuine pairs fail (median "
                 "0.92; 3 are landmark failures scoring ~0.1 against every template); on seed 11 no "
                 "impostor passes (max 0.734) and every well-registered genuine pair scores >= "
-                "0.78",
+                "0.78. Without it the gallery's calibrated threshold applies where it has one "
+                "(`mpuface calibrate`)",
                 kDefaultVerifyThreshold);
   auto* cmd = app.add_subcommand(
       "verify",
@@ -99,12 +110,14 @@ void add_verify_command(CLI::App& app, const GlobalOptions& global, Handler& han
   cmd->add_option("--gallery", o->gallery, "Gallery database")->required();
   cmd->add_option("--subject", o->subject, "The claimed subject")->required();
   cmd->add_option("SCAN", o->scan, "Probe scan file")->required();
-  cmd->add_option("--threshold", o->threshold, threshold_help)
-      ->check(CLI::Range(0.0, 1.0))
-      ->capture_default_str();
+  CLI::Option* threshold = cmd->add_option("--threshold", o->threshold, threshold_help)
+                               ->check(CLI::Range(0.0, 1.0))
+                               ->capture_default_str();
   add_match_cli_options(cmd, o->match);
-  cmd->callback(
-      [&global, &handler, o] { handler = [&global, o] { return run_verify(*o, global); }; });
+  cmd->callback([&global, &handler, o, threshold] {
+    o->threshold_given = threshold->count() > 0;
+    handler = [&global, o] { return run_verify(*o, global); };
+  });
 }
 
 }  // namespace mpuface::cli

@@ -26,7 +26,9 @@ void add_demo_command(CLI::App& app, const GlobalOptions& global, Handler& handl
 void add_enroll_command(CLI::App& app, const GlobalOptions& global, Handler& handler);
 void add_gallery_command(CLI::App& app, const GlobalOptions& global, Handler& handler);
 // `gallery cohort`, a subcommand of `gallery` (cmd_gallery_cohort.cpp).
-void add_gallery_cohort_command(CLI::App* gallery, const GlobalOptions& global, Handler& handler);
+// Registered twice: `gallery cohort` and the top-level `calibrate`.
+void add_gallery_cohort_command(CLI::App* parent, const std::string& name,
+                                const GlobalOptions& global, Handler& handler);
 void add_landmarks_command(CLI::App& app, const GlobalOptions& global, Handler& handler);
 void add_identify_command(CLI::App& app, const GlobalOptions& global, Handler& handler);
 void add_verify_command(CLI::App& app, const GlobalOptions& global, Handler& handler);

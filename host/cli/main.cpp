@@ -64,6 +64,7 @@ int main(int argc, char** argv) {
   cli::add_demo_command(app, global, handler);
   cli::add_enroll_command(app, global, handler);
   cli::add_gallery_command(app, global, handler);
+  cli::add_gallery_cohort_command(&app, "calibrate", global, handler);
   cli::add_landmarks_command(app, global, handler);
   cli::add_identify_command(app, global, handler);
   cli::add_verify_command(app, global, handler);

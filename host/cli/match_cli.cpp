@@ -78,6 +78,13 @@ LoadedGallery open_gallery(const std::string& path, const std::string& matcher) 
   return load_gallery(store, matcher_needs_scans(matcher));
 }
 
+std::optional<GalleryCalibration> gallery_calibration(const std::string& path,
+                                                      const std::string& matcher) {
+  std::optional<GalleryCalibration> c = GalleryStore::open(path, false).calibration();
+  if (c && !norms_apply(matcher, c->matcher)) return std::nullopt;
+  return c;
+}
+
 nlohmann::json pose_json(const Eigen::Isometry3d& pose) {
   const Eigen::Matrix4d m = pose.matrix();
   nlohmann::json rows = nlohmann::json::array();

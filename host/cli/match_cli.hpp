@@ -6,6 +6,7 @@
 #include <chrono>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -17,12 +18,16 @@
 #include "identify/identify.hpp"
 #include "identify/score_norm.hpp"
 #include "service/quality_json.hpp"
+#include "store/gallery_store.hpp"
 
 namespace mpuface::cli {
 
 // Exit status of `mpuface verify` for a probe that was matched and rejected: a result, not an
 // error, so it lies outside the error codes of mpuface::exit_code (2-6, 70) and CLI11's (1xx).
 inline constexpr int kExitRejected = 10;
+// Exit status of `mpuface identify` when its top candidate does not reach the decision
+// threshold: nobody in the gallery is named (open-set identification).
+inline constexpr int kExitNoMate = 11;
 
 using Clock = std::chrono::steady_clock;
 
@@ -61,6 +66,12 @@ inline nlohmann::json quality_json(const CliProbe& probe) {
 // The gallery for a matcher: templates, and the registered scans when the matcher needs them.
 // Error(kIo) for a missing file, Error(kUsage) for a file that is not a gallery (GalleryStore).
 LoadedGallery open_gallery(const std::string& path, const std::string& matcher);
+
+// The gallery's calibrated decision thresholds (`mpuface calibrate`) where they were measured
+// with `matcher`'s family (the adaptive matcher and its CPU oracle are one); else nullopt, and
+// the uncalibrated default applies (kDefaultVerifyThreshold, for both decisions).
+std::optional<GalleryCalibration> gallery_calibration(const std::string& path,
+                                                      const std::string& matcher);
 
 // pose: the 4x4 matrix row by row.
 nlohmann::json pose_json(const Eigen::Isometry3d& pose);

@@ -6,13 +6,12 @@
 #include <limits>
 #include <string>
 
+#include "identify/decision_threshold.hpp"
 #include "mpuface/error.hpp"
 
 namespace mpuface::eval {
 
 namespace {
-
-constexpr double kInf = std::numeric_limits<double>::infinity();
 
 void check(const std::vector<std::size_t>& rows, std::size_t n, const char* what) {
   for (const std::size_t r : rows) {
@@ -49,12 +48,11 @@ OpenSet open_set(const std::vector<ProbeRank>& ranks, const std::vector<std::siz
   }
   out.fnir_rank1 = 1.0 - share(rank1, out.mated);
   out.fnir_rank10 = 1.0 - share(rank10, out.mated);
-  // The non-mated top scores, highest first.
+  // The non-mated top scores.
   std::vector<double> top;
   for (const std::size_t r : non_mated) {
     if (std::isfinite(top_score(ranks[r]))) top.push_back(top_score(ranks[r]));
   }
-  std::sort(top.begin(), top.end(), std::greater<>());
   for (const double target : target_fpir) {
     if (!(target > 0 && target < 1)) {
       throw Error(ErrorKind::kUsage, "open_set: a target FPIR must lie in (0, 1)");
@@ -62,10 +60,7 @@ OpenSet open_set(const std::vector<ProbeRank>& ranks, const std::vector<std::siz
     OpenSetPoint p;
     p.target_fpir = target;
     p.resolved = static_cast<double>(out.non_mated) * target >= 3.0;
-    // At most `allowed` non-mated searches may reach the threshold: it lies just above the
-    // (allowed + 1)-th highest top score (ties above it count too, so fewer may reach it).
-    const auto allowed = static_cast<std::size_t>(std::floor(target * out.non_mated + 1e-9));
-    p.threshold = allowed < top.size() ? std::nextafter(top[allowed], kInf) : -kInf;
+    p.threshold = threshold_for_rate(top, out.non_mated, target);
     std::size_t false_positives = 0;
     for (const double s : top) false_positives += s >= p.threshold ? 1 : 0;
     p.fpir = share(false_positives, out.non_mated);

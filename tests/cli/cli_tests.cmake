@@ -303,6 +303,12 @@ mpuface_identify_test(identify_top_k 0 "\n +1 +cara3 +0\\.[0-9]+ "
 mpuface_identify_test(identify_json 0
     "\"candidates\": .\n +{[^}]*\"inlier_fraction\": ${MPUFACE_IDN_NUM},[^}]*\"mse\": ${MPUFACE_IDN_NUM},[^}]*\"rank\": 1,[^}]*\"score\": ${MPUFACE_IDN_NUM},[^}]*\"subject\": \"cara1\"[^}]*}.*\"rank\": 3,.*\"matcher\": \"adaptive\",.*\"ms\": ${MPUFACE_IDN_NUM},"
     ARGS identify --gallery ${MPUFACE_IDN_DB} ${MPUFACE_IDN}/cara1_frontal2.ply --json)
+# The open-set decision of an uncalibrated gallery: the default threshold, said so.
+mpuface_identify_test(identify_decision_uncalibrated 0
+    "\"decision\": {\n *\"calibrated\": false,\n *\"calibrated_templates\": null,\n *\"mate_found\": true,\n *\"subject\": \"cara1\",\n *\"target_fpir\": null,\n *\"threshold\": 0.8\n"
+    ARGS identify --gallery ${MPUFACE_IDN_DB} ${MPUFACE_IDN}/cara1_frontal2.ply --json)
+mpuface_identify_test(identify_decision_table 0 "decision: mate found, cara1 .*uncalibrated default"
+    ARGS identify --gallery ${MPUFACE_IDN_DB} ${MPUFACE_IDN}/cara1_frontal2.ply)
 mpuface_identify_test(identify_cpu_probe_normals 0
     "\"rank\": 1,[^}]*\"subject\": \"cara1\".*\"matcher\": \"adaptive-cpu\",.*\"normal\": \"probe\""
     ARGS identify --gallery ${MPUFACE_IDN_DB} ${MPUFACE_IDN}/cara1_sonrisa.ply --json
@@ -417,6 +423,24 @@ mpuface_cli_test(gallery_cohort_small 0
     ARGS gallery cohort --gallery ${MPUFACE_COHORT_DB})
 mpuface_cli_test(gallery_cohort_identify 0 "rank +subject +score +normalised"
     ARGS identify --gallery ${MPUFACE_COHORT_DB} ${MPUFACE_IDN}/cara1_frontal2.ply)
+# The cohort calibrated the decisions: verify takes its threshold unless --threshold is given,
+# identify says its decision is calibrated; `calibrate` is the same command at the top level.
+mpuface_cli_test(calibrate_verify 0 "\"calibrated\": true,.*\"threshold\": 0\\.[0-9]+"
+    ARGS verify --gallery ${MPUFACE_COHORT_DB} --subject cara1 ${MPUFACE_IDN}/cara1_frontal2.ply --json)
+mpuface_cli_test(calibrate_verify_given 0 "\"calibrated\": false,.*\"threshold\": 0\\.5,"
+    ARGS verify --gallery ${MPUFACE_COHORT_DB} --subject cara1 ${MPUFACE_IDN}/cara1_frontal2.ply
+         --threshold 0.5 --json)
+mpuface_cli_test(calibrate_identify 0
+    "\"decision\": {\n *\"calibrated\": true,\n *\"calibrated_templates\": 3,\n *\"mate_found\": true,\n *\"subject\": \"cara1\",\n *\"target_fpir\": 0\\.01,"
+    ARGS identify --gallery ${MPUFACE_COHORT_DB} ${MPUFACE_IDN}/cara1_frontal2.ply --json)
+mpuface_cli_test(calibrate_command 0
+    "calibrated: verify accepts at score >= 0\\.[0-9]+ \\(FMR <= 0\\.0001 over 6 impostor pairs\\); identify names a mate at normalised score >= 0\\.[0-9]+ \\(FPIR <= 0\\.05 over 3 searches"
+    ARGS calibrate --gallery ${MPUFACE_COHORT_DB} --target-fmr 0.0001 --target-fpir 0.05)
+set_tests_properties(cli.calibrate_verify cli.calibrate_verify_given cli.calibrate_identify
+                     cli.calibrate_command PROPERTIES FIXTURES_REQUIRED cohort_gallery
+                     DEPENDS cli.gallery_cohort_identify)
+set_tests_properties(cli.calibrate_command PROPERTIES
+                     DEPENDS "cli.calibrate_verify;cli.calibrate_verify_given;cli.calibrate_identify")
 mpuface_schema_test(schema_gallery_cohort_clear cli-gallery-cohort 0
     gallery cohort --gallery ${MPUFACE_COHORT_DB} --clear --json)
 mpuface_cli_test(gallery_cohort_missing 3 "nowhere.db: no such gallery"
@@ -425,7 +449,7 @@ set_tests_properties(cli.schema_gallery_cohort cli.gallery_cohort_small cli.gall
                      cli.schema_gallery_cohort_clear PROPERTIES FIXTURES_REQUIRED cohort_gallery)
 set_tests_properties(cli.gallery_cohort_small PROPERTIES DEPENDS cli.schema_gallery_cohort)
 set_tests_properties(cli.gallery_cohort_identify PROPERTIES DEPENDS cli.gallery_cohort_small)
-set_tests_properties(cli.schema_gallery_cohort_clear PROPERTIES DEPENDS cli.gallery_cohort_identify)
+set_tests_properties(cli.schema_gallery_cohort_clear PROPERTIES DEPENDS cli.calibrate_command)
 set(MPUFACE_IDN_TESTS ${MPUFACE_IDN_TESTS} cli.schema_identify cli.schema_verify cli.schema_match
                       cli.schema_error_no_landmarks cli.schema_error_missing_file
                       cli.schema_landmarks cli.schema_landmarks_eval cli.schema_enroll
@@ -457,16 +481,17 @@ mpuface_identify_test(verify_unknown_subject 2 "g.db: no subject 'nobody'"
     ARGS verify --gallery ${MPUFACE_IDN_DB} --subject nobody ${MPUFACE_IDN}/cara1_frontal2.ply)
 mpuface_identify_test(match_not_a_face 4 "quad.obj: too few points for a face scan"
     ARGS match ${MPUFACE_IDN}/cara1_frontal2.ply ${CMAKE_SOURCE_DIR}/tests/fuzz/corpus/obj/quad.obj)
-# An empty gallery (the rejected enrollment still creates it): no candidates, not an error.
+# An empty gallery (the rejected enrollment still creates it): no candidates, not an error, and
+# no mate (exit 11).
 mpuface_cli_test(identify_empty_setup 4 "enrolled 0 of 1 scans"
                  ARGS enroll --gallery ${MPUFACE_IDN}/empty.db --subject x
                       ${CMAKE_SOURCE_DIR}/tests/fuzz/corpus/obj/quad.obj)
 set_tests_properties(cli.identify_empty_setup PROPERTIES FIXTURES_REQUIRED identify_synth
                                                          FIXTURES_SETUP identify_empty)
-mpuface_cli_test(identify_empty_gallery 0
+mpuface_cli_test(identify_empty_gallery 11
                  "0 templates of 0 subjects.*no candidates: the gallery is empty"
                  ARGS identify --gallery ${MPUFACE_IDN}/empty.db ${MPUFACE_IDN}/cara1_frontal2.ply)
-mpuface_cli_test(identify_empty_gallery_json 0 "\"candidates\": .],"
+mpuface_cli_test(identify_empty_gallery_json 11 "\"candidates\": .],.*\"mate_found\": false"
                  ARGS identify --gallery ${MPUFACE_IDN}/empty.db ${MPUFACE_IDN}/cara1_frontal2.ply
                       --json)
 set_tests_properties(cli.identify_empty_gallery cli.identify_empty_gallery_json

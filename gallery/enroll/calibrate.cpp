@@ -1,0 +1,51 @@
+#include "enroll/calibrate.hpp"
+
+#include <cmath>
+#include <limits>
+
+#include "identify/decision_threshold.hpp"
+#include "mpuface/error.hpp"
+
+namespace mpuface {
+
+GalleryCalibration calibrate_thresholds(const std::vector<double>& raw,
+                                        const std::vector<std::string>& member_subjects,
+                                        const std::vector<std::string>& item_subjects,
+                                        const std::vector<CohortStats>& norms,
+                                        const CohortScale& scale, const ScoreNormSettings& norm,
+                                        const CalibrationTargets& targets) {
+  const std::size_t members = member_subjects.size(), items = item_subjects.size();
+  if (raw.size() != members * items || (!norms.empty() && norms.size() != items)) {
+    throw Error(ErrorKind::kUsage, "calibrate: " + std::to_string(raw.size()) + " scores for " +
+                                       std::to_string(members) + " members x " +
+                                       std::to_string(items) + " templates");
+  }
+  for (const double t : {targets.fmr, targets.fpir}) {
+    if (!(t > 0 && t < 1)) throw Error(ErrorKind::kUsage, "calibrate: a target must lie in (0, 1)");
+  }
+  const bool normalised = !norms.empty() && scale.valid() && norm.enabled;
+  std::vector<double> impostor, top;
+  for (std::size_t m = 0; m < members; ++m) {
+    double best = std::numeric_limits<double>::quiet_NaN();
+    for (std::size_t i = 0; i < items; ++i) {
+      if (item_subjects[i] == member_subjects[m]) continue;  // genuine: not an impostor pair
+      const double s = raw[m * items + i];
+      if (!std::isfinite(s)) continue;
+      impostor.push_back(s);
+      const double n = normalised ? normalise_score(s, norms[i], scale, norm) : s;
+      if (std::isnan(best) || n > best) best = n;
+    }
+    top.push_back(best);
+  }
+  GalleryCalibration c;
+  c.target_fmr = targets.fmr;
+  c.target_fpir = targets.fpir;
+  c.impostor_pairs = impostor.size();
+  c.searches = members;
+  c.templates = items;
+  c.verify_threshold = threshold_for_rate(impostor, impostor.size(), targets.fmr);
+  c.identify_threshold = threshold_for_rate(top, members, targets.fpir);
+  return c;
+}
+
+}  // namespace mpuface

@@ -1,0 +1,169 @@
+// The gallery's decision thresholds (gallery/enroll/calibrate.hpp): against a brute-force oracle
+// that tries every candidate threshold on random score matrices (ties, unmatched pairs, with and
+// without normalisation); stored in the gallery and read back (GalleryStore::calibration), gone
+// with the cohort; and, on built-in faces, the thresholds a cohort build stores equal those of
+// its members matched one by one.
+#include <cmath>
+#include <limits>
+#include <random>
+#include <set>
+
+#include <gtest/gtest.h>
+
+#include "enroll/calibrate.hpp"
+#include "enroll/cohort.hpp"
+#include "enrolled_face.hpp"
+#include "match/matchers.hpp"
+#include "mpuface/error.hpp"
+#include "test_util.hpp"
+
+namespace mpuface {
+namespace {
+
+using testing::enrolled_face;
+using testing::temp_dir;
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// The lowest threshold, among -inf and just above every value, that at most target x total of
+// `scores` reach.
+double oracle_threshold(const std::vector<double>& scores, std::size_t total, double target) {
+  std::set<double> candidates{-kInf};
+  for (const double s : scores) candidates.insert(std::nextafter(s, kInf));
+  for (const double t : candidates) {
+    std::size_t reach = 0;
+    for (const double s : scores) reach += s >= t ? 1 : 0;
+    if (double(reach) <= target * double(total) + 1e-9) return t;
+  }
+  return kInf;
+}
+
+TEST(Calibrate, ThresholdsMatchTheBruteForceOracle) {
+  std::mt19937 rng(2013);
+  std::uniform_int_distribution<int> grid(0, 30), skip(0, 9);
+  for (const std::size_t members : {2u, 5u, 40u}) {
+    for (const std::size_t per_subject : {1u, 2u}) {
+      for (const bool normalised : {false, true}) {
+        const std::size_t items = members * per_subject;
+        std::vector<std::string> member_subjects, item_subjects;
+        for (std::size_t m = 0; m < members; ++m)
+          member_subjects.push_back("s" + std::to_string(m));
+        for (std::size_t i = 0; i < items; ++i) {
+          item_subjects.push_back("s" + std::to_string(i / per_subject));
+        }
+        std::vector<double> raw(members * items);
+        for (double& v : raw) v = skip(rng) == 0 ? std::nan("") : grid(rng) / 30.0;
+        std::vector<CohortStats> norms;
+        CohortScale scale;
+        if (normalised) {
+          for (std::size_t i = 0; i < items; ++i) norms.push_back({0.2 + 0.01 * i, 0.1, 50});
+          scale = {0.25, 0.1};
+        }
+        const ScoreNormSettings norm;
+        const CalibrationTargets targets{0.05, 0.2};
+        const GalleryCalibration c =
+            calibrate_thresholds(raw, member_subjects, item_subjects, norms, scale, norm, targets);
+        std::vector<double> impostor, top;
+        for (std::size_t m = 0; m < members; ++m) {
+          double best = std::nan("");
+          for (std::size_t i = 0; i < items; ++i) {
+            const double s = raw[m * items + i];
+            if (item_subjects[i] == member_subjects[m] || std::isnan(s)) continue;
+            impostor.push_back(s);
+            const double n = normalised ? normalise_score(s, norms[i], scale, norm) : s;
+            if (std::isnan(best) || n > best) best = n;
+          }
+          if (!std::isnan(best)) top.push_back(best);
+        }
+        EXPECT_EQ(c.impostor_pairs, impostor.size());
+        EXPECT_EQ(c.searches, members);
+        EXPECT_EQ(c.templates, items);
+        EXPECT_EQ(c.verify_threshold, oracle_threshold(impostor, impostor.size(), targets.fmr))
+            << members << " members, " << per_subject << " a subject, normalised " << normalised;
+        EXPECT_EQ(c.identify_threshold, oracle_threshold(top, members, targets.fpir))
+            << members << " members, " << per_subject << " a subject, normalised " << normalised;
+      }
+    }
+  }
+}
+
+TEST(Calibrate, SizesAndTargetsAreChecked) {
+  const std::vector<std::string> two{"a", "b"};
+  EXPECT_THROW(calibrate_thresholds({0.1, 0.2, 0.3}, two, two, {}, {}, {}, {}), Error);
+  EXPECT_THROW(calibrate_thresholds({0.1, 0.2, 0.3, 0.4}, two, two, {{0, 1, 1}}, {}, {}, {}),
+               Error);
+  EXPECT_THROW(calibrate_thresholds({0.1, 0.2, 0.3, 0.4}, two, two, {}, {}, {}, {0.0, 0.01}),
+               Error);
+  EXPECT_THROW(calibrate_thresholds({0.1, 0.2, 0.3, 0.4}, two, two, {}, {}, {}, {0.01, 1.0}),
+               Error);
+}
+
+TEST(Calibrate, StoredAndReadBackAndGoneWithTheCohort) {
+  GalleryStore store = GalleryStore::open(temp_dir("calibrate_store") / "g.db", true);
+  EXPECT_FALSE(store.calibration().has_value());
+  GalleryCalibration c;
+  c.verify_threshold = 0.5791234567891234;
+  c.identify_threshold = -kInf;  // every score names a mate
+  c.target_fmr = 0.001;
+  c.target_fpir = 0.01;
+  c.impostor_pairs = 3660;
+  c.searches = 61;
+  c.templates = 61;
+  c.matcher = "adaptive";
+  store.set_calibration(c);
+  const std::optional<GalleryCalibration> back = store.calibration();
+  ASSERT_TRUE(back.has_value());
+  EXPECT_EQ(back->verify_threshold, c.verify_threshold);
+  EXPECT_EQ(back->identify_threshold, -kInf);
+  EXPECT_EQ(back->target_fmr, c.target_fmr);
+  EXPECT_EQ(back->target_fpir, c.target_fpir);
+  EXPECT_EQ(back->impostor_pairs, 3660u);
+  EXPECT_EQ(back->searches, 61u);
+  EXPECT_EQ(back->templates, 61u);
+  EXPECT_EQ(back->matcher, "adaptive");
+  store.clear_cohort();
+  EXPECT_FALSE(store.calibration().has_value());
+}
+
+TEST(Calibrate, ACohortBuildStoresTheThresholdsOfItsMatches) {
+  GalleryStore store = GalleryStore::open(temp_dir("calibrate_cohort") / "g.db", true);
+  for (int s = 1; s <= 3; ++s) {
+    const EnrollResult& r = enrolled_face(5, s, "frontal1");
+    store.enroll("cara" + std::to_string(s), r.tmpl, r.registered, r.quality);
+  }
+  CohortSettings settings;
+  settings.matcher = "adaptive-cpu";
+  settings.norm.min_members = 2;
+  settings.targets = {0.2, 0.4};
+  const CohortBuild b = build_cohort(store, settings);
+  const std::optional<GalleryCalibration> c = store.calibration();
+  ASSERT_TRUE(c.has_value());
+  EXPECT_EQ(c->matcher, "adaptive-cpu");
+  EXPECT_EQ(c->impostor_pairs, 6u);
+  EXPECT_EQ(c->searches, 3u);
+  EXPECT_EQ(c->templates, 3u);
+  EXPECT_EQ(c->verify_threshold, b.calibration.verify_threshold);
+  // The oracle: each member against each other subject's template, one match at a time.
+  const std::vector<GalleryStore::Loaded> loaded = store.load_templates();
+  const std::vector<CohortMember> members = store.load_cohort();
+  std::unique_ptr<Matcher> m = make_matcher("adaptive-cpu");
+  std::vector<GalleryItem> items;
+  for (const GalleryStore::Loaded& l : loaded) items.push_back({&l.tmpl, nullptr});
+  m->prepare(items);
+  std::vector<double> impostor;
+  for (const CohortMember& member : members) {
+    for (std::size_t t = 0; t < loaded.size(); ++t) {
+      if (member.subject == loaded[t].row.subject) continue;
+      impostor.push_back(
+          m->match(member.probe, t, Eigen::Isometry3d::Identity(), settings.icp).score);
+    }
+  }
+  EXPECT_EQ(c->verify_threshold, oracle_threshold(impostor, impostor.size(), 0.2));
+  // One impostor pair of six may pass at FMR 0.2: the threshold lies above the second highest.
+  std::sort(impostor.begin(), impostor.end(), std::greater<>());
+  EXPECT_GT(c->verify_threshold, impostor[1]);
+  EXPECT_LE(c->verify_threshold, impostor[0]);
+}
+
+}  // namespace
+}  // namespace mpuface
