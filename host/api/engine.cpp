@@ -2,6 +2,7 @@
 // gallery versions, enroll and remove are in engine_gallery.cpp; the batching in batcher.cpp.
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <set>
 #include <thread>
@@ -118,6 +119,17 @@ Status Engine::open(const std::string& gallery_path, const EngineSettings& setti
   return s;
 }
 
+namespace {
+
+// The gallery version's calibration where the settings use it and it was measured with this
+// engine's matcher (family), else nullptr.
+const GalleryCalibration* applicable_calibration(const Engine::Impl& m, const GalleryVersion& v) {
+  if (!m.settings.use_calibration || !v.calibration) return nullptr;
+  return norms_apply(m.matcher->name(), v.calibration->matcher) ? &*v.calibration : nullptr;
+}
+
+}  // namespace
+
 Status Engine::identify(const Scan& probe, std::size_t k, IdentifyResult& out,
                         const std::string& source_name) {
   const Clock::time_point t0 = Clock::now();
@@ -133,6 +145,12 @@ Status Engine::identify(const Scan& probe, std::size_t k, IdentifyResult& out,
     api::BatchOutcome o = m.batcher->submit(p.frames());
     const std::size_t n = k == 0 ? o.candidates.size() : std::min(k, o.candidates.size());
     for (std::size_t i = 0; i < n; ++i) out.candidates.push_back(ranked(o.candidates[i]));
+    const GalleryCalibration* c = applicable_calibration(m, *m.snapshot());
+    out.calibrated = c != nullptr;
+    out.decision_threshold = c ? c->identify_threshold : m.settings.verify_threshold;
+    out.mate_found = !o.candidates.empty() &&
+                     std::isfinite(o.candidates.front().normalised_score) &&
+                     o.candidates.front().normalised_score >= out.decision_threshold;
     out.templates = o.templates;
     out.batch_probes = o.batch_probes;
     out.queue_ms = o.queue_ms;
@@ -164,8 +182,11 @@ Status Engine::verify(const Scan& probe, const std::string& subject, VerifyResul
     as_corrupt_gallery([&] { m.refresh_if_changed(); });  // a change during the preparation
     std::shared_lock<api::WriterFirstMutex> lock(m.match_mutex);
     if (!known(*m.current)) throw not_found();  // removed meanwhile
-    const Verification v = mpuface::verify(*m.matcher, m.current->index, p.frames(), subject,
-                                           m.settings.verify_threshold, m.identify.icp);
+    const GalleryCalibration* c = applicable_calibration(m, *m.current);
+    const Verification v =
+        mpuface::verify(*m.matcher, m.current->index, p.frames(), subject,
+                        c ? c->verify_threshold : m.settings.verify_threshold, m.identify.icp);
+    out.calibrated = c != nullptr;
     out.subject = subject;
     out.score = v.best.result.score;
     out.normalised_score = v.best.normalised_score;

@@ -52,6 +52,7 @@ std::shared_ptr<const GalleryVersion> load_version(const GalleryStore& store, bo
   g.templates.clear();
   g.scans.clear();
   v->index = std::move(g);
+  v->calibration = store.calibration();
   return v;
 }
 

@@ -9,6 +9,7 @@
 #include <condition_variable>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <shared_mutex>  // std::shared_lock
 #include <string>
 #include <vector>
@@ -28,6 +29,7 @@ struct GalleryVersion {
   LoadedGallery index;  // subjects, template ids, sources (its `templates` stay empty)
   std::vector<std::shared_ptr<const Template>> templates;
   std::vector<std::shared_ptr<const Scan>> scans;  // the baselines' registered scans, else empty
+  std::optional<GalleryCalibration> calibration;   // the store's (`mpuface calibrate`), if any
   std::vector<GalleryItem> items() const;
 };
 

@@ -233,13 +233,17 @@ void add_serve_command(CLI::App& app, const GlobalOptions& global, Handler& hand
                   "Templates matched in full after the sparse screening of every template (0: "
                   "all in full)")
       ->capture_default_str();
-  cmd->add_option("--threshold", o->engine.verify_threshold,
-                  "verify: accept when the score reaches this")
-      ->check(CLI::Range(0.0, 1.0))
-      ->capture_default_str();
+  CLI::Option* threshold =
+      cmd->add_option("--threshold", o->engine.verify_threshold,
+                      "verify and identify's decision: accept when the score reaches this (given, "
+                      "it wins over the gallery's calibration; else the calibration, else this "
+                      "default)")
+          ->check(CLI::Range(0.0, 1.0))
+          ->capture_default_str();
   CLI::Option* log_level = app.get_option("--log-level");
-  cmd->callback([&global, &handler, o, log_level] {
+  cmd->callback([&global, &handler, o, log_level, threshold] {
     o->log_level_given = log_level->count() > 0;
+    o->engine.use_calibration = threshold->count() == 0;
     handler = [&global, o] { return run_serve(*o, global); };
   });
 }

@@ -181,6 +181,9 @@ class Error(RuntimeError):
       .def_readonly("candidates", &IdentifyResult::candidates)
       .def_readonly("templates", &IdentifyResult::templates)
       .def_readonly("frames", &IdentifyResult::frames)
+      .def_readonly("mate_found", &IdentifyResult::mate_found)
+      .def_readonly("decision_threshold", &IdentifyResult::decision_threshold)
+      .def_readonly("calibrated", &IdentifyResult::calibrated)
       .def_readonly("total_ms", &IdentifyResult::total_ms)
       .def_readonly("quality", &IdentifyResult::quality);
   py::class_<VerifyResult>(m, "VerifyResult")
@@ -191,6 +194,7 @@ class Error(RuntimeError):
       .def_readonly("accepted", &VerifyResult::accepted)
       .def_readonly("template_id", &VerifyResult::template_id)
       .def_readonly("frames", &VerifyResult::frames)
+      .def_readonly("calibrated", &VerifyResult::calibrated)
       .def_readonly("quality", &VerifyResult::quality);
   py::class_<Enrollment>(m, "Enrollment")
       .def_readonly("template_id", &Enrollment::template_id)

@@ -2,6 +2,7 @@
 // POST /v1/identify?k=K, POST /v1/verify/{id}. Each validates what it can before the body is
 // parsed, then calls the Engine once and translates its Status.
 #include <chrono>
+#include <cmath>
 #include <optional>
 
 #include <spdlog/spdlog.h>
@@ -112,14 +113,22 @@ void identify(ServiceContext& ctx, const httplib::Request& req, const std::strin
                                   {"prepare", r.prepare_ms},
                                   {"queue", r.queue_ms},
                                   {"match", r.match_ms}};
-  send_json(res, 200,
-            {{"candidates", std::move(candidates)},
-             {"templates", r.templates},
-             {"batch_probes", r.batch_probes},
-             {"frames", r.frames},
-             {"quality", quality_json(r.quality)},
-             {"timings_ms", timings},
-             {"ms", timings}});  // "ms": the earlier name of timings_ms, a deprecated alias
+  send_json(
+      res, 200,
+      {{"candidates", std::move(candidates)},
+       {"templates", r.templates},
+       {"batch_probes", r.batch_probes},
+       {"frames", r.frames},
+       {"decision",
+        {{"mate_found", r.mate_found},
+         {"subject",
+          r.mate_found ? nlohmann::json(r.candidates.front().subject) : nlohmann::json(nullptr)},
+         {"threshold", std::isfinite(r.decision_threshold) ? nlohmann::json(r.decision_threshold)
+                                                           : nlohmann::json(nullptr)},
+         {"calibrated", r.calibrated}}},
+       {"quality", quality_json(r.quality)},
+       {"timings_ms", timings},
+       {"ms", timings}});  // "ms": the earlier name of timings_ms, a deprecated alias
 }
 
 void verify(ServiceContext& ctx, const httplib::Request& req, const std::string& body,
@@ -137,6 +146,7 @@ void verify(ServiceContext& ctx, const httplib::Request& req, const std::string&
              {"normalised_score", v.normalised_score},
              {"threshold", v.threshold},
              {"accepted", v.accepted},
+             {"calibrated", v.calibrated},
              {"template_id", v.template_id},
              {"frames", v.frames},
              {"quality", quality_json(v.quality)},

@@ -51,5 +51,49 @@ TEST(EngineCohort, EnrollMeasuresTheNewTemplateAndRemoveDropsItsMember) {
   EXPECT_EQ(store.template_norms().size(), 3u);
 }
 
+// A calibrated gallery (`mpuface calibrate`): verify accepts at its threshold and identify
+// decides at its identification threshold, saying so; with use_calibration off, or before the
+// calibration, both use EngineSettings::verify_threshold.
+TEST(EngineCohort, DecisionsUseTheGallerysCalibration) {
+  const std::filesystem::path db = copy_base_gallery("calibrated");
+  std::unique_ptr<Engine> e;
+  ASSERT_TRUE(Engine::open(db.string(), {}, e).ok());
+  VerifyResult v;
+  ASSERT_TRUE(e->verify(engine_scan(2, "frontal2"), subject_name(2), v).ok());
+  EXPECT_FALSE(v.calibrated);
+  EXPECT_EQ(v.threshold, EngineSettings{}.verify_threshold);
+  IdentifyResult id;
+  ASSERT_TRUE(e->identify(engine_scan(2, "frontal2"), 0, id).ok());
+  EXPECT_FALSE(id.calibrated);
+  EXPECT_EQ(id.decision_threshold, EngineSettings{}.verify_threshold);
+  EXPECT_EQ(id.mate_found, id.candidates.front().normalised_score >= id.decision_threshold);
+
+  GalleryCalibration c;
+  {
+    GalleryStore store = GalleryStore::open(db, false);
+    CohortSettings settings;
+    settings.targets = {0.2, 0.4};
+    c = build_cohort(store, settings).calibration;  // another connection: the Engine reloads
+  }
+  ASSERT_TRUE(e->verify(engine_scan(2, "frontal2"), subject_name(2), v).ok());
+  EXPECT_TRUE(v.calibrated);
+  EXPECT_EQ(v.threshold, c.verify_threshold);
+  EXPECT_EQ(v.accepted, v.score >= c.verify_threshold);
+  ASSERT_TRUE(e->identify(engine_scan(2, "frontal2"), 0, id).ok());
+  EXPECT_TRUE(id.calibrated);
+  EXPECT_EQ(id.decision_threshold, c.identify_threshold);
+  EXPECT_EQ(id.mate_found, id.candidates.front().normalised_score >= c.identify_threshold);
+  EXPECT_TRUE(id.mate_found) << "a genuine frontal capture of the built-in face";
+
+  EngineSettings off;
+  off.use_calibration = false;
+  off.verify_threshold = 0.5;
+  std::unique_ptr<Engine> e2;
+  ASSERT_TRUE(Engine::open(db.string(), off, e2).ok());
+  ASSERT_TRUE(e2->verify(engine_scan(2, "frontal2"), subject_name(2), v).ok());
+  EXPECT_FALSE(v.calibrated);
+  EXPECT_EQ(v.threshold, 0.5);
+}
+
 }  // namespace
 }  // namespace mpuface

@@ -63,6 +63,10 @@ struct EngineSettings {
   // verify(): accept when the best score of the subject's templates is at least this (score in
   // [0, 1], higher = more similar). The default, 0.80, and how it was measured: defaults.hpp.
   double verify_threshold = kDefaultVerifyThreshold;
+  // Where the gallery is calibrated for this matcher (`mpuface calibrate`), verify accepts at its
+  // calibrated threshold and identify decides mate / no mate at its identification threshold;
+  // false, or an uncalibrated gallery: verify_threshold for both (and the results say so).
+  bool use_calibration = true;
   std::size_t max_points = 2'000'000;  // a scan with more points is refused (kRefusedInput)
   // Batching of concurrent identifies: probes that are ready while a batch runs wait and go
   // together into the next one (no added latency when the engine is idle). A batch takes at most
@@ -101,6 +105,12 @@ struct IdentifyResult {
   // of the landmarks and the mean face's disagreed, or another place of the scan looked as much
   // like a face); every template kept the best of them.
   std::size_t frames = 1;
+  // The open-set decision: the first candidate is the probe's mate when its normalised score
+  // reaches decision_threshold (the gallery's calibrated one where `calibrated`, else
+  // EngineSettings::verify_threshold).
+  bool mate_found = false;
+  double decision_threshold = 0;
+  bool calibrated = false;
   double prepare_ms = 0;       // probe preparation (cleaning, landmarks, crop)
   double queue_ms = 0;         // waiting for the batch to start
   double match_ms = 0;         // the batch's matching
@@ -114,6 +124,7 @@ struct VerifyResult {
   double normalised_score = 0;  // its normalised score (RankedCandidate); the decision is on score
   double threshold = 0;
   bool accepted = false;         // score >= threshold
+  bool calibrated = false;       // threshold is the gallery's calibrated one
   std::int64_t template_id = 0;  // the best template
   std::size_t frames = 1;        // as IdentifyResult::frames
   double total_ms = 0;
