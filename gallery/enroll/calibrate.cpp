@@ -20,9 +20,7 @@ GalleryCalibration calibrate_thresholds(const std::vector<double>& raw,
                                        std::to_string(members) + " members x " +
                                        std::to_string(items) + " templates");
   }
-  for (const double t : {targets.fmr, targets.fpir}) {
-    if (!(t > 0 && t < 1)) throw Error(ErrorKind::kUsage, "calibrate: a target must lie in (0, 1)");
-  }
+  check_targets(targets);
   const bool normalised = !norms.empty() && scale.valid() && norm.enabled;
   std::vector<double> impostor, top;
   for (std::size_t m = 0; m < members; ++m) {
@@ -32,7 +30,10 @@ GalleryCalibration calibrate_thresholds(const std::vector<double>& raw,
       const double s = raw[m * items + i];
       if (!std::isfinite(s)) continue;
       impostor.push_back(s);
-      const double n = normalised ? normalise_score(s, norms[i], scale, norm) : s;
+      // Normalised with the item's statistics without this member's own score: a real
+      // non-mated probe is no member of the cohort (Auckenthaler et al. 2000 keep the cohort
+      // apart from the test data).
+      const double n = normalised ? normalise_score(s, without_score(norms[i], s), scale, norm) : s;
       if (std::isnan(best) || n > best) best = n;
     }
     top.push_back(best);
@@ -45,7 +46,19 @@ GalleryCalibration calibrate_thresholds(const std::vector<double>& raw,
   c.templates = items;
   c.verify_threshold = threshold_for_rate(impostor, impostor.size(), targets.fmr);
   c.identify_threshold = threshold_for_rate(top, members, targets.fpir);
+  c.normalised = norm.enabled;
+  c.norm_weight = norm.weight;
   return c;
+}
+
+bool identify_calibration_applies(const GalleryCalibration& c, const ScoreNormSettings& norm) {
+  return c.normalised == norm.enabled && (!norm.enabled || c.norm_weight == norm.weight);
+}
+
+void check_targets(const CalibrationTargets& targets) {
+  for (const double t : {targets.fmr, targets.fpir}) {
+    if (!(t > 0 && t < 1)) throw Error(ErrorKind::kUsage, "calibrate: a target must lie in (0, 1)");
+  }
 }
 
 }  // namespace mpuface

@@ -92,6 +92,7 @@ std::vector<CohortStats> cohort_statistics(
 
 CohortBuild build_cohort(GalleryStore& store, const CohortSettings& settings,
                          const std::function<void(std::size_t, std::size_t)>& progress) {
+  check_targets(settings.targets);  // before anything is written
   const auto t0 = std::chrono::steady_clock::now();
   const std::vector<GalleryStore::Loaded> loaded = store.load_templates();
   // Members: each subject's first template's scan, subjects in the order of their first
@@ -128,7 +129,12 @@ CohortBuild build_cohort(GalleryStore& store, const CohortSettings& settings,
   out.calibration = calibrate_thresholds(scores, member_subjects, subjects, stats, out.scale,
                                          settings.norm, settings.targets);
   out.calibration.matcher = matcher->name();
-  store.set_calibration(out.calibration);
+  // A threshold every score passes (no finite impostor score to set it on) is no calibration:
+  // the gallery keeps the uncalibrated default.
+  if (std::isfinite(out.calibration.verify_threshold) &&
+      std::isfinite(out.calibration.identify_threshold)) {
+    store.set_calibration(out.calibration);
+  }
   out.members = members.size();
   out.templates = loaded.size();
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

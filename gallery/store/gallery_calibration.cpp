@@ -44,6 +44,8 @@ void GalleryStore::set_calibration(const GalleryCalibration& c) {
   gallery_schema::set_meta_value(db, "calibration_searches", std::to_string(c.searches));
   gallery_schema::set_meta_value(db, "calibration_templates", std::to_string(c.templates));
   gallery_schema::set_meta_value(db, "calibration_matcher", c.matcher);
+  gallery_schema::set_meta_value(db, "calibration_normalised", c.normalised ? "1" : "0");
+  gallery_schema::set_meta_value(db, "calibration_norm_weight", real_text(c.norm_weight));
   tx.commit();
 }
 
@@ -66,6 +68,8 @@ std::optional<GalleryCalibration> GalleryStore::calibration() const {
   c.searches = count("calibration_searches");
   c.templates = count("calibration_templates");
   c.matcher = gallery_schema::meta_value(db, "calibration_matcher");
+  c.normalised = gallery_schema::meta_value(db, "calibration_normalised") == "1";
+  c.norm_weight = gallery_schema::meta_real(db, "calibration_norm_weight");
   return c;
 }
 

@@ -23,7 +23,7 @@ void delete_cohort(const sqlite::Database& db) {
   db.exec("DELETE FROM template_norms");
   db.exec(
       "DELETE FROM meta WHERE key IN ('cohort_scale_mean', 'cohort_scale_sd', "
-      "'cohort_matcher') OR key LIKE 'calibration_%'");  // thresholds measured on it
+      "'cohort_matcher') OR substr(key, 1, 12) = 'calibration_'");  // thresholds measured on it
 }
 
 }  // namespace

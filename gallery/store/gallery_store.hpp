@@ -64,6 +64,10 @@ struct GalleryCalibration {
   std::size_t impostor_pairs = 0, searches = 0;
   std::size_t templates = 0;  // the gallery's size when calibrated (a larger one needs a rerun)
   std::string matcher;        // the cohort's
+  // The normalisation identify_threshold was measured under (ScoreNormSettings::enabled and
+  // weight): identification with other settings ranks on another scale.
+  bool normalised = false;
+  double norm_weight = 0;
 };
 
 struct CheckReport {

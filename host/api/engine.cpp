@@ -10,6 +10,7 @@
 #include "api/engine_impl.hpp"
 #include "api/status.hpp"
 #include "core/clock.hpp"
+#include "enroll/calibrate.hpp"
 #include "mpuface/error.hpp"
 
 namespace mpuface {
@@ -145,7 +146,9 @@ Status Engine::identify(const Scan& probe, std::size_t k, IdentifyResult& out,
     api::BatchOutcome o = m.batcher->submit(p.frames());
     const std::size_t n = k == 0 ? o.candidates.size() : std::min(k, o.candidates.size());
     for (std::size_t i = 0; i < n; ++i) out.candidates.push_back(ranked(o.candidates[i]));
-    const GalleryCalibration* c = applicable_calibration(m, *m.snapshot());
+    const std::shared_ptr<const GalleryVersion> v = m.snapshot();  // alive while `c` is read
+    const GalleryCalibration* c = applicable_calibration(m, *v);
+    if (c && !identify_calibration_applies(*c, m.identify.norm)) c = nullptr;
     out.calibrated = c != nullptr;
     out.decision_threshold = c ? c->identify_threshold : m.settings.verify_threshold;
     out.mate_found = !o.candidates.empty() &&

@@ -9,6 +9,7 @@
 
 #include "cli/match_cli.hpp"
 #include "core/format.hpp"
+#include "enroll/calibrate.hpp"
 #include "mpuface/defaults.hpp"
 #include "mpuface/error.hpp"
 
@@ -161,6 +162,10 @@ int run_identify(const IdentifyOptions& o, const GlobalOptions& global) {
   run.per_s = run.match_ms > 0 ? 1000.0 * static_cast<double>(gallery.size()) / run.match_ms : 0;
   run.subjects = std::set<std::string>(gallery.subjects.begin(), gallery.subjects.end()).size();
   run.calibration = gallery_calibration(o.gallery, matcher->name());
+  // Measured under another normalisation (--normalise, --normalise-weight): another scale.
+  if (run.calibration && !identify_calibration_applies(*run.calibration, o.norm)) {
+    run.calibration.reset();
+  }
   if (run.calibration) run.threshold = run.calibration->identify_threshold;
   run.mate_found = !run.candidates.empty() &&
                    std::isfinite(run.candidates.front().normalised_score) &&

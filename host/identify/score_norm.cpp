@@ -38,6 +38,19 @@ CohortStats cohort_stats(const std::vector<double>& impostor_scores) {
   return out;
 }
 
+CohortStats without_score(const CohortStats& t, double score) {
+  CohortStats out;
+  if (t.members < 2 || !std::isfinite(score)) return t.members < 2 ? out : t;
+  const double n = static_cast<double>(t.members);
+  out.members = t.members - 1;
+  const double m = static_cast<double>(out.members);
+  out.mean = (n * t.mean - score) / m;
+  // Population variance from the sum of squares: n (sd^2 + mean^2) = sum of x^2.
+  const double squares = n * (t.sd * t.sd + t.mean * t.mean) - score * score;
+  out.sd = std::sqrt(std::max(0.0, squares / m - out.mean * out.mean));
+  return out;
+}
+
 CohortScale cohort_scale(const std::vector<CohortStats>& templates) {
   std::vector<double> means, sds;
   for (const CohortStats& t : templates) {

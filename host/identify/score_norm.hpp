@@ -48,6 +48,9 @@ struct ScoreNormSettings {
 
 // Mean and (population) standard deviation of the finite scores; members = their count.
 CohortStats cohort_stats(const std::vector<double>& impostor_scores);
+// The statistics of `t` without one of the scores they were taken over (leave-one-out): what a
+// probe outside the cohort would be normalised with, where `score` is a member's own.
+CohortStats without_score(const CohortStats& t, double score);
 
 // Medians over the templates with at least two members and a spread. (min_members applies when
 // a score is normalised, so that a small cohort is stored and measured alike, and only its use

@@ -433,14 +433,18 @@ mpuface_cli_test(calibrate_verify_given 0 "\"calibrated\": false,.*\"threshold\"
 mpuface_cli_test(calibrate_identify 0
     "\"decision\": {\n *\"calibrated\": true,\n *\"calibrated_templates\": 3,\n *\"mate_found\": true,\n *\"subject\": \"cara1\",\n *\"target_fpir\": 0\\.01,"
     ARGS identify --gallery ${MPUFACE_COHORT_DB} ${MPUFACE_IDN}/cara1_frontal2.ply --json)
+# Ranked on the raw score, the identify threshold (measured normalised) does not apply.
+mpuface_cli_test(calibrate_identify_raw 0 "\"decision\": {\n *\"calibrated\": false,"
+    ARGS identify --gallery ${MPUFACE_COHORT_DB} ${MPUFACE_IDN}/cara1_frontal2.ply --normalise none
+         --json)
 mpuface_cli_test(calibrate_command 0
     "calibrated: verify accepts at score >= 0\\.[0-9]+ \\(FMR <= 0\\.0001 over 6 impostor pairs\\); identify names a mate at normalised score >= 0\\.[0-9]+ \\(FPIR <= 0\\.05 over 3 searches"
     ARGS calibrate --gallery ${MPUFACE_COHORT_DB} --target-fmr 0.0001 --target-fpir 0.05)
 set_tests_properties(cli.calibrate_verify cli.calibrate_verify_given cli.calibrate_identify
-                     cli.calibrate_command PROPERTIES FIXTURES_REQUIRED cohort_gallery
-                     DEPENDS cli.gallery_cohort_identify)
-set_tests_properties(cli.calibrate_command PROPERTIES
-                     DEPENDS "cli.calibrate_verify;cli.calibrate_verify_given;cli.calibrate_identify")
+                     cli.calibrate_identify_raw cli.calibrate_command PROPERTIES
+                     FIXTURES_REQUIRED cohort_gallery DEPENDS cli.gallery_cohort_identify)
+set_tests_properties(cli.calibrate_command PROPERTIES DEPENDS
+    "cli.calibrate_verify;cli.calibrate_verify_given;cli.calibrate_identify;cli.calibrate_identify_raw")
 mpuface_schema_test(schema_gallery_cohort_clear cli-gallery-cohort 0
     gallery cohort --gallery ${MPUFACE_COHORT_DB} --clear --json)
 mpuface_cli_test(gallery_cohort_missing 3 "nowhere.db: no such gallery"

@@ -55,11 +55,20 @@ TEST(Calibrate, ThresholdsMatchTheBruteForceOracle) {
         for (double& v : raw) v = skip(rng) == 0 ? std::nan("") : grid(rng) / 30.0;
         std::vector<CohortStats> norms;
         CohortScale scale;
+        ScoreNormSettings norm;
         if (normalised) {
-          for (std::size_t i = 0; i < items; ++i) norms.push_back({0.2 + 0.01 * i, 0.1, 50});
+          // Each item's statistics over its column, as the cohort takes them.
+          for (std::size_t i = 0; i < items; ++i) {
+            std::vector<double> column;
+            for (std::size_t m = 0; m < members; ++m) {
+              const double x = raw[m * items + i];
+              if (item_subjects[i] != member_subjects[m] && !std::isnan(x)) column.push_back(x);
+            }
+            norms.push_back(cohort_stats(column));
+          }
           scale = {0.25, 0.1};
+          norm.min_members = 2;
         }
-        const ScoreNormSettings norm;
         const CalibrationTargets targets{0.05, 0.2};
         const GalleryCalibration c =
             calibrate_thresholds(raw, member_subjects, item_subjects, norms, scale, norm, targets);
@@ -70,7 +79,19 @@ TEST(Calibrate, ThresholdsMatchTheBruteForceOracle) {
             const double s = raw[m * items + i];
             if (item_subjects[i] == member_subjects[m] || std::isnan(s)) continue;
             impostor.push_back(s);
-            const double n = normalised ? normalise_score(s, norms[i], scale, norm) : s;
+            // Leave-one-out: the item's statistics recomputed from its column without this
+            // member's score.
+            double n = s;
+            if (normalised) {
+              std::vector<double> others;
+              for (std::size_t o = 0; o < members; ++o) {
+                const double x = raw[o * items + i];
+                if (o != m && item_subjects[i] != member_subjects[o] && !std::isnan(x)) {
+                  others.push_back(x);
+                }
+              }
+              n = normalise_score(s, cohort_stats(others), scale, norm);
+            }
             if (std::isnan(best) || n > best) best = n;
           }
           if (!std::isnan(best)) top.push_back(best);
@@ -80,11 +101,46 @@ TEST(Calibrate, ThresholdsMatchTheBruteForceOracle) {
         EXPECT_EQ(c.templates, items);
         EXPECT_EQ(c.verify_threshold, oracle_threshold(impostor, impostor.size(), targets.fmr))
             << members << " members, " << per_subject << " a subject, normalised " << normalised;
-        EXPECT_EQ(c.identify_threshold, oracle_threshold(top, members, targets.fpir))
+        EXPECT_NEAR(c.identify_threshold, oracle_threshold(top, members, targets.fpir), 1e-12)
             << members << " members, " << per_subject << " a subject, normalised " << normalised;
       }
     }
   }
+}
+
+TEST(Calibrate, LeavingOneScoreOutEqualsTheStatisticsWithoutIt) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (const std::size_t n : {2u, 3u, 10u, 300u}) {
+    std::vector<double> scores(n);
+    for (double& s : scores) s = u(rng);
+    const CohortStats all = cohort_stats(scores);
+    for (const std::size_t k : {std::size_t{0}, n - 1}) {
+      std::vector<double> rest = scores;
+      rest.erase(rest.begin() + static_cast<std::ptrdiff_t>(k));
+      const CohortStats want = cohort_stats(rest);
+      const CohortStats got = without_score(all, scores[k]);
+      EXPECT_EQ(got.members, want.members);
+      EXPECT_NEAR(got.mean, want.mean, 1e-12) << n;
+      EXPECT_NEAR(got.sd, want.sd, 1e-9) << n;
+    }
+  }
+  EXPECT_EQ(without_score(cohort_stats({0.5}), 0.5).members, 0u);
+}
+
+TEST(Calibrate, AnIdentifyThresholdAppliesOnlyUnderItsNormalisation) {
+  GalleryCalibration c;
+  c.normalised = true;
+  c.norm_weight = ScoreNormSettings{}.weight;
+  EXPECT_TRUE(identify_calibration_applies(c, ScoreNormSettings{}));
+  ScoreNormSettings raw;
+  raw.enabled = false;
+  EXPECT_FALSE(identify_calibration_applies(c, raw));
+  ScoreNormSettings other;
+  other.weight = 0.75;
+  EXPECT_FALSE(identify_calibration_applies(c, other));
+  c.normalised = false;
+  EXPECT_TRUE(identify_calibration_applies(c, raw));
 }
 
 TEST(Calibrate, SizesAndTargetsAreChecked) {
@@ -159,6 +215,22 @@ TEST(Calibrate, ACohortBuildStoresTheThresholdsOfItsMatches) {
     }
   }
   EXPECT_EQ(c->verify_threshold, oracle_threshold(impostor, impostor.size(), 0.2));
+  EXPECT_TRUE(c->normalised);
+  EXPECT_EQ(c->norm_weight, settings.norm.weight);
+  // identify: each member's best other-subject template, normalised with that template's
+  // statistics without the member's own score (three members: one impostor left, fewer than
+  // min_members = 2, so the raw score stands).
+  std::vector<double> top;
+  std::size_t k = 0;
+  for (const CohortMember& member : members) {
+    double best = -kInf;
+    for (std::size_t t = 0; t < loaded.size(); ++t) {
+      if (member.subject == loaded[t].row.subject) continue;
+      best = std::max(best, impostor[k++]);
+    }
+    top.push_back(best);
+  }
+  EXPECT_EQ(c->identify_threshold, oracle_threshold(top, members.size(), 0.4));
   // One impostor pair of six may pass at FMR 0.2: the threshold lies above the second highest.
   std::sort(impostor.begin(), impostor.end(), std::greater<>());
   EXPECT_GT(c->verify_threshold, impostor[1]);

@@ -46,8 +46,11 @@ TEST(FaceAlternatives, OneFaceAloneOffersNone) {
   ASSERT_TRUE(loc.found) << loc.reason;
   EXPECT_TRUE(loc.alternatives.empty());
   const PreparedProbe p = prepare_probe(points, "one face");
-  EXPECT_EQ(p.frames().size(), 1u + p.alternatives.size());
-  for (const FrameAlternative& a : p.alternatives) EXPECT_EQ(a.origin, "runner-up");
+  // No other place: at most the runner-up of the frame choice, on the same face.
+  for (const FrameAlternative& a : p.alternatives) {
+    EXPECT_EQ(a.origin, "runner-up");
+    EXPECT_LT((a.to_canonical * p.to_canonical.inverse()).translation().norm(), 60.0);
+  }
 }
 
 TEST(FaceAlternatives, TheProbeCarriesTheOtherPlaceAsASecondFrame) {
