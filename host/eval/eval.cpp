@@ -153,8 +153,10 @@ void leave_out(Protocol& protocol, std::size_t count, EvalReport& r) {
   };
   protocol.gallery.erase(std::remove_if(protocol.gallery.begin(), protocol.gallery.end(), left_out),
                          protocol.gallery.end());
-  protocol.description +=
-      "; " + std::to_string(count) + " subjects left out of the gallery " + "(non-mated searches)";
+  std::string names;
+  for (const std::string& n : r.non_mated_subjects) names += (names.empty() ? "" : ", ") + n;
+  protocol.description += "; " + std::to_string(count) +
+                          " subjects left out of the gallery (non-mated searches): " + names;
 }
 
 void record_probes(EvalReport& r, const std::vector<BenchProbe>& main,

@@ -281,6 +281,9 @@ TEST(EvalRun, NonMatedSubjectsLeaveTheGalleryAndScoreTheOpenSet) {
   const EvalReport r = run_eval(s);
   ASSERT_EQ(r.non_mated_subjects.size(), 2u);
   EXPECT_NE(r.protocol.find("2 subjects left out"), std::string::npos) << r.protocol;
+  EXPECT_NE(r.protocol.find(r.non_mated_subjects[0] + ", " + r.non_mated_subjects[1]),
+            std::string::npos)
+      << r.protocol;
   for (const std::string& left : r.non_mated_subjects) {
     EXPECT_EQ(std::count(r.gallery_subjects.begin(), r.gallery_subjects.end(), left), 0) << left;
   }
