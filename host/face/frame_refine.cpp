@@ -195,16 +195,14 @@ std::string fit_text(const MeanFaceFit& f) {
 Eigen::Isometry3d refine_located_frame(const Scan& clean, const Eigen::Isometry3d& to_canonical,
                                        const FaceSettings& settings,
                                        const FrameRefineSettings& given) {
-  const FrameRefinement f = refine_frame_to_reference(clean, to_canonical, for_scan(given, settings));
+  const FrameRefinement f =
+      refine_frame_to_reference(clean, to_canonical, for_scan(given, settings));
   return f.accepted ? f.to_canonical : to_canonical;
 }
 
-std::optional<Eigen::Isometry3d> confirm_or_replace_frame(LandmarkResult& lm,
-                                                          const FaceLocation& location,
-                                                          const ScanQuality& quality,
-                                                          const Scan& clean,
-                                                          const FaceSettings& settings,
-                                                          const FrameRefineSettings& given) {
+std::optional<Eigen::Isometry3d> confirm_or_replace_frame(
+    LandmarkResult& lm, const FaceLocation& location, const ScanQuality& quality, const Scan& clean,
+    const FaceSettings& settings, const FrameRefineSettings& given) {
   const FrameRefineSettings s = for_scan(given, settings);
   std::string why = lm.reason.empty() ? "no landmarks" : lm.reason;
   MeanFaceFit hk_fit;

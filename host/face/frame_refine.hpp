@@ -120,12 +120,9 @@ void check_and_refine_frame(LandmarkResult& lm, const Scan& clean, const FaceSet
 // detector found nothing on takes the better of the two.
 // Returns the frame that lost where the two disagreed (an HK frame over the rotation limit, kept
 // or replaced): the runner-up, which matching may try beside the winner.
-std::optional<Eigen::Isometry3d> confirm_or_replace_frame(LandmarkResult& lm,
-                                                          const FaceLocation& location,
-                                                          const ScanQuality& quality,
-                                                          const Scan& clean,
-                                                          const FaceSettings& settings,
-                                                          const FrameRefineSettings& s = {});
+std::optional<Eigen::Isometry3d> confirm_or_replace_frame(
+    LandmarkResult& lm, const FaceLocation& location, const ScanQuality& quality, const Scan& clean,
+    const FaceSettings& settings, const FrameRefineSettings& s = {});
 
 // A located frame (scan -> mean face, e.g. one of FaceLocation::alternatives) refined against
 // the mean face as confirm_or_replace_frame refines the chosen one; unchanged when the

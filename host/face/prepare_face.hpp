@@ -46,11 +46,11 @@ struct PreparedFace {
   std::unique_ptr<MpuImplicit> mpu;  // FaceFit::kFull only: the fit, input frame
   LandmarkResult landmarks;
   Eigen::Isometry3d to_canonical = Eigen::Isometry3d::Identity();  // input -> canonical
-  Scan crop;                       // canonical frame: upper face (or whole), resampled
-  std::size_t removed_points = 0;  // by the cleaning
-  ScanQuality quality;             // of the raw scan
-  FaceLocation location;           // the landmark-free search (found = false when off)
-  std::size_t region_points = 0;   // of the raw scan inside the face's region
+  Scan crop;                                   // canonical frame: upper face (or whole), resampled
+  std::size_t removed_points = 0;              // by the cleaning
+  ScanQuality quality;                         // of the raw scan
+  FaceLocation location;                       // the landmark-free search (found = false when off)
+  std::size_t region_points = 0;               // of the raw scan inside the face's region
   std::vector<FrameAlternative> alternatives;  // PrepareFaceOptions::max_alternatives
   double locate_ms = 0, clean_ms = 0, fit_ms = 0, landmarks_ms = 0, crop_ms = 0;
   double alternatives_ms = 0;
