@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <functional>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,7 @@
 #include "eval/open_set.hpp"
 #include "eval/side_by_side.hpp"
 #include "identify/score_norm.hpp"
+#include "store/gallery_store.hpp"
 
 namespace mpuface::eval {
 
@@ -84,6 +86,15 @@ struct ProbeOutcome {
   bool non_mated = false;  // its subject was left out of the gallery (a non-mated search)
 };
 
+// Error rates at a calibration's thresholds, on the probes.
+struct CalibratedDecisions {
+  double verify_fmr = 0, verify_fnmr = 0;  // impostor pairs >= / genuine pairs < the threshold
+  std::size_t genuine = 0, impostor = 0;   // pairs with a score
+  double identify_fnir = 0;  // mated searches whose mate is not rank 1 at >= the threshold
+  double identify_fpir = 0;  // non-mated searches with a top score >= it (0 without any)
+  std::size_t mated = 0, non_mated = 0;
+};
+
 struct MatcherEval {
   std::string name;
   std::string error;  // the matcher could not run: no figures
@@ -98,6 +109,11 @@ struct MatcherEval {
   Verification verify;
   ScoreHistograms histograms;
   OpenSet open_set;  // where the protocol has non-mated searches (EvalSettings)
+  // The decisions a gallery calibrated on this cohort would take (enroll/calibrate.hpp, the
+  // default targets), scored on the probes: verify on the raw scores, identify on the ranking's.
+  std::optional<GalleryCalibration> calibration;
+  CalibratedDecisions calibrated;
+  std::vector<double> raw_scores;  // m.scores before normalisation (kept where calibrated)
 };
 
 // Rank-1 of one matcher over every probe against the first `gallery_size` gallery columns.

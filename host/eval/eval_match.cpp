@@ -8,6 +8,7 @@
 #include <limits>
 
 #include "core/clock.hpp"
+#include "enroll/calibrate.hpp"
 #include "enroll/cohort.hpp"
 #include "eval/metrics.hpp"
 #include "match/matcher.hpp"
@@ -30,11 +31,21 @@ void normalise(MatcherEval& m, const EvalSettings& s, const Matcher& matcher,
       subjects, [&](std::size_t i) { return gallery.scans[i]; }, s.cohort_subjects,
       s.probe.spacing_mm);
   const std::string stage = "cohort " + m.name;
-  const std::vector<CohortStats> stats = cohort_statistics(
-      matcher, m.scores.gallery_subjects, members, s.icp, [&](std::size_t done, std::size_t all) {
-        if (progress) progress(stage, done, all);
-      });
+  const std::vector<double> cohort = cohort_scores(matcher, m.scores.gallery_subjects, members,
+                                                   s.icp, [&](std::size_t done, std::size_t all) {
+                                                     if (progress) progress(stage, done, all);
+                                                   });
+  const std::vector<CohortStats> stats =
+      cohort_statistics(cohort, members.size(), m.scores.gallery_subjects.size());
   const CohortScale scale = cohort_scale(stats);
+  // What `mpuface calibrate` would store for this gallery, from the same matches.
+  if (members.size() >= 2) {
+    std::vector<std::string> member_subjects;
+    for (const CohortMember& c : members) member_subjects.push_back(c.subject);
+    m.calibration = calibrate_thresholds(cohort, member_subjects, m.scores.gallery_subjects, stats,
+                                         scale, s.norm, CalibrationTargets{});
+    m.raw_scores = m.scores.scores;
+  }
   const bool any = std::any_of(stats.begin(), stats.end(), [&](const CohortStats& t) {
     return t.members >= s.norm.min_members;
   });
@@ -52,6 +63,44 @@ void normalise(MatcherEval& m, const EvalSettings& s, const Matcher& matcher,
 
 // The closed-set figures count the mated searches only (every probe without left-out
 // subjects); the probes of subjects left out are the non-mated searches of the open set.
+// The calibration's decisions on the probes: verify on every (probe, template) pair's raw score,
+// identify on the ranks (normalised scores where the matrix is normalised).
+CalibratedDecisions calibrated_decisions(const MatcherEval& m,
+                                         const std::vector<std::size_t>& mated,
+                                         const std::vector<std::size_t>& non_mated) {
+  CalibratedDecisions d;
+  const GalleryCalibration& c = *m.calibration;
+  const ScoreMatrix& s = m.scores;
+  std::size_t false_matches = 0, misses = 0;
+  for (std::size_t p = 0; p < s.rows(); ++p) {
+    for (std::size_t g = 0; g < s.cols(); ++g) {
+      const double v = m.raw_scores.empty() ? s.at(p, g) : m.raw_scores[p * s.cols() + g];
+      if (std::isnan(v)) continue;
+      if (s.probe_subjects[p] == s.gallery_subjects[g]) {
+        ++d.genuine;
+        misses += v < c.verify_threshold ? 1 : 0;
+      } else {
+        ++d.impostor;
+        false_matches += v >= c.verify_threshold ? 1 : 0;
+      }
+    }
+  }
+  d.verify_fmr = d.impostor ? double(false_matches) / double(d.impostor) : 0.0;
+  d.verify_fnmr = d.genuine ? double(misses) / double(d.genuine) : 0.0;
+  d.mated = mated.size();
+  d.non_mated = non_mated.size();
+  std::size_t found = 0, false_positives = 0;
+  for (const std::size_t r : mated) {
+    found += m.ranks[r].rank == 1 && m.ranks[r].genuine >= c.identify_threshold ? 1 : 0;
+  }
+  for (const std::size_t r : non_mated) {
+    false_positives += m.ranks[r].best_impostor >= c.identify_threshold ? 1 : 0;
+  }
+  d.identify_fnir = d.mated ? 1.0 - double(found) / double(d.mated) : 1.0;
+  d.identify_fpir = d.non_mated ? double(false_positives) / double(d.non_mated) : 0.0;
+  return d;
+}
+
 std::vector<std::size_t> mated_rows(const EvalReport& r) {
   std::vector<std::size_t> rows;
   for (std::size_t i = 0; i < r.probes.size(); ++i) {
@@ -136,6 +185,7 @@ void score(MatcherEval& m, const EvalReport& r, const EvalSettings& s) {
     if (r.probes[i].non_mated) non_mated.push_back(i);
   }
   if (!non_mated.empty()) m.open_set = open_set(m.ranks, mated, non_mated);
+  if (m.calibration) m.calibrated = calibrated_decisions(m, mated, non_mated);
   m.verify = verification(m.scores);
   m.histograms = score_histograms(m.scores, s.histogram_bins);
 }

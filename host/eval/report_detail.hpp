@@ -34,5 +34,8 @@ std::string number_text(double value);
 // open-set figures in report.json (report_open_set.cpp).
 std::string open_set_section(const EvalReport& report);
 nlohmann::ordered_json open_set_json(const OpenSet& open_set);
+// The calibrated thresholds' section ("" where no matcher has them) and JSON (null: none).
+std::string calibrated_section(const EvalReport& report);
+nlohmann::ordered_json calibrated_json(const MatcherEval& m);
 
 }  // namespace mpuface::eval::detail

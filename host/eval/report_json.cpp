@@ -61,6 +61,7 @@ ordered_json matcher_json(const EvalReport& report, const MatcherEval& m) {
           {"not_compared", v.not_compared},
           {"all", identification_json(m.all)},
           {"categories", std::move(categories)},
+          {"calibrated", detail::calibrated_json(m)},
           {"open_set", report.non_mated_subjects.empty() ? ordered_json(nullptr)
                                                          : detail::open_set_json(m.open_set)}};
 }

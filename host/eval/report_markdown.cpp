@@ -247,8 +247,8 @@ std::string scale_section(const EvalReport& report) {
 std::string report_markdown(const EvalReport& report, const std::vector<std::string>& plots) {
   std::string out = header(report) + failures(report) + rank1_section(report) +
                     cmc_section(report) + verification_section(report) +
-                    detail::open_set_section(report) + speed_section(report) +
-                    scale_section(report) + stage_section(report);
+                    detail::open_set_section(report) + detail::calibrated_section(report) +
+                    speed_section(report) + scale_section(report) + stage_section(report);
   if (!plots.empty()) {
     out += "\n## Plots\n\n";
     for (const std::string& p : plots) {

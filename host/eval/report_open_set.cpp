@@ -44,6 +44,48 @@ std::string open_set_section(const EvalReport& r) {
   return out;
 }
 
+std::string calibrated_section(const EvalReport& r) {
+  std::string out;
+  for (const MatcherEval& m : r.matchers) {
+    if (!m.error.empty() || !m.calibration) continue;
+    const GalleryCalibration& c = *m.calibration;
+    const CalibratedDecisions& d = m.calibrated;
+    if (out.empty()) {
+      out =
+          "\n## Calibrated decisions\n\nThe thresholds `mpuface calibrate` would store for "
+          "this gallery (its cohort's matches: verify at FMR 0.1 % over the impostor pairs, "
+          "identify at FPIR 1 % over the members' searches, own subject left out), and what "
+          "they do on the probes.\n\n| Matcher | verify threshold | FMR | FNMR | identify "
+          "threshold | FNIR | FPIR (non-mated) |\n|:---|---:|---:|---:|---:|---:|---:|\n";
+    }
+    out += "| " + m.name +
+           format(" | %.4f | %s | %s | %.4f | %s | %s |\n", c.verify_threshold,
+                  pct(d.verify_fmr, 3).c_str(), pct(d.verify_fnmr, 1).c_str(), c.identify_threshold,
+                  pct(d.identify_fnir, 1).c_str(),
+                  d.non_mated ? (pct(d.identify_fpir, 1) + format(" of %zu", d.non_mated)).c_str()
+                              : "no non-mated searches");
+  }
+  return out;
+}
+
+nlohmann::ordered_json calibrated_json(const MatcherEval& m) {
+  if (!m.calibration) return nullptr;
+  const GalleryCalibration& c = *m.calibration;
+  const CalibratedDecisions& d = m.calibrated;
+  const auto number = [](double v) {
+    return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr);
+  };
+  return {{"verify_threshold", number(c.verify_threshold)},
+          {"identify_threshold", number(c.identify_threshold)},
+          {"verify_fmr", d.verify_fmr},
+          {"verify_fnmr", d.verify_fnmr},
+          {"identify_fnir", d.identify_fnir},
+          {"identify_fpir",
+           d.non_mated ? nlohmann::ordered_json(d.identify_fpir) : nlohmann::ordered_json(nullptr)},
+          {"mated", d.mated},
+          {"non_mated", d.non_mated}};
+}
+
 nlohmann::ordered_json open_set_json(const OpenSet& o) {
   nlohmann::ordered_json points = nlohmann::ordered_json::array();
   for (const OpenSetPoint& p : o.points) {

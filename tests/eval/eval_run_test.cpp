@@ -239,6 +239,25 @@ TEST(EvalRun, NormalisedScoresEqualTheGalleryCohortsNormalisation) {
   cs.icp = s.icp;
   cs.norm = s.norm;
   (void)build_cohort(store, cs);
+  // The same matches calibrate eval's decisions and `mpuface calibrate` (CPU and OpenCL agree to
+  // ~1e-6), and eval scores them on the probes.
+  const std::optional<GalleryCalibration> stored = store.calibration();
+  ASSERT_TRUE(stored.has_value());
+  ASSERT_TRUE(m.calibration.has_value());
+  EXPECT_NEAR(m.calibration->verify_threshold, stored->verify_threshold, 1e-6);
+  EXPECT_NEAR(m.calibration->identify_threshold, stored->identify_threshold, 1e-6);
+  EXPECT_EQ(m.calibrated.genuine + m.calibrated.impostor, m.verify.genuine + m.verify.impostor);
+  std::size_t false_matches = 0;
+  for (std::size_t p = 0; p < raw.scores.rows(); ++p) {
+    for (std::size_t col = 0; col < raw.scores.cols(); ++col) {
+      const double v = raw.scores.at(p, col);
+      if (!std::isnan(v) && raw.scores.probe_subjects[p] != raw.scores.gallery_subjects[col]) {
+        false_matches += v >= m.calibration->verify_threshold ? 1 : 0;
+      }
+    }
+  }
+  EXPECT_DOUBLE_EQ(m.calibrated.verify_fmr,
+                   double(false_matches) / double(m.calibrated.impostor));
   const LoadedGallery g = load_gallery(store, false);
   ASSERT_EQ(g.norms.size(), m.scores.cols());
   std::size_t compared = 0;
