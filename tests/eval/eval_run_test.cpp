@@ -256,8 +256,7 @@ TEST(EvalRun, NormalisedScoresEqualTheGalleryCohortsNormalisation) {
       }
     }
   }
-  EXPECT_DOUBLE_EQ(m.calibrated.verify_fmr,
-                   double(false_matches) / double(m.calibrated.impostor));
+  EXPECT_DOUBLE_EQ(m.calibrated.verify_fmr, double(false_matches) / double(m.calibrated.impostor));
   const LoadedGallery g = load_gallery(store, false);
   ASSERT_EQ(g.norms.size(), m.scores.cols());
   std::size_t compared = 0;
