@@ -115,10 +115,14 @@ void print_identify_table(const IdentifyOptions& o, const IdentifyRun& run, cons
     if (run.normalised) {
       std::printf("ranked by the normalised score (Z-norm against the gallery's cohort)\n");
     }
-    const std::string rule = run.calibration
-                                 ? format("calibrated for FPIR %g on %zu templates",
-                                          run.calibration->target_fpir, run.calibration->templates)
-                                 : std::string("uncalibrated default; run `mpuface calibrate`");
+    std::string rule = run.calibration
+                           ? format("calibrated for FPIR %g on %zu templates",
+                                    run.calibration->target_fpir, run.calibration->templates)
+                           : std::string("uncalibrated default; run `mpuface calibrate`");
+    // A gallery that has grown meets more impostors a search than the threshold was set for.
+    if (run.calibration && templates > 2 * run.calibration->templates) {
+      rule += format("; the gallery has %zu now: run `mpuface calibrate` again", templates);
+    }
     if (run.mate_found) {
       std::printf("decision: mate found, %s (normalised score %.4f >= %.4f, %s)\n",
                   run.candidates.front().subject.c_str(), run.candidates.front().normalised_score,

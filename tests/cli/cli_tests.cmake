@@ -445,6 +445,17 @@ set_tests_properties(cli.calibrate_verify cli.calibrate_verify_given cli.calibra
                      FIXTURES_REQUIRED cohort_gallery DEPENDS cli.gallery_cohort_identify)
 set_tests_properties(cli.calibrate_command PROPERTIES DEPENDS
     "cli.calibrate_verify;cli.calibrate_verify_given;cli.calibrate_identify;cli.calibrate_identify_raw")
+# A gallery grown past twice the size it was calibrated on is told to calibrate again (the
+# calibration's size set to 1 in a copy, as if two templates had been enrolled since).
+set(MPUFACE_STALE_DB ${MPUFACE_IDN}/stale.db)
+add_test(NAME cli.calibrate_stale_setup
+         COMMAND /usr/bin/python3 -c "import shutil, sqlite3; shutil.copy('${MPUFACE_COHORT_DB}', '${MPUFACE_STALE_DB}'); c = sqlite3.connect('${MPUFACE_STALE_DB}'); c.execute(\"UPDATE meta SET value = '1' WHERE key = 'calibration_templates'\"); c.commit()")
+set_tests_properties(cli.calibrate_stale_setup PROPERTIES FIXTURES_REQUIRED cohort_gallery
+                     DEPENDS cli.calibrate_command)
+mpuface_cli_test(calibrate_stale 0 "calibrated for FPIR 0\\.05 on 1 templates; the gallery has 3 now: run `mpuface calibrate` again"
+    ARGS identify --gallery ${MPUFACE_STALE_DB} ${MPUFACE_IDN}/cara1_frontal2.ply)
+set_tests_properties(cli.calibrate_stale PROPERTIES DEPENDS cli.calibrate_stale_setup
+                     FIXTURES_REQUIRED cohort_gallery)
 mpuface_schema_test(schema_gallery_cohort_clear cli-gallery-cohort 0
     gallery cohort --gallery ${MPUFACE_COHORT_DB} --clear --json)
 mpuface_cli_test(gallery_cohort_missing 3 "nowhere.db: no such gallery"
@@ -453,7 +464,8 @@ set_tests_properties(cli.schema_gallery_cohort cli.gallery_cohort_small cli.gall
                      cli.schema_gallery_cohort_clear PROPERTIES FIXTURES_REQUIRED cohort_gallery)
 set_tests_properties(cli.gallery_cohort_small PROPERTIES DEPENDS cli.schema_gallery_cohort)
 set_tests_properties(cli.gallery_cohort_identify PROPERTIES DEPENDS cli.gallery_cohort_small)
-set_tests_properties(cli.schema_gallery_cohort_clear PROPERTIES DEPENDS cli.calibrate_command)
+set_tests_properties(cli.schema_gallery_cohort_clear PROPERTIES DEPENDS
+                     "cli.calibrate_command;cli.calibrate_stale_setup")
 set(MPUFACE_IDN_TESTS ${MPUFACE_IDN_TESTS} cli.schema_identify cli.schema_verify cli.schema_match
                       cli.schema_error_no_landmarks cli.schema_error_missing_file
                       cli.schema_landmarks cli.schema_landmarks_eval cli.schema_enroll
