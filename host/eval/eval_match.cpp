@@ -89,15 +89,9 @@ CalibratedDecisions calibrated_decisions(const MatcherEval& m,
   d.verify_fnmr = d.genuine ? double(misses) / double(d.genuine) : 0.0;
   d.mated = mated.size();
   d.non_mated = non_mated.size();
-  std::size_t found = 0, false_positives = 0;
-  for (const std::size_t r : mated) {
-    found += m.ranks[r].rank == 1 && m.ranks[r].genuine >= c.identify_threshold ? 1 : 0;
-  }
-  for (const std::size_t r : non_mated) {
-    false_positives += m.ranks[r].best_impostor >= c.identify_threshold ? 1 : 0;
-  }
-  d.identify_fnir = d.mated ? 1.0 - double(found) / double(d.mated) : 1.0;
-  d.identify_fpir = d.non_mated ? double(false_positives) / double(d.non_mated) : 0.0;
+  const OpenSetRates at = open_set_rates(m.ranks, mated, non_mated, c.identify_threshold);
+  d.identify_fnir = at.fnir;
+  d.identify_fpir = at.fpir;
   return d;
 }
 

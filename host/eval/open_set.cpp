@@ -33,6 +33,22 @@ double share(std::size_t k, std::size_t n) {
 
 }  // namespace
 
+OpenSetRates open_set_rates(const std::vector<ProbeRank>& ranks,
+                            const std::vector<std::size_t>& mated,
+                            const std::vector<std::size_t>& non_mated, double threshold) {
+  OpenSetRates out;
+  std::size_t false_positives = 0;
+  for (const std::size_t r : non_mated) {
+    false_positives += top_score(ranks[r]) >= threshold ? 1 : 0;  // NaN: no candidate, none
+  }
+  for (const std::size_t r : mated) {
+    out.found += ranks[r].rank == 1 && ranks[r].genuine >= threshold ? 1 : 0;
+  }
+  out.fpir = share(false_positives, non_mated.size());
+  out.fnir = 1.0 - share(out.found, mated.size());
+  return out;
+}
+
 OpenSet open_set(const std::vector<ProbeRank>& ranks, const std::vector<std::size_t>& mated,
                  const std::vector<std::size_t>& non_mated,
                  const std::vector<double>& target_fpir) {
@@ -61,15 +77,10 @@ OpenSet open_set(const std::vector<ProbeRank>& ranks, const std::vector<std::siz
     p.target_fpir = target;
     p.resolved = static_cast<double>(out.non_mated) * target >= 3.0;
     p.threshold = threshold_for_rate(top, out.non_mated, target);
-    std::size_t false_positives = 0;
-    for (const double s : top) false_positives += s >= p.threshold ? 1 : 0;
-    p.fpir = share(false_positives, out.non_mated);
-    std::size_t found = 0;
-    for (const std::size_t r : mated) {
-      found += ranks[r].rank == 1 && ranks[r].genuine >= p.threshold ? 1 : 0;
-    }
-    p.fnir = 1.0 - share(found, out.mated);
-    const Interval hits = clopper_pearson(found, out.mated);
+    const OpenSetRates at = open_set_rates(ranks, mated, non_mated, p.threshold);
+    p.fpir = at.fpir;
+    p.fnir = at.fnir;
+    const Interval hits = clopper_pearson(at.found, out.mated);
     p.fnir_ci = {1.0 - hits.hi, 1.0 - hits.lo};
     out.points.push_back(p);
   }

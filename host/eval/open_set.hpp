@@ -29,6 +29,15 @@ struct OpenSet {
   std::vector<OpenSetPoint> points;        // one a target, in the order given
 };
 
+// FPIR and FNIR at one threshold; `found` = mated searches whose mate is rank 1 at >= it.
+struct OpenSetRates {
+  double fpir = 0, fnir = 1;
+  std::size_t found = 0;
+};
+OpenSetRates open_set_rates(const std::vector<ProbeRank>& ranks,
+                            const std::vector<std::size_t>& mated,
+                            const std::vector<std::size_t>& non_mated, double threshold);
+
 // `mated` and `non_mated` index `ranks` (probe_ranks of the score matrix). Error(kUsage) for an
 // index out of range or a target outside (0, 1).
 OpenSet open_set(const std::vector<ProbeRank>& ranks, const std::vector<std::size_t>& mated,
