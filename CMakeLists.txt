@@ -43,7 +43,10 @@ if(NOT MPUFACE_FUZZ)
   find_package(embree 3 REQUIRED)
   find_package(OpenMesh REQUIRED)
   find_package(SQLite3 REQUIRED)
-  # The HTTP service (`mpuface serve`) over the Engine: cpp-httplib from Debian.
+  # The HTTP service (`mpuface serve`) over the Engine: Boost.Beast and Asio (headers) with
+  # OpenSSL for HTTPS; cpp-httplib is the HTTP client of the load generator and the tests.
+  find_package(Boost 1.74 REQUIRED)
+  find_package(OpenSSL REQUIRED)
   find_package(PkgConfig REQUIRED)
   pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 endif()

@@ -26,17 +26,15 @@ if(TARGET fuzz_template)
                                                    ${CMAKE_SOURCE_DIR}/kernels)
 endif()
 # The service's request-body path (Content-Type, ?format=, sniffing, every reader, the JSON
-# errors): its three sources compiled straight in, with Debian's cpp-httplib (not instrumented:
-# its request parsing is not ours), nlohmann-json and spdlog (the 5xx log line).
+# errors): its sources compiled straight in, with nlohmann-json and spdlog (the 5xx log line).
 if(TARGET fuzz_http_body)
   find_package(nlohmann_json REQUIRED)
   find_package(spdlog REQUIRED)
   find_package(Threads REQUIRED)
-  find_package(PkgConfig REQUIRED)
-  pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
   target_sources(fuzz_http_body PRIVATE ${CMAKE_SOURCE_DIR}/host/api/status.cpp
                                         ${CMAKE_SOURCE_DIR}/host/service/scan_body.cpp
-                                        ${CMAKE_SOURCE_DIR}/host/service/http_errors.cpp)
-  target_link_libraries(fuzz_http_body PRIVATE nlohmann_json::nlohmann_json
-                                               PkgConfig::HTTPLIB spdlog::spdlog Threads::Threads)
+                                        ${CMAKE_SOURCE_DIR}/host/service/http_errors.cpp
+                                        ${CMAKE_SOURCE_DIR}/host/service/http_message.cpp)
+  target_link_libraries(fuzz_http_body PRIVATE nlohmann_json::nlohmann_json spdlog::spdlog
+                                               Threads::Threads)
 endif()

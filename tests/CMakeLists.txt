@@ -66,8 +66,8 @@ foreach(module IN LISTS MPUFACE_TEST_MODULES)
                         GROUPED ${MPUFACE_GROUPED_${module}})
   endif()
 endforeach()
-# The depth-image tests write PNGs with libpng.
-target_link_libraries(mpuface_service_tests PRIVATE PNG::PNG)
+# The depth-image tests write PNGs with libpng; the service tests' client is cpp-httplib's.
+target_link_libraries(mpuface_service_tests PRIVATE PNG::PNG PkgConfig::HTTPLIB)
 
 # Command-line tests: each runs the real binary and checks its exit status and output.
 include(${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_tests.cmake)

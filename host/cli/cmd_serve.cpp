@@ -200,12 +200,29 @@ void add_serve_command(CLI::App& app, const GlobalOptions& global, Handler& hand
   cmd->add_option("--max-points", o->engine.max_points, "Most points in a scan (more: 413)")
       ->check(CLI::Range(1, 1'000'000'000))
       ->capture_default_str();
-  cmd->add_option("--timeout-s", o->service.timeout_s, "Socket read / write timeout (seconds)")
+  cmd->add_option("--timeout-s", o->service.timeout_s,
+                  "Writing one response may take this long (seconds; later the connection closes)")
       ->check(CLI::Range(0.1, 3600.0))
       ->capture_default_str();
   cmd->add_option("--request-timeout-s", o->service.request_timeout_s,
-                  "A scan request's body must be in within this (seconds; later: 408)")
+                  "A request, headers and body, must be in within this of its first byte "
+                  "(seconds; later: 408)")
       ->check(CLI::Range(0.1, 3600.0))
+      ->capture_default_str();
+  cmd->add_option("--max-header-bytes", o->service.max_header_bytes,
+                  "Largest request line and headers (bytes; larger: 431)")
+      ->check(CLI::Range(1024, 1 << 20))
+      ->capture_default_str();
+  cmd->add_option("--max-headers", o->service.max_headers, "Most header fields (more: 431)")
+      ->check(CLI::Range(8, 10000))
+      ->capture_default_str();
+  cmd->add_option("--max-connections", o->service.max_connections,
+                  "Connections open at once (more are closed as they are accepted)")
+      ->check(CLI::Range(1, 1'000'000))
+      ->capture_default_str();
+  cmd->add_option("--drain-s", o->service.drain_s,
+                  "On SIGTERM / SIGINT, connections still open after this are closed (seconds)")
+      ->check(CLI::Range(0.0, 3600.0))
       ->capture_default_str();
   cmd->add_option("--max-concurrent", o->service.max_concurrent,
                   "Scan requests (enroll, identify, verify) handled at once; more get 503 with "

@@ -101,22 +101,20 @@ void set_redacted_path(const std::string& path) {
   g_redacted.push_back(path);
 }
 
-void send_json(httplib::Response& res, int status, const nlohmann::json& body) {
+void send_json(Response& res, int status, const nlohmann::json& body) {
   res.status = status;
   // Scores and times are doubles; an invalid UTF-8 byte in a message must not throw here.
   res.set_content(body.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace),
                   "application/json");
 }
 
-void send_error(httplib::Response& res, int status, const std::string& code,
-                const std::string& message) {
+void send_error(Response& res, int status, const std::string& code, const std::string& message) {
   nlohmann::json error = {{"status", status}, {"code", code}, {"message", message}};
   if (!t_request_id.empty()) error["request_id"] = t_request_id;
   send_json(res, status, {{"error", std::move(error)}});
 }
 
-void send_internal(httplib::Response& res, int status, const std::string& code,
-                   const std::string& detail) {
+void send_internal(Response& res, int status, const std::string& code, const std::string& detail) {
   spdlog::error("request {}: {} {}", t_request_id.empty() ? "-" : t_request_id, status,
                 printable(detail));
   send_error(res, status, code,
@@ -124,7 +122,7 @@ void send_internal(httplib::Response& res, int status, const std::string& code,
                  "request id " + (t_request_id.empty() ? std::string("-") : t_request_id));
 }
 
-void send_status(httplib::Response& res, const Status& status) {
+void send_status(Response& res, const Status& status) {
   const int http = http_status(status.code);
   if (http >= 500 && status.code != StatusCode::kDeviceError) {
     return send_internal(res, http, error_code(status.code), status.message);

@@ -5,12 +5,10 @@
 
 #include <string>
 
-// Eigen (through mpuface/scan.hpp) before httplib.h: httplib includes <resolv.h>, whose `_res`
-// macro breaks Eigen headers included after it.
-#include "mpuface/engine.hpp"
-
-#include <httplib.h>
 #include <nlohmann/json.hpp>
+
+#include "mpuface/engine.hpp"
+#include "service/http_message.hpp"
 
 namespace mpuface::service {
 
@@ -21,7 +19,7 @@ int http_status(StatusCode code) noexcept;
 // "io_error", "internal".
 const char* error_code(StatusCode code) noexcept;
 
-// The request this thread handles: set by the pre-routing handler (new_request_id), named in
+// The request this thread handles (RequestScope, routes.hpp, sets it from Request::id), named in
 // every error body and in the log's lines about it. Empty outside a request.
 std::string new_request_id();
 const std::string& current_request_id();
@@ -33,16 +31,14 @@ void set_current_token_name(std::string name);
 // clients see (set once by the Service).
 void set_redacted_path(const std::string& path);
 
-void send_json(httplib::Response& res, int status, const nlohmann::json& body);
-void send_error(httplib::Response& res, int status, const std::string& code,
-                const std::string& message);
+void send_json(Response& res, int status, const nlohmann::json& body);
+void send_error(Response& res, int status, const std::string& code, const std::string& message);
 // A failed Status, translated once. Nothing internal leaves: a 5xx says only that it failed and
 // under which request id the log has the message (paths, SQLite's text); a 4xx message names
 // the gallery "the gallery", never its path.
-void send_status(httplib::Response& res, const Status& status);
+void send_status(Response& res, const Status& status);
 // A 5xx whose details (`detail`) go to the log only, under the request id.
-void send_internal(httplib::Response& res, int status, const std::string& code,
-                   const std::string& detail);
+void send_internal(Response& res, int status, const std::string& code, const std::string& detail);
 // `text` with every control byte and DEL written \xNN: what the log may show of a client's value.
 std::string printable(const std::string& text);
 

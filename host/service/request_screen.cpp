@@ -11,25 +11,22 @@ namespace mpuface::service {
 
 namespace {
 
-httplib::Server::HandlerResponse refuse(httplib::Response& res, int status, const char* code,
-                                        const std::string& message) {
+bool refuse(Response& res, int status, const char* code, const std::string& message) {
   send_error(res, status, code, message);
   res.set_header("Connection", "close");
-  return httplib::Server::HandlerResponse::Handled;
+  return true;
 }
 
 }  // namespace
 
-httplib::Server::HandlerResponse screen_request(const ServiceContext& ctx,
-                                                const httplib::Request& req,
-                                                httplib::Response& res) {
-  using HR = httplib::Server::HandlerResponse;
+bool screen_request(const ServiceContext& ctx, Request& req, Response& res) {
   const ServiceSettings::Token* token = token_of(ctx, req);
   if (!token) {
     send_unauthorized(res);
     res.set_header("Connection", "close");
-    return HR::Handled;
+    return true;
   }
+  req.token_name = token->name;
   set_current_token_name(token->name);
   if (needs_write(req.method) && !token->write) {
     return refuse(res, 403, "forbidden",
@@ -75,7 +72,7 @@ httplib::Server::HandlerResponse screen_request(const ServiceContext& ctx,
                   "body of " + std::to_string(length) + " bytes is over the limit of " +
                       std::to_string(ctx.settings.max_body_bytes) + " bytes (--max-body-mb)");
   }
-  return HR::Unhandled;
+  return false;
 }
 
 }  // namespace mpuface::service

@@ -1,4 +1,4 @@
-// The checks every request passes before httplib reads its body (the pre-routing handler): a
+// The checks every request passes before its body is read (the server's screen hook): a
 // request refused here is answered at once, its body never read nor inflated, and its
 // connection closed (the unread body cannot be taken for the next request).
 #pragma once
@@ -7,7 +7,7 @@
 
 namespace mpuface::service {
 
-// Handled (the response is set, with `Connection: close`) for:
+// True (the response is set, with `Connection: close`) for:
 //  - 401 a missing or wrong token (every route: health and metrics too); 403 a read token on
 //    enroll or delete;
 //  - 400 a Content-Length that is repeated, negative or not a number; a Transfer-Encoding other
@@ -15,9 +15,7 @@ namespace mpuface::service {
 //    HEAD or DELETE;
 //  - 415 a Content-Encoding other than identity (bodies are never inflated), a multipart body;
 //  - 413 a declared Content-Length over max_body_bytes.
-// Unhandled otherwise: the request goes on to its route.
-httplib::Server::HandlerResponse screen_request(const ServiceContext& ctx,
-                                                const httplib::Request& req,
-                                                httplib::Response& res);
+// False otherwise: the request goes on to its route. Names the request's token (token_name).
+bool screen_request(const ServiceContext& ctx, Request& req, Response& res);
 
 }  // namespace mpuface::service

@@ -7,7 +7,6 @@
 #include <optional>
 #include <regex>
 
-#include "core/format.hpp"
 #include "service/http_errors.hpp"
 
 namespace mpuface::service {
@@ -71,7 +70,7 @@ class ScanSlot {
 };
 
 // Runs a route's body; whatever it throws becomes 500 internal, never a dead worker.
-void run_guarded(httplib::Response& res, const std::function<void()>& body) {
+void run_guarded(Response& res, const std::function<void()>& body) {
   try {
     body();
   } catch (const std::exception& e) {
@@ -90,16 +89,6 @@ std::string endpoint_of(const std::string& method, const std::string& path) {
   return "other";
 }
 
-std::string allowed_methods(const std::string& path) {
-  std::string out;
-  for (const Route& r : route_table()) {
-    if (std::regex_match(path, r.path)) out += (out.empty() ? "" : ", ") + std::string(r.method);
-  }
-  return out;
-}
-
-// `text` with every control byte (and DEL) as \xNN, so that a value from a client cannot start a
-// forged log line (a %0A in a path) or hide one (NUL, escape sequences).
 bool valid_subject(const std::string& id) {
   if (id.empty() || id.size() > 128) return false;
   bool alnum = false;  // "." and ".." are no ids: clients that normalise paths cannot reach them
@@ -112,7 +101,7 @@ bool valid_subject(const std::string& id) {
   return alnum;
 }
 
-const ServiceSettings::Token* token_of(const ServiceContext& ctx, const httplib::Request& req) {
+const ServiceSettings::Token* token_of(const ServiceContext& ctx, const Request& req) {
   static const ServiceSettings::Token kOpen{"", true, ""};
   if (ctx.tokens.empty()) return &kOpen;
   const std::string header = req.get_header_value("Authorization");
@@ -126,7 +115,7 @@ const ServiceSettings::Token* token_of(const ServiceContext& ctx, const httplib:
   return found;
 }
 
-bool authorized(const ServiceContext& ctx, const httplib::Request& req) {
+bool authorized(const ServiceContext& ctx, const Request& req) {
   return token_of(ctx, req) != nullptr;
 }
 
@@ -134,77 +123,37 @@ bool needs_write(const std::string& method) {
   return method == "PUT" || method == "DELETE";
 }
 
-void send_unauthorized(httplib::Response& res) {
+void send_unauthorized(Response& res) {
   res.set_header("WWW-Authenticate", "Bearer");
   send_error(res, 401, "unauthorized", "missing or wrong 'Authorization: Bearer <token>' header");
 }
 
-httplib::Server::Handler guarded(ServiceContext& ctx, RouteBody body) {
-  return [&ctx, body = std::move(body)](const httplib::Request& req, httplib::Response& res) {
+RequestScope::RequestScope(const Request& req) {
+  set_current_request_id(req.id);
+  set_current_token_name(req.token_name);
+}
+
+RequestScope::~RequestScope() {
+  set_current_request_id("");
+  set_current_token_name("");
+}
+
+HttpHandler guarded(ServiceContext& ctx, RouteBody body) {
+  return [&ctx, body = std::move(body)](Request& req, Response& res) {
+    const RequestScope scope(req);
     if (!authorized(ctx, req)) return send_unauthorized(res);
     run_guarded(res, [&] { body(req, res); });
   };
 }
 
-httplib::Server::HandlerWithContentReader guarded_scan(ServiceContext& ctx, ScanRouteBody body) {
-  return [&ctx, body = std::move(body)](const httplib::Request& req, httplib::Response& res,
-                                        const httplib::ContentReader& reader) {
-    // The pre-routing screen (request_screen.hpp) refused unauthorised requests before their
-    // bodies; this stays for a handler reached some other way.
+HttpHandler guarded_scan(ServiceContext& ctx, ScanRouteBody body) {
+  return [&ctx, body = std::move(body)](Request& req, Response& res) {
+    const RequestScope scope(req);
+    // The screen (request_screen.hpp) refused unauthorised requests before their bodies; this
+    // stays for a handler reached some other way.
     if (!authorized(ctx, req)) return send_unauthorized(res);
-    const auto deadline = std::chrono::steady_clock::now() +
-                          std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                              std::chrono::duration<double>(ctx.settings.request_timeout_s));
-    std::string bytes;
-    bool over_limit = false, too_slow = false;
-    // The body's chunks as they come: over the limit (a chunked upload) or past the request's
-    // deadline (a client trickling bytes in under the socket timeout), reading stops there.
-    bool stopped = false;
-    const auto keep = [&](const char* data, std::size_t n) {
-      if (ctx.stopping.load()) {
-        stopped = true;
-        return false;
-      }
-      if (std::chrono::steady_clock::now() > deadline) {
-        too_slow = true;
-        return false;
-      }
-      if (bytes.size() + n > ctx.settings.max_body_bytes) {
-        over_limit = true;
-        std::string().swap(bytes);
-        return false;
-      }
-      bytes.append(data, n);
-      return true;
-    };
-    // Multipart bodies never come here: the screen refused them (415) unread.
-    const bool read = reader(keep);
-    if (stopped) {
-      res.set_header("Connection", "close");
-      return send_error(res, 503, "overloaded", "the server is stopping: retry elsewhere or later");
-    }
-    if (too_slow) {
-      res.set_header("Connection", "close");
-      return send_error(res, 408, "timeout",
-                        format("the request body did not arrive within %g s (--request-timeout-s)",
-                               ctx.settings.request_timeout_s));
-    }
-    if (over_limit || !read) res.set_header("Connection", "close");  // the rest stays unread
-    if (over_limit || (!read && res.status == 413)) {
-      const std::string size = over_limit
-                                   ? "more than " + std::to_string(ctx.settings.max_body_bytes)
-                                   : req.get_header_value("Content-Length");
-      return send_error(res, 413, "too_large",
-                        "body of " + size + " bytes is over the limit of " +
-                            std::to_string(ctx.settings.max_body_bytes) + " bytes (--max-body-mb)");
-    }
-    if (!read) {
-      return send_error(res, 400, "bad_request",
-                        "the request body could not be read (shorter than its Content-Length, "
-                        "malformed chunks, or the client stalled past --timeout-s)");
-    }
     // A place among the scan requests in flight, taken once the body is in: a slow upload
-    // holds a worker, never a slot that a complete request could use.
+    // holds no slot that a complete request could use.
     const ScanSlot slot(ctx.scan_in_flight);
     if (!slot.admitted(ctx.settings.max_concurrent)) {
       res.set_header("Retry-After", "1");
@@ -212,7 +161,7 @@ httplib::Server::HandlerWithContentReader guarded_scan(ServiceContext& ctx, Scan
                         std::to_string(ctx.settings.max_concurrent) +
                             " scan requests are in flight (--max-concurrent): retry later");
     }
-    run_guarded(res, [&] { body(req, bytes, res); });
+    run_guarded(res, [&] { body(req, req.body, res); });
   };
 }
 

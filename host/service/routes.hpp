@@ -9,13 +9,10 @@
 #include <string>
 #include <vector>
 
-// Eigen (through mpuface/scan.hpp) before httplib.h: httplib includes <resolv.h>, whose `_res`
-// macro breaks Eigen headers included after it.
 #include "mpuface/engine.hpp"
+#include "service/http_server.hpp"
 #include "service/metrics.hpp"
 #include "service/service.hpp"
-
-#include <httplib.h>
 
 namespace mpuface::service {
 
@@ -29,9 +26,6 @@ struct ServiceContext {
   std::vector<ServiceSettings::Token> tokens;  // settings.token (as "default") and settings.tokens
   Metrics metrics;
   std::atomic<std::size_t> scan_in_flight{0};
-  // Set by Service::stop(): bodies still arriving are cut (503), so a graceful stop does not wait
-  // for a slow client's upload.
-  std::atomic<bool> stopping{false};
   const std::chrono::steady_clock::time_point started = std::chrono::steady_clock::now();
 };
 
@@ -46,35 +40,41 @@ inline constexpr const char* kMetricsPath = "/v1/metrics";
 // The metrics label of a request: enroll, remove, identify, verify, health, metrics or other
 // (unknown paths and wrong methods).
 std::string endpoint_of(const std::string& method, const std::string& path);
-// The methods the route table has for `path` ("PUT, DELETE"); empty for an unknown path.
-std::string allowed_methods(const std::string& path);
 
 // Subject ids: 1-128 characters of [A-Za-z0-9._-], at least one of them a letter or a digit.
 bool valid_subject(const std::string& id);
 // The token the request carries (`Authorization: Bearer <token>`) among the service's, or
 // nullptr; without tokens configured every request passes as an unnamed write token.
-const ServiceSettings::Token* token_of(const ServiceContext& ctx, const httplib::Request& req);
-bool authorized(const ServiceContext& ctx, const httplib::Request& req);
+const ServiceSettings::Token* token_of(const ServiceContext& ctx, const Request& req);
+bool authorized(const ServiceContext& ctx, const Request& req);
 // Enroll and remove need a write token.
 bool needs_write(const std::string& method);
-void send_unauthorized(httplib::Response& res);
+void send_unauthorized(Response& res);
 
-using RouteBody = std::function<void(const httplib::Request&, httplib::Response&)>;
+// The request this thread is handling, for the log and the error bodies (current_request_id,
+// current_token_name in http_errors.hpp), from construction to destruction.
+class RequestScope {
+ public:
+  explicit RequestScope(const Request& req);
+  ~RequestScope();
+  RequestScope(const RequestScope&) = delete;
+  RequestScope& operator=(const RequestScope&) = delete;
+};
+
+using RouteBody = std::function<void(const Request&, Response&)>;
 // The handler of remove, health and metrics: auth, then `body`; anything thrown becomes 500
 // internal with its message.
-httplib::Server::Handler guarded(ServiceContext& ctx, RouteBody body);
+HttpHandler guarded(ServiceContext& ctx, RouteBody body);
 
-using ScanRouteBody =
-    std::function<void(const httplib::Request&, const std::string& body, httplib::Response&)>;
-// The handler of enroll, identify and verify. It runs before httplib reads the body (after the
-// pre-routing screen, request_screen.hpp), reads it itself under max_body_bytes, chunked uploads
-// included, and within request_timeout_s (else 413 / 408, the rest unread and the connection
-// closed), then takes a slot under max_concurrent (else 503) and runs `body`, guarded like the
-// others.
-httplib::Server::HandlerWithContentReader guarded_scan(ServiceContext& ctx, ScanRouteBody body);
+using ScanRouteBody = std::function<void(const Request&, const std::string& body, Response&)>;
+// The handler of enroll, identify and verify, whose bodies the server has read (under
+// max_body_bytes and the request's deadline, after the screen, request_screen.hpp): it takes a
+// slot under max_concurrent (else 503), so that a slow upload never holds one, and runs `body`,
+// guarded like the others.
+HttpHandler guarded_scan(ServiceContext& ctx, ScanRouteBody body);
 
-void add_scan_routes(httplib::Server& server, ServiceContext& ctx);
+void add_scan_routes(HttpServer& server, ServiceContext& ctx);
 // Also declares every metric family (before the first request).
-void add_admin_routes(httplib::Server& server, ServiceContext& ctx);
+void add_admin_routes(HttpServer& server, ServiceContext& ctx);
 
 }  // namespace mpuface::service

@@ -10,7 +10,7 @@ double uptime_s(const ServiceContext& ctx) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - ctx.started).count();
 }
 
-void health(ServiceContext& ctx, httplib::Response& res) {
+void health(ServiceContext& ctx, Response& res) {
   const EngineStats s = ctx.engine.stats();
   send_json(res, 200,
             {{"status", "ok"},
@@ -23,7 +23,7 @@ void health(ServiceContext& ctx, httplib::Response& res) {
              {"scan_requests_in_flight", ctx.scan_in_flight.load()}});
 }
 
-void metrics(ServiceContext& ctx, httplib::Response& res) {
+void metrics(ServiceContext& ctx, Response& res) {
   // Gauges and the engine's own counters are read at scrape time; request counts and
   // durations are recorded by the service's logger as each response is written.
   const EngineStats s = ctx.engine.stats();
@@ -41,7 +41,7 @@ void metrics(ServiceContext& ctx, httplib::Response& res) {
 
 }  // namespace
 
-void add_admin_routes(httplib::Server& server, ServiceContext& ctx) {
+void add_admin_routes(HttpServer& server, ServiceContext& ctx) {
   Metrics& m = ctx.metrics;
   m.declare("mpuface_requests_total", MetricType::kCounter,
             "HTTP requests answered, by endpoint and status code.");
@@ -59,10 +59,11 @@ void add_admin_routes(httplib::Server& server, ServiceContext& ctx) {
   m.declare("mpuface_device_info", MetricType::kGauge, "The matcher and its device (always 1).");
   m.declare("mpuface_uptime_seconds", MetricType::kGauge, "Seconds since the service started.");
 
-  using Req = const httplib::Request&;
-  using Res = httplib::Response&;
-  server.Get(kHealthPath, guarded(ctx, [&ctx](Req, Res res) { health(ctx, res); }));
-  server.Get(kMetricsPath, guarded(ctx, [&ctx](Req, Res res) { metrics(ctx, res); }));
+  using Req = const Request&;
+  using Res = Response&;
+  server.route("GET", kHealthPath, guarded(ctx, [&ctx](Req, Res res) { health(ctx, res); }), false);
+  server.route("GET", kMetricsPath, guarded(ctx, [&ctx](Req, Res res) { metrics(ctx, res); }),
+               false);
 }
 
 }  // namespace mpuface::service

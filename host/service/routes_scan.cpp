@@ -29,8 +29,8 @@ void audit(const char* action, const std::string& subject, const std::string& wh
 }
 
 // The subject id of the path's first group; sends 400 and returns nullopt when malformed.
-std::optional<std::string> subject_of(const httplib::Request& req, httplib::Response& res) {
-  const std::string id = req.matches.size() > 1 ? req.matches[1].str() : "";
+std::optional<std::string> subject_of(const Request& req, Response& res) {
+  const std::string id = req.matches.size() > 1 ? req.matches[1] : std::string();
   if (!valid_subject(id)) {
     const std::string shown = id.size() > 160 ? id.substr(0, 160) + "..." : id;
     send_error(res, 400, "bad_request",
@@ -42,7 +42,7 @@ std::optional<std::string> subject_of(const httplib::Request& req, httplib::Resp
 }
 
 // ?k= as 0..1000 (0 = every subject), default 10; sends 400 and returns nullopt when malformed.
-std::optional<std::size_t> top_k_of(const httplib::Request& req, httplib::Response& res) {
+std::optional<std::size_t> top_k_of(const Request& req, Response& res) {
   if (!req.has_param("k")) return 10;
   const std::string text = req.get_param_value("k");
   std::size_t k = 0;
@@ -58,8 +58,7 @@ std::optional<std::size_t> top_k_of(const httplib::Request& req, httplib::Respon
   return k;
 }
 
-void enroll(ServiceContext& ctx, const httplib::Request& req, const std::string& body,
-            httplib::Response& res) {
+void enroll(ServiceContext& ctx, const Request& req, const std::string& body, Response& res) {
   const Clock::time_point t0 = Clock::now();
   const std::optional<std::string> subject = subject_of(req, res);
   Scan scan;
@@ -77,7 +76,7 @@ void enroll(ServiceContext& ctx, const httplib::Request& req, const std::string&
              {"ms", ms_since(t0)}});  // deprecated alias of timings_ms.total
 }
 
-void remove(ServiceContext& ctx, const httplib::Request& req, httplib::Response& res) {
+void remove(ServiceContext& ctx, const Request& req, Response& res) {
   const std::optional<std::string> subject = subject_of(req, res);
   if (!subject) return;
   std::size_t removed = 0;
@@ -87,8 +86,7 @@ void remove(ServiceContext& ctx, const httplib::Request& req, httplib::Response&
   send_json(res, 200, {{"subject", *subject}, {"removed_templates", removed}});
 }
 
-void identify(ServiceContext& ctx, const httplib::Request& req, const std::string& body,
-              httplib::Response& res) {
+void identify(ServiceContext& ctx, const Request& req, const std::string& body, Response& res) {
   const Clock::time_point t0 = Clock::now();
   const std::optional<std::size_t> k = top_k_of(req, res);
   Scan scan;
@@ -131,8 +129,7 @@ void identify(ServiceContext& ctx, const httplib::Request& req, const std::strin
        {"ms", timings}});  // "ms": the earlier name of timings_ms, a deprecated alias
 }
 
-void verify(ServiceContext& ctx, const httplib::Request& req, const std::string& body,
-            httplib::Response& res) {
+void verify(ServiceContext& ctx, const Request& req, const std::string& body, Response& res) {
   const Clock::time_point t0 = Clock::now();
   const std::optional<std::string> subject = subject_of(req, res);
   Scan scan;
@@ -156,20 +153,24 @@ void verify(ServiceContext& ctx, const httplib::Request& req, const std::string&
 
 }  // namespace
 
-void add_scan_routes(httplib::Server& server, ServiceContext& ctx) {
-  using Req = const httplib::Request&;
+void add_scan_routes(HttpServer& server, ServiceContext& ctx) {
+  using Req = const Request&;
   using Body = const std::string&;
-  using Res = httplib::Response&;
-  server.Put(kEnrollPath, guarded_scan(ctx, [&ctx](Req req, Body body, Res res) {
-               enroll(ctx, req, body, res);
-             }));
-  server.Delete(kRemovePath, guarded(ctx, [&ctx](Req req, Res res) { remove(ctx, req, res); }));
-  server.Post(kIdentifyPath, guarded_scan(ctx, [&ctx](Req req, Body body, Res res) {
-                identify(ctx, req, body, res);
-              }));
-  server.Post(kVerifyPath, guarded_scan(ctx, [&ctx](Req req, Body body, Res res) {
-                verify(ctx, req, body, res);
-              }));
+  using Res = Response&;
+  server.route(
+      "PUT", kEnrollPath,
+      guarded_scan(ctx, [&ctx](Req req, Body body, Res res) { enroll(ctx, req, body, res); }),
+      true);
+  server.route("DELETE", kRemovePath,
+               guarded(ctx, [&ctx](Req req, Res res) { remove(ctx, req, res); }), false);
+  server.route(
+      "POST", kIdentifyPath,
+      guarded_scan(ctx, [&ctx](Req req, Body body, Res res) { identify(ctx, req, body, res); }),
+      true);
+  server.route(
+      "POST", kVerifyPath,
+      guarded_scan(ctx, [&ctx](Req req, Body body, Res res) { verify(ctx, req, body, res); }),
+      true);
 }
 
 }  // namespace mpuface::service

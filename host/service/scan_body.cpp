@@ -38,7 +38,7 @@ constexpr std::array<std::string_view, 9> kFormatNames = {"ply", "obj", "off", "
 
 // The scan-reading options of the query (intrinsics=, units=, up_axis=: the command line's
 // --intrinsics, --units, --up-axis). Sends 400 and returns false for a bad value.
-bool query_read_options(const httplib::Request& req, ScanReadOptions& out, httplib::Response& res) {
+bool query_read_options(const Request& req, ScanReadOptions& out, Response& res) {
   try {
     if (req.has_param("intrinsics")) {
       out.intrinsics = parse_intrinsics(req.get_param_value("intrinsics"));
@@ -75,8 +75,8 @@ std::optional<std::string> format_of_content_type(const std::string& content_typ
   return std::nullopt;
 }
 
-bool read_scan_body(const httplib::Request& req, const std::string& body,
-                    const ServiceSettings& settings, Scan& out, httplib::Response& res) {
+bool read_scan_body(const Request& req, const std::string& body, const ServiceSettings& settings,
+                    Scan& out, Response& res) {
   const std::string content_type = req.get_header_value("Content-Type");
   const std::optional<std::string> by_type = format_of_content_type(content_type);
   if (!by_type) {

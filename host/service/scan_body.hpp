@@ -6,12 +6,9 @@
 #include <string>
 #include <string_view>
 
-// Eigen (through mpuface/scan.hpp) before httplib.h: httplib includes <resolv.h>, whose `_res`
-// macro breaks Eigen headers included after it.
 #include "mpuface/scan.hpp"
+#include "service/http_message.hpp"
 #include "service/service.hpp"
-
-#include <httplib.h>
 
 namespace mpuface::service {
 
@@ -27,7 +24,7 @@ std::string lower_trimmed(std::string_view text);
 // up_axis=y|z|-y|-z. On failure sends the error response (400 empty / malformed / bad ?format=
 // or read option / depth image without intrinsics, 413 too many points, 415 unsupported type)
 // and returns false.
-bool read_scan_body(const httplib::Request& req, const std::string& body,
-                    const ServiceSettings& settings, Scan& out, httplib::Response& res);
+bool read_scan_body(const Request& req, const std::string& body, const ServiceSettings& settings,
+                    Scan& out, Response& res);
 
 }  // namespace mpuface::service

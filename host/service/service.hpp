@@ -1,7 +1,7 @@
 // The HTTP/JSON service over an Engine (the contract: `mpuface serve --help` and the
-// README): enroll, remove, identify, verify, health and Prometheus metrics, on cpp-httplib.
-// Requests are served by a pool of worker threads that call the thread-safe Engine directly, so
-// concurrent identifies meet in the Engine's batches.
+// README): enroll, remove, identify, verify, health and Prometheus metrics, over the HTTP server of
+// http_server.hpp (Boost.Beast). Handlers run on the server's threads and call the thread-safe
+// Engine directly, so concurrent identifies meet in the Engine's batches.
 #pragma once
 
 #include <cstddef>
@@ -16,10 +16,13 @@ namespace mpuface::service {
 struct ServiceSettings {
   std::size_t max_body_bytes = 64u << 20;  // a larger request body is refused (413)
   std::size_t max_points = 2'000'000;      // a scan with more points is refused (413)
-  double timeout_s = 30;                   // socket read / write timeout (each read, each write)
-  // A scan request's body must be in within this of its handler's start (a client sending a
-  // byte a second stays under the socket timeout forever); later: 408 and the connection closed.
+  double timeout_s = 30;                   // writing one response (a client that does not read it)
+  // A request must be in whole, headers and body, within this of its first byte (a client
+  // sending a byte a second gets no more); later: 408 and the connection closed.
   double request_timeout_s = 60;
+  std::size_t max_header_bytes = 16u << 10;  // request line and header fields; more: 431
+  std::size_t max_headers = 100;             // header fields; more: 431
+  std::size_t max_connections = 1024;        // open at once; more are closed as accepted
   // Scan requests (enroll, identify, verify) being handled at once; one more gets 503 with
   // Retry-After instead of waiting in a queue.
   std::size_t max_concurrent = 32;
@@ -33,9 +36,11 @@ struct ServiceSettings {
     std::string secret;
   };
   std::vector<Token> tokens;
-  // An idle keep-alive connection is closed after this (seconds). stop() waits for idle
-  // connections to close, so it bounds how long a graceful stop takes.
+  // An idle keep-alive connection is closed after this (seconds).
   int keep_alive_s = 2;
+  // stop() cuts idle connections and uploads at once and lets handlers finish; connections still
+  // open after this (a client not reading its answer) are closed (seconds).
+  double drain_s = 10;
   // Both set: HTTPS with this certificate chain and private key (PEM files).
   std::string tls_cert, tls_key;
 };
@@ -51,7 +56,8 @@ class Service {
   // Binds host:port (port 0: a free one) and serves in a background thread; returns the bound
   // port. Error(kIo) when it cannot bind, Error(kUsage) when already started.
   int start(const std::string& host, int port);
-  // Stops accepting, lets the requests in flight finish, joins the workers. Idempotent.
+  // Stops accepting, answers uploads still arriving 503, lets the requests in flight finish
+  // (within drain_s), joins the threads. Idempotent.
   void stop();
   // Scan requests inside their handler now (what --max-concurrent limits).
   std::size_t scan_requests_in_flight() const;

@@ -1,6 +1,6 @@
 // libFuzzer target for the service's request-body path: the Content-Type, the
-// ?format= parameter and the body, as `mpuface serve` sees them after cpp-httplib has read the
-// request, go through read_scan_body (type routing, sniffing, every reader, the point limit and
+// ?format= parameter and the body, as `mpuface serve` sees them after its HTTP server has read
+// the request, go through read_scan_body (type routing, sniffing, every reader, the point limit and
 // the JSON error translation).
 //
 // Input: line 1 is the Content-Type header, line 2 the ?format= value ("-" for none), optionally
@@ -17,9 +17,10 @@
 #include <string>
 #include <string_view>
 
-#include "service/scan_body.hpp"
-// scan_body.hpp brings httplib.h after Eigen; nlohmann after both.
 #include <nlohmann/json.hpp>
+
+#include "service/http_message.hpp"
+#include "service/scan_body.hpp"
 
 namespace {
 
@@ -32,7 +33,7 @@ std::string_view take_line(std::string_view& rest) {
   return line;
 }
 
-[[noreturn]] void fail(const char* what, const httplib::Response& res) {
+[[noreturn]] void fail(const char* what, const mpuface::service::Response& res) {
   std::fprintf(stderr, "fuzz_http_body: %s (status %d, body %s)\n", what, res.status,
                res.body.c_str());
   std::abort();
@@ -47,8 +48,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string_view format = query.substr(0, query.find('&'));
   query.remove_prefix(format.size());
 
-  httplib::Request req;
-  if (!content_type.empty()) req.set_header("Content-Type", std::string(content_type));
+  mpuface::service::Request req;
+  if (!content_type.empty()) req.headers.emplace("Content-Type", std::string(content_type));
   if (format != "-") req.params.emplace("format", std::string(format));
   while (!query.empty()) {  // "&key=value" pairs
     query.remove_prefix(1);
@@ -64,7 +65,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   mpuface::service::ServiceSettings settings;
   settings.max_points = kMaxPoints;
   mpuface::Scan scan;
-  httplib::Response res;
+  mpuface::service::Response res;
   if (mpuface::service::read_scan_body(req, body, settings, scan, res)) {
     if (scan.points.size() > kMaxPoints) fail("accepted a scan over max_points", res);
     try {

@@ -3,12 +3,6 @@
 // answer) and their connections closed; smuggling shapes (a body on GET, Content-Length twice,
 // Transfer-Encoding other than chunked) are refused; a body that trickles in is cut at the
 // request deadline; and a slow upload holds no scan slot, so others are served meanwhile.
-#include <arpa/inet.h>
-#include <netinet/in.h>
-#include <poll.h>
-#include <sys/socket.h>
-#include <unistd.h>
-
 #include <atomic>
 #include <chrono>
 #include <cstdlib>
@@ -22,6 +16,7 @@
 #include <spdlog/spdlog.h>
 
 #include "mpuface/error.hpp"
+#include "raw_http_client.hpp"
 #include "service/http_errors.hpp"
 #include "service/routes.hpp"
 #include "service_test_fixture.hpp"
@@ -29,80 +24,10 @@
 namespace mpuface::service {
 namespace {
 
+using testing::count_of;
+using testing::Raw;
 using testing::Served;
-
-// One TCP connection to the service; what it reads, with a guard against a hang (never a timed
-// assertion: a healthy server answers in milliseconds, the guard is 20 s).
-class Raw {
- public:
-  explicit Raw(int port) {
-    fd_ = ::socket(AF_INET, SOCK_STREAM, 0);
-    sockaddr_in a{};
-    a.sin_family = AF_INET;
-    a.sin_port = htons(static_cast<std::uint16_t>(port));
-    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    connected_ = ::connect(fd_, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0;
-  }
-  ~Raw() { ::close(fd_); }
-  Raw(const Raw&) = delete;
-  Raw& operator=(const Raw&) = delete;
-  bool connected() const { return connected_; }
-  bool send(const std::string& bytes) {
-    return ::send(fd_, bytes.data(), bytes.size(), MSG_NOSIGNAL) ==
-           static_cast<ssize_t>(bytes.size());
-  }
-  // Whatever arrives until the server closes the connection or `guard_ms` pass.
-  std::string read_until_closed(int guard_ms = 20000) {
-    std::string out;
-    const auto end = std::chrono::steady_clock::now() + std::chrono::milliseconds(guard_ms);
-    char buffer[4096];
-    while (std::chrono::steady_clock::now() < end) {
-      pollfd p{fd_, POLLIN, 0};
-      if (::poll(&p, 1, 100) <= 0) continue;
-      const ssize_t n = ::recv(fd_, buffer, sizeof buffer, 0);
-      if (n <= 0) {
-        closed_ = true;
-        break;
-      }
-      out.append(buffer, static_cast<std::size_t>(n));
-    }
-    return out;
-  }
-  // Bytes available now or within `wait_ms`, without waiting for the close.
-  std::string read_available(int wait_ms) {
-    std::string out;
-    char buffer[4096];
-    pollfd p{fd_, POLLIN, 0};
-    while (::poll(&p, 1, wait_ms) > 0) {
-      const ssize_t n = ::recv(fd_, buffer, sizeof buffer, 0);
-      if (n <= 0) {
-        closed_ = true;
-        break;
-      }
-      out.append(buffer, static_cast<std::size_t>(n));
-      wait_ms = 50;
-    }
-    return out;
-  }
-  bool closed() const { return closed_; }
-
- private:
-  int fd_ = -1;
-  bool connected_ = false, closed_ = false;
-};
-
-int status_of(const std::string& response) {
-  if (response.rfind("HTTP/1.1 ", 0) != 0 || response.size() < 12) return 0;
-  return std::stoi(response.substr(9, 3));
-}
-
-int count_of(const std::string& text, const std::string& part) {
-  int n = 0;
-  for (std::size_t at = text.find(part); at != std::string::npos; at = text.find(part, at + 1)) {
-    ++n;
-  }
-  return n;
-}
+using testing::status_of;
 
 ServiceSettings with_token() {
   ServiceSettings s;
@@ -274,7 +199,7 @@ TEST(ServiceHostile, ErrorsCarryARequestIdAndNoInternals) {
 
 TEST(ServiceHostile, ServerFailuresTellOnlyTheRequestId) {
   set_current_request_id("test-id-42");
-  httplib::Response res;
+  Response res;
   send_status(res, Status{StatusCode::kIoError,
                           "/srv/secret/gallery.db: disk I/O error (SELECT blob FROM templates)"});
   EXPECT_EQ(res.status, 500);
