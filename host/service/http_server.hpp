@@ -27,7 +27,7 @@ struct HttpServerSettings {
   double drain_s = 10;          // stop(): connections still open after this are cut
   // Threads that read and write the connections (a connection waiting for bytes holds none),
   // and the threads the handlers run on (a handler may block its thread: a matching).
-  std::size_t io_threads = 2;
+  std::size_t io_threads = 1;
   std::size_t handler_threads = 8;
   std::size_t max_connections = 1024;  // open at once; more are closed as they are accepted
   std::string tls_cert, tls_key;       // both set: HTTPS with this chain and key (PEM)
