@@ -104,6 +104,7 @@ class Served {
   Service& service() { return *service_; }
   const Service& service() const { return *service_; }
   int port() const { return port_; }
+  std::string gallery_path() const { return (dir_ / "gallery.db").string(); }
   // A keep-alive client: its requests run one after another on one server worker, so a
   // request's metrics are recorded before the next one on the same client is answered.
   std::unique_ptr<httplib::Client> client() const {

@@ -26,6 +26,7 @@ namespace {
 
 using testing::count_of;
 using testing::Raw;
+using testing::resident_mb;
 using testing::Served;
 using testing::status_of;
 
@@ -115,6 +116,7 @@ TEST(ServiceHostile, ATricklingBodyIsCutAtTheDeadlineAndHoldsNoSlot) {
   s.timeout_s = 10;
   s.max_concurrent = 1;
   Served served(s);
+  const double before = resident_mb();
   Raw slow(served.port());
   ASSERT_TRUE(slow.send("POST /v1/identify HTTP/1.1\r\nHost: x\r\n" + kAuth +
                         "Content-Length: 400\r\n\r\n"));
@@ -137,6 +139,7 @@ TEST(ServiceHostile, ATricklingBodyIsCutAtTheDeadlineAndHoldsNoSlot) {
   }
   EXPECT_EQ(status_of(r), 408) << r;
   EXPECT_NE(r.find("--request-timeout-s"), std::string::npos) << r;
+  EXPECT_LT(resident_mb() - before, 48.0);
 }
 
 TEST(ServiceHostile, TheSchemeIsCaseInsensitiveAndTokensOfOtherLengthsFail) {

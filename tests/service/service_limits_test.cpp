@@ -154,5 +154,25 @@ TEST(ServiceLimits, ACompressedBodyIsRefusedWithoutBeingTakenIn) {
   EXPECT_LT(resident_mb() - before, kMemoryBoundMb);
 }
 
+// A client that asks for answers and never reads them holds its connection in a write that
+// cannot finish; stop() does not wait for it beyond drain_s (the write timeout is far longer).
+TEST(ServiceLimits, StopDrainsWithinItsDeadlineWhenAClientReadsNothing) {
+  ServiceSettings s = limited();
+  s.timeout_s = 600;
+  s.drain_s = 0.5;
+  auto served = std::make_unique<Served>(s);
+  Raw c(served->port());
+  std::string requests;
+  for (int i = 0; i < 256; ++i) {
+    requests += "GET /v1/metrics HTTP/1.1\r\nHost: x\r\n" + kTokenHeader + "\r\n";
+  }
+  // Until the server stops taking them: its answers, unread, have filled both socket buffers.
+  const std::size_t sent = c.flood(requests, std::size_t{256} << 20, 2000);
+  EXPECT_GT(sent, requests.size());
+  EXPECT_EQ(health_status(*served), 200);
+  served->service().stop();  // returns: the test would hang (and time out) otherwise
+  EXPECT_NE(health_status(*served), 200);
+}
+
 }  // namespace
 }  // namespace mpuface::service
