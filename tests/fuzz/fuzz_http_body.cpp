@@ -5,6 +5,7 @@
 //
 // Input: line 1 is the Content-Type header, line 2 the ?format= value ("-" for none), optionally
 // followed by "&key=value" query parameters (intrinsics=, units=, up_axis=), the rest the body.
+// The second line also goes through split_target as a request target's query.
 // Properties checked on every input, beyond "no crash, no sanitizer report":
 //  - accepted: the scan is valid (validate_scan) and within max_points;
 //  - refused: the response is 400, 413, 415 or 422 (never 500: every malformed body is the
@@ -45,6 +46,18 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   std::string_view rest(reinterpret_cast<const char*>(data), size);
   const std::string_view content_type = take_line(rest);
   std::string_view query = take_line(rest);
+  {
+    // The same line as a request target's query, through the server's own splitting: the
+    // path stays what it was, and no parameter is longer than the query it came from.
+    mpuface::service::Request target;
+    target.target = "/v1/identify?" + std::string(query);
+    mpuface::service::split_target(target);
+    mpuface::service::Response none;
+    if (target.path != "/v1/identify") fail("split_target changed the path", none);
+    for (const auto& [key, value] : target.params) {
+      if (key.size() + value.size() > query.size()) fail("a parameter outgrew its query", none);
+    }
+  }
   const std::string_view format = query.substr(0, query.find('&'));
   query.remove_prefix(format.size());
 

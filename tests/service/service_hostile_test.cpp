@@ -180,6 +180,33 @@ TEST(ServiceHostile, ClientValuesAreLoggedWithoutControlBytes) {
   EXPECT_EQ(printable("plain /v1/identify?k=3"), "plain /v1/identify?k=3");
 }
 
+// A %0A in a path, sent without a token, once forged a log line "[info] DELETE ...": the log
+// now has one line for the request, the forged text inside it, escaped or still encoded.
+TEST(ServiceHostile, AnEncodedNewlineInAPathForgesNoLogLine) {
+  Served served(with_token());
+  std::ostringstream log;
+  const auto previous = spdlog::default_logger();
+  auto logger = std::make_shared<spdlog::logger>(
+      "log-test", std::make_shared<spdlog::sinks::ostream_sink_mt>(log));
+  logger->set_pattern("[%l] %v");
+  spdlog::set_default_logger(logger);
+  Raw c(served.port());
+  ASSERT_TRUE(
+      c.send("GET /v1/x%0A[info]%20DELETE%20/v1/subjects/cara1%00 HTTP/1.1\r\n"
+             "Host: x\r\nConnection: close\r\n\r\n"));
+  const std::string r = c.read_until_closed();
+  spdlog::set_default_logger(previous);
+  EXPECT_EQ(status_of(r), 401) << r;
+  std::istringstream lines(log.str());
+  int requests = 0;
+  for (std::string line; std::getline(lines, line);) {
+    EXPECT_FALSE(line.starts_with("[info] DELETE")) << log.str();
+    EXPECT_EQ(line.find('\0'), std::string::npos) << log.str();
+    requests += line.find("/v1/x") != std::string::npos;
+  }
+  EXPECT_EQ(requests, 1) << log.str();
+}
+
 TEST(ServiceHostile, ErrorsCarryARequestIdAndNoInternals) {
   Served served;
   auto cli = served.client();
