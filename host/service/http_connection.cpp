@@ -85,10 +85,12 @@ void fill_request(const http::request<http::string_body>& msg, Request& req) {
   }
 }
 
+// HEAD is answered by the GET route, without the body (RFC 9110 9.3.2).
 const HttpRoute* find_route(const HttpServer::Core& core, Request& req) {
+  const std::string& method = req.method == "HEAD" ? std::string("GET") : req.method;
   for (const HttpRoute& r : core.routes) {
     std::smatch m;
-    if (r.method == req.method && std::regex_match(req.path, m, r.pattern)) {
+    if (r.method == method && std::regex_match(req.path, m, r.pattern)) {
       req.matches.assign(m.begin(), m.end());
       return &r;
     }
@@ -137,15 +139,20 @@ auto on_handler_thread(asio::thread_pool& pool, std::function<void()> work, Toke
       token, std::move(work));
 }
 
-http::response<http::string_body> to_beast(Response& res, unsigned version, bool keep_alive) {
+http::response<http::string_body> to_beast(Response& res, unsigned version, bool keep_alive,
+                                           bool head) {
   http::response<http::string_body> out;
   out.result(static_cast<unsigned>(res.status));
   out.version(version);
   for (const auto& [name, value] : res.headers) {
     if (!beast::iequals(name, "Connection")) out.insert(name, value);
   }
-  out.body() = res.body;
   out.keep_alive(keep_alive);
+  if (head) {
+    out.content_length(res.body.size());  // what a GET would get, with no body after it
+    return out;
+  }
+  out.body() = res.body;
   out.prepare_payload();
   return out;
 }
@@ -264,7 +271,7 @@ asio::awaitable<void> serve(HttpServer::Core& core, Stream& stream, HttpConnecti
     }
     close = close || says_close(res) || core.stopping;
     conn.phase = Phase::kWriting;
-    http::response<http::string_body> out = to_beast(res, version, !close);
+    http::response<http::string_body> out = to_beast(res, version, !close, req.method == "HEAD");
     tcp_layer.expires_after(seconds(s.write_timeout_s));
     co_await http::async_write(stream, out, asio::redirect_error(asio::use_awaitable, ec));
     core.hooks.done(req, res);

@@ -107,6 +107,22 @@ TEST(ServiceLimits, PipelinedRequestsAreAnsweredInOrder) {
   EXPECT_TRUE(c.closed());
 }
 
+// HEAD gets the GET route's status and length, no body; the connection goes on after it.
+TEST(ServiceLimits, HeadIsAnsweredLikeGetWithoutTheBody) {
+  Served served(limited());
+  Raw c(served.port());
+  ASSERT_TRUE(c.send("HEAD /v1/health HTTP/1.1\r\nHost: x\r\n" + kTokenHeader + "\r\n" +
+                     "GET /v1/health HTTP/1.1\r\nHost: x\r\n" + kTokenHeader +
+                     "Connection: close\r\n\r\n"));
+  const std::string r = c.read_until_closed();
+  ASSERT_EQ(count_of(r, "HTTP/1.1 200"), 2) << r;
+  const std::size_t second = r.find("HTTP/1.1 200", 1);
+  const std::string head = r.substr(0, second);
+  EXPECT_TRUE(head.ends_with("\r\n\r\n")) << head;  // nothing after the header
+  EXPECT_EQ(head.find("Content-Length: 0"), std::string::npos) << head;
+  EXPECT_NE(r.find("\"status\":\"ok\"", second), std::string::npos) << r;
+}
+
 // Headers that trickle in are cut at the request's deadline (408), like a trickling body; and
 // 16 tokenless clients trickling theirs hold no thread: health is answered meanwhile.
 TEST(ServiceLimits, TricklingHeadersAreCutAtTheDeadlineAndHoldNoThread) {
