@@ -131,8 +131,8 @@ mpuface_module(api DIR host/api DEPS enroll
           version.cpp
   PUBLIC_LIBS Threads::Threads)
 mpuface_module(service DIR host/service DEPS api
-  SOURCES http_connection.cpp http_errors.cpp http_message.cpp http_server.cpp metrics.cpp
-          request_screen.cpp routes.cpp routes_admin.cpp routes_scan.cpp scan_body.cpp
+  SOURCES http_connection.cpp http_errors.cpp http_exchange.cpp http_message.cpp http_server.cpp
+          metrics.cpp request_screen.cpp routes.cpp routes_admin.cpp routes_scan.cpp scan_body.cpp
           quality_json.cpp service.cpp
   PUBLIC_LIBS nlohmann_json::nlohmann_json spdlog::spdlog
   PRIVATE_LIBS Boost::headers OpenSSL::SSL OpenSSL::Crypto)

@@ -1,6 +1,6 @@
-// Inside HttpServer: the Asio and Beast state that http_server.cpp (accepting, stopping) and
-// http_connection.cpp (one connection's requests) share. Included by those two files only, so
-// that Boost's headers compile in two translation units.
+// Inside HttpServer: the Asio and Beast state that http_server.cpp (accepting, stopping),
+// http_connection.cpp (one connection's requests) and http_exchange.cpp (their steps) share.
+// Included by those files only, so that Boost's headers compile in three translation units.
 #pragma once
 
 // <utility> before Asio: Boost 1.74's asio/awaitable.hpp uses std::exchange without it.
