@@ -4,6 +4,7 @@
 // write the answer. One deadline covers a request from its first byte to its last.
 #include <chrono>
 #include <exception>
+#include <limits>
 
 #include "service/http_exchange.hpp"
 
@@ -44,7 +45,9 @@ asio::awaitable<void> serve(HttpServer::Core& core, Stream& stream, HttpConnecti
                             const std::string& remote) {
   const HttpServerSettings& s = core.settings;
   auto& tcp_layer = beast::get_lowest_layer(stream);
-  beast::flat_buffer buffer;
+  // Bounded: Beast 1.74 caps neither a chunk's size line nor the trailer, so an unbounded
+  // buffer would take in whatever a chunked body sends there.
+  beast::flat_buffer buffer(std::max<std::size_t>(s.max_header_bytes, 8192) + (128u << 10));
   Deadline deadline(co_await asio::this_coro::executor);
   for (;;) {
     beast::error_code ec;
@@ -57,13 +60,19 @@ asio::awaitable<void> serve(HttpServer::Core& core, Stream& stream, HttpConnecti
       if (ec) co_return;
       buffer.commit(n);
     }
+    // A stop() whose cut came while the read above was completing found nothing to cancel.
+    if (core.stopping) co_return;
     conn.phase = Phase::kReading;
     tcp_layer.expires_never();
     deadline.arm(Clock::now() + seconds(s.request_timeout_s), tcp_layer.socket());
     http::request_parser<http::string_body> parser;
     parser.header_limit(
         static_cast<std::uint32_t>(std::min<std::size_t>(s.max_header_bytes, UINT32_MAX)));
-    parser.body_limit(s.max_body_bytes);
+    // No body limit while the header is read: Beast would refuse a large Content-Length there,
+    // before the screen has refused an unauthorised request (401 first). The screen checks the
+    // declared length; the limit is set before the body is read, for chunked bodies. (Not
+    // boost::none: Beast 1.74 compares the length with the optional, and none is below any.)
+    parser.body_limit(std::numeric_limits<std::uint64_t>::max());
     co_await http::async_read_header(stream, buffer, parser,
                                      asio::redirect_error(asio::use_awaitable, ec));
     Request req;
@@ -84,7 +93,14 @@ asio::awaitable<void> serve(HttpServer::Core& core, Stream& stream, HttpConnecti
     } else {
       fill_request(parser.get(), req);
       close = !parser.get().keep_alive();
-      if (req.headers.size() > s.max_headers) {
+      if (req.target.size() > kMaxTargetBytes) {
+        close = true;
+        req.target = req.target.substr(0, 200) + "...";  // what the log shows of it
+        req.path.clear();
+        core.hooks.error(
+            req, res, 414, "uri_too_long",
+            "the request target is over " + std::to_string(kMaxTargetBytes) + " bytes");
+      } else if (req.headers.size() > s.max_headers) {
         close = true;
         core.hooks.error(req, res, 431, "headers_too_large",
                          "the request has " + std::to_string(req.headers.size()) +
@@ -96,7 +112,8 @@ asio::awaitable<void> serve(HttpServer::Core& core, Stream& stream, HttpConnecti
       }
     }
     if (route && route->reads_body && !parser.is_done()) {
-      if (beast::iequals(req.get_header_value("Expect"), "100-continue")) {
+      parser.body_limit(s.max_body_bytes);
+      if (version >= 11 && beast::iequals(req.get_header_value("Expect"), "100-continue")) {
         http::response<http::empty_body> go_on{http::status::continue_, version};
         co_await http::async_write(stream, go_on, asio::redirect_error(asio::use_awaitable, ec));
       }
@@ -163,7 +180,9 @@ asio::awaitable<void> run_connection(HttpServer::Core& core, tcp::socket socket,
   beast::ssl_stream<beast::tcp_stream> stream(beast::tcp_stream(std::move(socket)), *core.tls);
   beast::tcp_stream& tcp_layer = beast::get_lowest_layer(stream);
   conn->cut = [&tcp_layer] { tcp_layer.cancel(); };
-  tcp_layer.expires_after(seconds(core.settings.request_timeout_s));
+  if (core.stopping) co_return;
+  // A client that opens a connection and says nothing holds a slot no longer than this.
+  tcp_layer.expires_after(seconds(std::min(core.settings.request_timeout_s, 10.0)));
   co_await stream.async_handshake(asio::ssl::stream_base::server,
                                   asio::redirect_error(asio::use_awaitable, ec));
   if (ec) co_return;  // not TLS (plain HTTP to the HTTPS port), or too slow

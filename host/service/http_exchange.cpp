@@ -62,7 +62,8 @@ const HttpRoute* find_route(const HttpServer::Core& core, Request& req) {
 void no_route(const HttpServer::Core& core, const Request& req, Response& res) {
   std::string allowed;
   for (const HttpRoute& r : core.routes) {
-    if (std::regex_match(req.path, r.pattern)) allowed += (allowed.empty() ? "" : ", ") + r.method;
+    if (!std::regex_match(req.path, r.pattern)) continue;
+    allowed += (allowed.empty() ? "" : ", ") + r.method + (r.method == "GET" ? ", HEAD" : "");
   }
   if (allowed.empty()) {
     return core.hooks.error(req, res, 404, "not_found",

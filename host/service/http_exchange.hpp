@@ -15,6 +15,10 @@ namespace mpuface::service {
 using Clock = std::chrono::steady_clock;
 
 // The answer to a request that failed to arrive whole: status, code, message.
+// Request targets longer than this get 414 before any routing (std::regex recurses per
+// character: a path of ~30,000 would exhaust the stack).
+inline constexpr std::size_t kMaxTargetBytes = 4096;
+
 struct Failure {
   int status;
   const char* code;
@@ -54,28 +58,48 @@ auto on_handler_thread(asio::thread_pool& pool, std::function<void()> work, Toke
 }
 
 // The request's deadline. Beast's own stream timeout closes the socket, which would leave no
-// way to answer 408; this timer cancels the reads instead and says so.
+// way to answer 408; this timer cancels the reads instead and says so. A wait that expired just
+// before disarm() (its completion already queued with success) must do nothing: each arming has
+// a generation, and the completion acts only for the current one, through state it shares, so
+// that it never touches a Deadline (or a socket) that is gone.
 class Deadline {
  public:
   template <class Executor>
-  explicit Deadline(const Executor& ex) : timer_(ex) {}
+  explicit Deadline(const Executor& ex) : timer_(ex), state_(std::make_shared<State>()) {}
+  ~Deadline() { disarm(); }
+  Deadline(const Deadline&) = delete;
+  Deadline& operator=(const Deadline&) = delete;
+
   template <class Socket>
   void arm(Clock::time_point at, Socket& socket) {
-    expired_ = false;
-    timer_.expires_at(at);
-    timer_.async_wait([this, &socket](const beast::error_code& ec) {
-      if (ec) return;  // cancelled (read done) or destroyed with the connection
-      expired_ = true;
+    state_->expired = false;
+    state_->socket_cancel = [&socket] {
       beast::error_code ignored;
       socket.cancel(ignored);
+    };
+    const std::uint64_t generation = ++state_->generation;
+    timer_.expires_at(at);
+    timer_.async_wait([state = state_, generation](const beast::error_code& ec) {
+      if (ec || state->generation != generation) return;  // disarmed, re-armed or destroyed
+      state->expired = true;
+      if (state->socket_cancel) state->socket_cancel();
     });
   }
-  void disarm() { timer_.cancel(); }
-  bool expired() const { return expired_; }
+  void disarm() {
+    ++state_->generation;
+    state_->socket_cancel = nullptr;
+    timer_.cancel();
+  }
+  bool expired() const { return state_->expired; }
 
  private:
+  struct State {
+    std::uint64_t generation = 0;
+    bool expired = false;
+    std::function<void()> socket_cancel;
+  };
   asio::steady_timer timer_;
-  bool expired_ = false;
+  std::shared_ptr<State> state_;
 };
 
 }  // namespace mpuface::service

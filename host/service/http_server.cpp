@@ -75,14 +75,6 @@ void HttpServer::route(const std::string& method, const std::string& pattern, Ht
   core_->routes.push_back({method, std::regex(pattern), std::move(handler), reads_body});
 }
 
-std::string HttpServer::allowed_methods(const std::string& path) const {
-  std::string out;
-  for (const HttpRoute& r : core_->routes) {
-    if (std::regex_match(path, r.pattern)) out += (out.empty() ? "" : ", ") + r.method;
-  }
-  return out;
-}
-
 int HttpServer::listen(const std::string& host, int port) {
   Core& core = *core_;
   if (core.started) throw Error(ErrorKind::kUsage, "the server is already started");

@@ -66,15 +66,13 @@ class HttpServer {
   // body, and a request that brings one has its connection closed after the answer.
   void route(const std::string& method, const std::string& pattern, HttpHandler handler,
              bool reads_body);
-  // The methods routed for `path` ("PUT, DELETE"), empty when none.
-  std::string allowed_methods(const std::string& path) const;
-
   // Binds host:port (0: a free port), starts the threads and returns the port. Error(kIo) when
   // it cannot bind, Error(kUsage) when already started.
   int listen(const std::string& host, int port);
   // Stops accepting; cuts connections that wait for or are still reading a request (a body
   // being read is answered 503); lets handlers finish and their answers be written; after
-  // drain_s closes whatever is left. Idempotent.
+  // drain_s closes whatever is left; a handler still running is waited for (its answer is not
+  // written). Not to be called from a handler. Idempotent.
   void stop();
 
   struct Core;

@@ -52,6 +52,12 @@ struct HttpConnection {
 
 struct HttpServer::Core {
   Core(HttpServerSettings s, HttpHooks h) : settings(std::move(s)), hooks(std::move(h)) {}
+  // A connection whose coroutine never ran (dropped by io.stop()) is still in the map; its
+  // strand must go while the io_context it belongs to is alive.
+  ~Core() {
+    const std::lock_guard<std::mutex> lock(mutex);
+    connections.clear();
+  }
   const HttpServerSettings settings;
   const HttpHooks hooks;
   std::vector<HttpRoute> routes;

@@ -85,6 +85,44 @@ TEST(ServiceLimits, TooManyHeaderFieldsUnderTheByteLimitGet431) {
   EXPECT_TRUE(c.closed());
 }
 
+// A declared body far over the limit, sent without a token, gets the 401 (the screen runs
+// before any limit on the body); a path of 40,000 characters gets 414 before any routing (the
+// router's regular expressions are never run on it), even with the header limit raised to
+// 1 MiB; a chunk whose size line never ends is cut where the connection's buffer ends.
+TEST(ServiceLimits, OversizeDeclarationsLongPathsAndEndlessChunkLines) {
+  ServiceSettings s = limited();
+  s.max_header_bytes = 1 << 20;
+  Served served(s);
+  const double before = resident_mb();
+  {
+    Raw c(served.port());
+    ASSERT_TRUE(
+        c.send("POST /v1/identify HTTP/1.1\r\nHost: x\r\n"
+               "Content-Length: 10000000000\r\n\r\n"));
+    const std::string r = c.read_until_closed();
+    EXPECT_EQ(status_of(r), 401) << r;
+  }
+  {
+    Raw c(served.port());
+    ASSERT_TRUE(c.send("DELETE /v1/subjects/" + std::string(40000, 'a') + " HTTP/1.1\r\n" +
+                       "Host: x\r\n" + kTokenHeader + "\r\n"));
+    const std::string r = c.read_until_closed();
+    EXPECT_EQ(status_of(r), 414) << r.substr(0, 300);
+    EXPECT_TRUE(c.closed());
+  }
+  {
+    Raw c(served.port());
+    ASSERT_TRUE(c.send("POST /v1/identify HTTP/1.1\r\nHost: x\r\n" + kTokenHeader +
+                       "Transfer-Encoding: chunked\r\n\r\n"));
+    const std::size_t sent = c.flood(std::string(65536, '1'), std::size_t{256} << 20);
+    const std::string r = c.read_until_closed();
+    EXPECT_EQ(status_of(r), 400) << r;
+    EXPECT_LT(sent, std::size_t{256} << 20) << "the server took in an endless chunk size line";
+  }
+  EXPECT_LT(resident_mb() - before, kMemoryBoundMb);
+  EXPECT_EQ(health_status(served), 200);
+}
+
 // Three requests in one write: three answers, in the order asked, the last one closing.
 TEST(ServiceLimits, PipelinedRequestsAreAnsweredInOrder) {
   Served served(limited());
