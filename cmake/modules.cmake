@@ -119,7 +119,8 @@ mpuface_module(match DIR host/match DEPS bake cl embree registration
           adaptive_ocl_device.cpp embree_matcher.cpp kdtree_centroid.cpp kdtree_matcher.cpp
           matcher.cpp matcher_registry.cpp)
 mpuface_module(identify DIR host/identify DEPS match
-  SOURCES decision_threshold.cpp identify.cpp identify_detail.cpp score_norm.cpp verify.cpp)
+  SOURCES decision_threshold.cpp identify.cpp identify_detail.cpp probe_norm.cpp score_norm.cpp
+          verify.cpp)
 mpuface_module(store DIR gallery/store DEPS identify
   SOURCES gallery_calibration.cpp gallery_cohort.cpp gallery_load.cpp gallery_schema.cpp
           gallery_store.cpp sqlite_db.cpp

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "identify/probe_norm.hpp"
 #include "identify/score_norm.hpp"
 #include "store/gallery_store.hpp"
 
@@ -24,18 +25,22 @@ struct CalibrationTargets {
 // against its own subject's templates); `member_subjects` and `item_subjects` name each row's
 // and column's subject; `norms` (one per item, or empty: no normalisation) and `scale`
 // normalise them as identification does, each member's score with the item's statistics left
-// without it (without_score). Error(kUsage) for sizes that disagree or targets outside (0, 1).
+// without it (without_score). A search's decision score is its top score normalised by its other
+// subjects' best scores (probe_norm.hpp). Error(kUsage) for sizes that disagree or targets
+// outside (0, 1).
 GalleryCalibration calibrate_thresholds(const std::vector<double>& raw,
                                         const std::vector<std::string>& member_subjects,
                                         const std::vector<std::string>& item_subjects,
                                         const std::vector<CohortStats>& norms,
                                         const CohortScale& scale, const ScoreNormSettings& norm,
-                                        const CalibrationTargets& targets);
+                                        const CalibrationTargets& targets,
+                                        const ProbeNormSettings& probe_norm = {});
 
-// Whether identification under `norm` ranks on the scale c.identify_threshold was measured on
-// (the same normalisation on or off, the same weight); verify's threshold is on the raw score and
-// applies whatever the normalisation.
-bool identify_calibration_applies(const GalleryCalibration& c, const ScoreNormSettings& norm);
+// Whether identification under `norm` and `probe_norm` decides on the scale
+// c.identify_threshold was measured on (the same normalisations, the same weights); verify's
+// threshold is on the raw score and applies whatever the normalisation.
+bool identify_calibration_applies(const GalleryCalibration& c, const ScoreNormSettings& norm,
+                                  const ProbeNormSettings& probe_norm = {});
 
 // Error(kUsage) unless both targets lie in (0, 1).
 void check_targets(const CalibrationTargets& targets);

@@ -127,7 +127,7 @@ CohortBuild build_cohort(GalleryStore& store, const CohortSettings& settings,
   std::vector<std::string> member_subjects;
   for (const CohortMember& m : members) member_subjects.push_back(m.subject);
   out.calibration = calibrate_thresholds(scores, member_subjects, subjects, stats, out.scale,
-                                         settings.norm, settings.targets);
+                                         settings.norm, settings.targets, settings.probe_norm);
   out.calibration.matcher = matcher->name();
   // A threshold every score passes (no finite impostor score to set it on) is no calibration:
   // the gallery keeps the uncalibrated default.

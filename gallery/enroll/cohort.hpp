@@ -26,7 +26,8 @@ struct CohortSettings {
   MatcherOptions options;
   IcpSettings icp;  // as identification matches (IdentifySettings::icp)
   ScoreNormSettings norm;
-  CalibrationTargets targets;  // the decision thresholds measured on the same matches
+  ProbeNormSettings probe_norm;  // the identification decision's (IdentifySettings::probe_norm)
+  CalibrationTargets targets;    // the decision thresholds measured on the same matches
 };
 
 // A member's probe from its enrolled scan: the registered scan (canonical frame) cut to the

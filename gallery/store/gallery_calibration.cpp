@@ -46,6 +46,10 @@ void GalleryStore::set_calibration(const GalleryCalibration& c) {
   gallery_schema::set_meta_value(db, "calibration_matcher", c.matcher);
   gallery_schema::set_meta_value(db, "calibration_normalised", c.normalised ? "1" : "0");
   gallery_schema::set_meta_value(db, "calibration_norm_weight", real_text(c.norm_weight));
+  gallery_schema::set_meta_value(db, "calibration_probe_norm_weight",
+                                 real_text(c.probe_norm_weight));
+  gallery_schema::set_meta_value(db, "calibration_probe_norm_others",
+                                 std::to_string(c.probe_norm_others));
   tx.commit();
 }
 
@@ -70,6 +74,9 @@ std::optional<GalleryCalibration> GalleryStore::calibration() const {
   c.matcher = gallery_schema::meta_value(db, "calibration_matcher");
   c.normalised = gallery_schema::meta_value(db, "calibration_normalised") == "1";
   c.norm_weight = gallery_schema::meta_real(db, "calibration_norm_weight");
+  // Absent (0) in calibrations made before the per-probe normalisation: the top score.
+  c.probe_norm_weight = gallery_schema::meta_real(db, "calibration_probe_norm_weight");
+  c.probe_norm_others = count("calibration_probe_norm_others");
   return c;
 }
 

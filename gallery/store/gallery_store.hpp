@@ -68,6 +68,11 @@ struct GalleryCalibration {
   // weight): identification with other settings ranks on another scale.
   bool normalised = false;
   double norm_weight = 0;
+  // The per-probe normalisation of identify_threshold's decision score (probe_norm.hpp:
+  // ProbeNormSettings::weight_in_use() and others); weight 0, as calibrations before it were
+  // made: the top score itself.
+  double probe_norm_weight = 0;
+  std::size_t probe_norm_others = 0;
 };
 
 struct CheckReport {

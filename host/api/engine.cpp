@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <set>
 #include <thread>
 
@@ -148,12 +149,17 @@ Status Engine::identify(const Scan& probe, std::size_t k, IdentifyResult& out,
     for (std::size_t i = 0; i < n; ++i) out.candidates.push_back(ranked(o.candidates[i]));
     const std::shared_ptr<const GalleryVersion> v = m.snapshot();  // alive while `c` is read
     const GalleryCalibration* c = applicable_calibration(m, *v);
-    if (c && !identify_calibration_applies(*c, m.identify.norm)) c = nullptr;
+    if (c && !identify_calibration_applies(*c, m.identify.norm, m.identify.probe_norm)) {
+      c = nullptr;
+    }
     out.calibrated = c != nullptr;
     out.decision_threshold = c ? c->identify_threshold : m.settings.verify_threshold;
-    out.mate_found = !o.candidates.empty() &&
-                     std::isfinite(o.candidates.front().normalised_score) &&
-                     o.candidates.front().normalised_score >= out.decision_threshold;
+    // Uncalibrated, the verify threshold is on the top score's own scale.
+    out.decision_score = c ? probe_normalised(o.candidates, m.identify.probe_norm)
+                           : (o.candidates.empty() ? std::numeric_limits<double>::quiet_NaN()
+                                                   : o.candidates.front().normalised_score);
+    out.mate_found =
+        std::isfinite(out.decision_score) && out.decision_score >= out.decision_threshold;
     out.templates = o.templates;
     out.batch_probes = o.batch_probes;
     out.queue_ms = o.queue_ms;

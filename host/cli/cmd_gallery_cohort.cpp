@@ -91,8 +91,9 @@ int run_cohort(const CohortOptions& o, const GlobalOptions& global) {
     const GalleryCalibration& c = b.calibration;
     std::printf(
         "calibrated: verify accepts at score >= %.4f (FMR <= %g over %zu impostor pairs); "
-        "identify names a mate at normalised score >= %.4f (FPIR <= %g over %zu searches with "
-        "their own subject left out, %zu templates)\n",
+        "identify names a mate at decision score >= %.4f (FPIR <= %g over %zu searches with "
+        "their own subject left out, %zu templates; the top normalised score centred on the "
+        "next candidates')\n",
         c.verify_threshold, c.target_fmr, c.impostor_pairs, c.identify_threshold, c.target_fpir,
         c.searches, c.templates);
     if (!normalised) {

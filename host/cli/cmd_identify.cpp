@@ -4,6 +4,7 @@
 // normalised against the gallery's cohort where it has one (`mpuface gallery cohort`).
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <optional>
 #include <set>
 
@@ -30,10 +31,12 @@ struct IdentifyRun {
   std::size_t subjects = 0;
   double load_ms = 0, prepare_ms = 0, match_ms = 0, ms = 0, total_ms = 0, per_s = 0;
   bool normalised = false;  // ranked by the cohort-normalised score
-  // The open-set decision: the top candidate names a mate when its normalised score reaches the
-  // threshold, the gallery's calibrated one (`mpuface calibrate`) or the uncalibrated default.
+  // The open-set decision: the top candidate names a mate when `score` reaches the threshold:
+  // calibrated (`mpuface calibrate`), the top normalised score centred on the next candidates'
+  // (probe_norm.hpp); else the top normalised score against the uncalibrated default.
   std::optional<GalleryCalibration> calibration;
   double threshold = kDefaultVerifyThreshold;
+  double score = 0;
   bool mate_found = false;
 };
 
@@ -42,6 +45,7 @@ nlohmann::json decision_json(const IdentifyRun& run) {
   return {{"mate_found", run.mate_found},
           {"subject", run.mate_found ? nlohmann::json(run.candidates.front().subject)
                                      : nlohmann::json(nullptr)},
+          {"score", std::isfinite(run.score) ? nlohmann::json(run.score) : nlohmann::json(nullptr)},
           {"threshold",
            std::isfinite(run.threshold) ? nlohmann::json(run.threshold) : nlohmann::json(nullptr)},
           {"calibrated", c.has_value()},
@@ -123,13 +127,14 @@ void print_identify_table(const IdentifyOptions& o, const IdentifyRun& run, cons
     if (run.calibration && templates > 2 * run.calibration->templates) {
       rule += format("; the gallery has %zu now: run `mpuface calibrate` again", templates);
     }
+    const char* what = run.calibration ? "decision score" : "normalised score";
     if (run.mate_found) {
-      std::printf("decision: mate found, %s (normalised score %.4f >= %.4f, %s)\n",
-                  run.candidates.front().subject.c_str(), run.candidates.front().normalised_score,
-                  run.threshold, rule.c_str());
+      std::printf("decision: mate found, %s (%s %.4f >= %.4f, %s)\n",
+                  run.candidates.front().subject.c_str(), what, run.score, run.threshold,
+                  rule.c_str());
     } else {
-      std::printf("decision: no mate in the gallery (top normalised score %.4f < %.4f, %s)\n",
-                  run.candidates.front().normalised_score, run.threshold, rule.c_str());
+      std::printf("decision: no mate in the gallery (top %s %.4f < %.4f, %s)\n", what, run.score,
+                  run.threshold, rule.c_str());
     }
   }
   std::printf(
@@ -153,7 +158,7 @@ int run_identify(const IdentifyOptions& o, const GlobalOptions& global) {
   matcher->prepare(gallery.items());
   run.prepare_ms = ms_since(t0);
   IdentifySettings settings;
-  settings.top_k = o.top_k;
+  settings.top_k = 0;  // every subject: the decision's score reads the next candidates
   settings.icp = icp;
   settings.norm = o.norm;
   run.normalised = o.norm.enabled && !gallery.norms.empty() &&
@@ -167,13 +172,16 @@ int run_identify(const IdentifyOptions& o, const GlobalOptions& global) {
   run.subjects = std::set<std::string>(gallery.subjects.begin(), gallery.subjects.end()).size();
   run.calibration = gallery_calibration(o.gallery, matcher->name());
   // Measured under another normalisation (--normalise, --normalise-weight): another scale.
-  if (run.calibration && !identify_calibration_applies(*run.calibration, o.norm)) {
+  if (run.calibration &&
+      !identify_calibration_applies(*run.calibration, o.norm, settings.probe_norm)) {
     run.calibration.reset();
   }
   if (run.calibration) run.threshold = run.calibration->identify_threshold;
-  run.mate_found = !run.candidates.empty() &&
-                   std::isfinite(run.candidates.front().normalised_score) &&
-                   run.candidates.front().normalised_score >= run.threshold;
+  run.score = run.calibration          ? probe_normalised(run.candidates, settings.probe_norm)
+              : run.candidates.empty() ? std::numeric_limits<double>::quiet_NaN()
+                                       : run.candidates.front().normalised_score;
+  run.mate_found = std::isfinite(run.score) && run.score >= run.threshold;
+  if (o.top_k > 0 && run.candidates.size() > o.top_k) run.candidates.resize(o.top_k);
   if (o.match.json) {
     print_identify_json(o, run, probe, *matcher, icp, gallery.size());
   } else {

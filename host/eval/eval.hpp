@@ -108,7 +108,8 @@ struct MatcherEval {
   std::map<std::string, Identification> categories;  // by manifest category
   Verification verify;
   ScoreHistograms histograms;
-  OpenSet open_set;  // where the protocol has non-mated searches (EvalSettings)
+  OpenSet open_set;             // where the protocol has non-mated searches (EvalSettings)
+  OpenSet open_set_probe_norm;  // the same on the per-probe normalised decision score
   // The decisions a gallery calibrated on this cohort would take (enroll/calibrate.hpp, the
   // default targets), scored on the probes: verify on the raw scores, identify on the ranking's.
   std::optional<GalleryCalibration> calibration;

@@ -89,7 +89,9 @@ CalibratedDecisions calibrated_decisions(const MatcherEval& m,
   d.verify_fnmr = d.genuine ? double(misses) / double(d.genuine) : 0.0;
   d.mated = mated.size();
   d.non_mated = non_mated.size();
-  const OpenSetRates at = open_set_rates(m.ranks, mated, non_mated, c.identify_threshold);
+  const OpenSetRates at = open_set_rates(
+      m.ranks, mated, non_mated, c.identify_threshold,
+      c.probe_norm_weight != 0 ? OpenSetScore::kProbeNormalised : OpenSetScore::kTop);
   d.identify_fnir = at.fnir;
   d.identify_fpir = at.fpir;
   return d;
@@ -178,7 +180,11 @@ void score(MatcherEval& m, const EvalReport& r, const EvalSettings& s) {
   for (std::size_t i = 0; i < r.probes.size(); ++i) {
     if (r.probes[i].non_mated) non_mated.push_back(i);
   }
-  if (!non_mated.empty()) m.open_set = open_set(m.ranks, mated, non_mated);
+  if (!non_mated.empty()) {
+    m.open_set = open_set(m.ranks, mated, non_mated);
+    m.open_set_probe_norm = open_set(m.ranks, mated, non_mated, {0.1, 0.05, 0.01, 0.001},
+                                     OpenSetScore::kProbeNormalised);
+  }
   if (m.calibration) m.calibrated = calibrated_decisions(m, mated, non_mated);
   m.verify = verification(m.scores);
   m.histograms = score_histograms(m.scores, s.histogram_bins);

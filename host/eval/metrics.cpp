@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <unordered_map>
 #include <unordered_set>
@@ -87,7 +88,7 @@ void ScoreMatrix::validate() const {
   check_unique(gallery_labels, "gallery");
 }
 
-std::vector<ProbeRank> probe_ranks(const ScoreMatrix& m) {
+std::vector<ProbeRank> probe_ranks(const ScoreMatrix& m, const ProbeNormSettings& probe_norm) {
   m.validate();
   const SubjectIndex index(m);
   const std::size_t subjects = index.names.size();
@@ -116,6 +117,16 @@ std::vector<ProbeRank> probe_ranks(const ScoreMatrix& m) {
     }
     // Ties count against the mate (a pessimistic rank); no mate or no score -> 0, a miss.
     r.rank = std::isnan(r.genuine) ? 0 : 1 + at_least_as_good;
+    std::vector<double> ranked;
+    for (const double b : best) {
+      if (!std::isnan(b)) ranked.push_back(b);
+    }
+    std::sort(ranked.begin(), ranked.end(), std::greater<>());
+    r.decision =
+        ranked.empty()
+            ? kNaN
+            : probe_normalised(ranked.front(),
+                               std::vector<double>(ranked.begin() + 1, ranked.end()), probe_norm);
   }
   return out;
 }

@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "identify/probe_norm.hpp"
+
 namespace mpuface::eval {
 
 // Row p = probe p, column g = gallery template g, row-major. Several templates may share a
@@ -35,8 +37,11 @@ struct ProbeRank {
   double genuine = 0;        // the mate subject's best score (NaN when none)
   double best_impostor = 0;  // the best other subject's score (NaN when none)
   std::string best_impostor_subject;
+  // The open-set decision's score (identify/probe_norm.hpp): the top subject's score centred on
+  // the next subjects' (NaN when the probe scored against none).
+  double decision = 0;
 };
-std::vector<ProbeRank> probe_ranks(const ScoreMatrix& m);
+std::vector<ProbeRank> probe_ranks(const ScoreMatrix& m, const ProbeNormSettings& probe_norm = {});
 
 // Two-sided Clopper-Pearson interval of k successes in n trials (exact binomial), confidence
 // `level` (0.95 = 95 %). n = 0 gives [0, 1].

@@ -22,9 +22,15 @@ void check(const std::vector<std::size_t>& rows, std::size_t n, const char* what
   }
 }
 
-// The top score of a non-mated search: its best candidate (NaN: it returned none).
-double top_score(const ProbeRank& r) {
-  return r.best_impostor;
+// The score of a non-mated search: its best candidate's (NaN: it returned none), or its
+// decision score.
+double top_score(const ProbeRank& r, OpenSetScore score) {
+  return score == OpenSetScore::kTop ? r.best_impostor : r.decision;
+}
+
+// A mated search's score where its mate is rank 1.
+double mate_score(const ProbeRank& r, OpenSetScore score) {
+  return score == OpenSetScore::kTop ? r.genuine : r.decision;
 }
 
 double share(std::size_t k, std::size_t n) {
@@ -35,14 +41,15 @@ double share(std::size_t k, std::size_t n) {
 
 OpenSetRates open_set_rates(const std::vector<ProbeRank>& ranks,
                             const std::vector<std::size_t>& mated,
-                            const std::vector<std::size_t>& non_mated, double threshold) {
+                            const std::vector<std::size_t>& non_mated, double threshold,
+                            OpenSetScore score) {
   OpenSetRates out;
   std::size_t false_positives = 0;
   for (const std::size_t r : non_mated) {
-    false_positives += top_score(ranks[r]) >= threshold ? 1 : 0;  // NaN: no candidate, none
+    false_positives += top_score(ranks[r], score) >= threshold ? 1 : 0;  // NaN: none
   }
   for (const std::size_t r : mated) {
-    out.found += ranks[r].rank == 1 && ranks[r].genuine >= threshold ? 1 : 0;
+    out.found += ranks[r].rank == 1 && mate_score(ranks[r], score) >= threshold ? 1 : 0;
   }
   out.fpir = share(false_positives, non_mated.size());
   out.fnir = 1.0 - share(out.found, mated.size());
@@ -50,8 +57,8 @@ OpenSetRates open_set_rates(const std::vector<ProbeRank>& ranks,
 }
 
 OpenSet open_set(const std::vector<ProbeRank>& ranks, const std::vector<std::size_t>& mated,
-                 const std::vector<std::size_t>& non_mated,
-                 const std::vector<double>& target_fpir) {
+                 const std::vector<std::size_t>& non_mated, const std::vector<double>& target_fpir,
+                 OpenSetScore score) {
   check(mated, ranks.size(), "mated");
   check(non_mated, ranks.size(), "non-mated");
   OpenSet out;
@@ -67,7 +74,7 @@ OpenSet open_set(const std::vector<ProbeRank>& ranks, const std::vector<std::siz
   // The non-mated top scores.
   std::vector<double> top;
   for (const std::size_t r : non_mated) {
-    if (std::isfinite(top_score(ranks[r]))) top.push_back(top_score(ranks[r]));
+    if (std::isfinite(top_score(ranks[r], score))) top.push_back(top_score(ranks[r], score));
   }
   for (const double target : target_fpir) {
     if (!(target > 0 && target < 1)) {
@@ -77,7 +84,7 @@ OpenSet open_set(const std::vector<ProbeRank>& ranks, const std::vector<std::siz
     p.target_fpir = target;
     p.resolved = static_cast<double>(out.non_mated) * target >= 3.0;
     p.threshold = threshold_for_rate(top, out.non_mated, target);
-    const OpenSetRates at = open_set_rates(ranks, mated, non_mated, p.threshold);
+    const OpenSetRates at = open_set_rates(ranks, mated, non_mated, p.threshold, score);
     p.fpir = at.fpir;
     p.fnir = at.fnir;
     const Interval hits = clopper_pearson(at.found, out.mated);

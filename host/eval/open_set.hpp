@@ -29,6 +29,10 @@ struct OpenSet {
   std::vector<OpenSetPoint> points;        // one a target, in the order given
 };
 
+// What a search's score is: its top candidate's score, or the decision score of the per-probe
+// normalisation (ProbeRank::decision, identify/probe_norm.hpp), as calibrated galleries decide.
+enum class OpenSetScore { kTop, kProbeNormalised };
+
 // FPIR and FNIR at one threshold; `found` = mated searches whose mate is rank 1 at >= it.
 struct OpenSetRates {
   double fpir = 0, fnir = 1;
@@ -36,12 +40,14 @@ struct OpenSetRates {
 };
 OpenSetRates open_set_rates(const std::vector<ProbeRank>& ranks,
                             const std::vector<std::size_t>& mated,
-                            const std::vector<std::size_t>& non_mated, double threshold);
+                            const std::vector<std::size_t>& non_mated, double threshold,
+                            OpenSetScore score = OpenSetScore::kTop);
 
 // `mated` and `non_mated` index `ranks` (probe_ranks of the score matrix). Error(kUsage) for an
 // index out of range or a target outside (0, 1).
 OpenSet open_set(const std::vector<ProbeRank>& ranks, const std::vector<std::size_t>& mated,
                  const std::vector<std::size_t>& non_mated,
-                 const std::vector<double>& target_fpir = {0.01, 0.001});
+                 const std::vector<double>& target_fpir = {0.1, 0.05, 0.01, 0.001},
+                 OpenSetScore score = OpenSetScore::kTop);
 
 }  // namespace mpuface::eval

@@ -63,7 +63,10 @@ ordered_json matcher_json(const EvalReport& report, const MatcherEval& m) {
           {"categories", std::move(categories)},
           {"calibrated", detail::calibrated_json(m)},
           {"open_set", report.non_mated_subjects.empty() ? ordered_json(nullptr)
-                                                         : detail::open_set_json(m.open_set)}};
+                                                         : detail::open_set_json(m.open_set)},
+          {"open_set_probe_normalised", report.non_mated_subjects.empty()
+                                            ? ordered_json(nullptr)
+                                            : detail::open_set_json(m.open_set_probe_norm)}};
 }
 
 }  // namespace

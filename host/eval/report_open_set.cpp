@@ -19,27 +19,38 @@ std::string open_set_section(const EvalReport& r) {
   if (r.non_mated_subjects.empty()) return {};
   std::string out = format(
       "\n## Open-set identification\n\n%zu subjects left out of the gallery: their probes are "
-      "the non-mated searches. FPIR = non-mated searches whose top candidate scores >= T; FNIR "
-      "= mated searches whose mate is not rank 1 with a score >= T (NIST FRTE 1:N). T is the "
-      "lowest threshold that keeps FPIR at or under the target; a target is resolved with at "
-      "least 3 / target non-mated searches. Intervals: 95 %% Clopper-Pearson.\n\n",
+      "the non-mated searches. FPIR = non-mated searches whose score is >= T; FNIR = mated "
+      "searches whose mate is not rank 1 with a score >= T (NIST FRTE 1:N). The score is the "
+      "top candidate's, or the decision score of the per-probe normalisation (the top score "
+      "centred on the next 20 candidates', as calibrated galleries decide). T is the lowest "
+      "threshold that keeps FPIR at or under the target; a target is resolved with at least "
+      "3 / target non-mated searches. Intervals: 95 %% Clopper-Pearson.\n\n",
       r.non_mated_subjects.size());
-  out +=
-      "| Matcher | mated | non-mated | FNIR @ FPIR 1 % (T) | FNIR @ FPIR 0.1 % (T) | FNIR rank 1, "
-      "T = 0 "
-      "| FNIR rank 10, T = 0 |\n|:---|---:|---:|---:|---:|---:|---:|\n";
+  const MatcherEval* first = nullptr;
+  for (const MatcherEval& m : r.matchers) {
+    if (m.error.empty() && !first) first = &m;
+  }
+  if (!first) return out;
+  std::string header = "| Matcher | score | mated | non-mated | ", rule = "|:---|:---|---:|---:|";
+  for (const OpenSetPoint& p : first->open_set.points) {
+    header += format("FNIR @ FPIR %g %% (T) | ", 100.0 * p.target_fpir);
+    rule += "---:|";
+  }
+  out += header + "FNIR rank 1, T = 0 | FNIR rank 10, T = 0 |\n" + rule + "---:|---:|\n";
   for (const MatcherEval& m : r.matchers) {
     if (!m.error.empty()) continue;
-    const OpenSet& o = m.open_set;
-    std::string cells;
-    for (const OpenSetPoint& p : o.points) {
-      cells +=
-          pct(p.fnir, 1) +
-          format(" [%.1f, %.1f] (%.4f)", 100.0 * p.fnir_ci.lo, 100.0 * p.fnir_ci.hi, p.threshold) +
-          (p.resolved ? "" : ", unresolved") + " | ";
+    for (const auto& [what, o] : {std::pair<const char*, const OpenSet&>{"top", m.open_set},
+                                  {"per-probe normalised", m.open_set_probe_norm}}) {
+      std::string cells;
+      for (const OpenSetPoint& p : o.points) {
+        cells += pct(p.fnir, 1) +
+                 format(" [%.1f, %.1f] (%.4f)", 100.0 * p.fnir_ci.lo, 100.0 * p.fnir_ci.hi,
+                        p.threshold) +
+                 (p.resolved ? "" : ", unresolved") + " | ";
+      }
+      out += "| " + m.name + " | " + what + format(" | %zu | %zu | ", o.mated, o.non_mated) +
+             cells + pct(o.fnir_rank1, 1) + " | " + pct(o.fnir_rank10, 1) + " |\n";
     }
-    out += "| " + m.name + format(" | %zu | %zu | ", o.mated, o.non_mated) + cells +
-           pct(o.fnir_rank1, 1) + " | " + pct(o.fnir_rank10, 1) + " |\n";
   }
   return out;
 }

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "bake/template.hpp"
+#include "identify/probe_norm.hpp"
 #include "identify/score_norm.hpp"
 #include "match/matcher.hpp"
 #include "mpuface/defaults.hpp"
@@ -56,6 +57,9 @@ struct IdentifySettings {
   // Candidates are ranked by the normalised score where the gallery has cohort statistics for
   // this matcher (LoadedGallery::norms), else by the raw score.
   ScoreNormSettings norm;
+  // The open-set decision's score (probe_norm.hpp): the top candidate's normalised score
+  // against the next candidates'. It decides whether a mate was found; it does not rank.
+  ProbeNormSettings probe_norm;
 };
 
 // Whether statistics measured with `cohort_matcher` apply to scores of `matcher`.

@@ -182,6 +182,7 @@ class Error(RuntimeError):
       .def_readonly("templates", &IdentifyResult::templates)
       .def_readonly("frames", &IdentifyResult::frames)
       .def_readonly("mate_found", &IdentifyResult::mate_found)
+      .def_readonly("decision_score", &IdentifyResult::decision_score)
       .def_readonly("decision_threshold", &IdentifyResult::decision_threshold)
       .def_readonly("calibrated", &IdentifyResult::calibrated)
       .def_readonly("total_ms", &IdentifyResult::total_ms)

@@ -121,6 +121,8 @@ void identify(ServiceContext& ctx, const Request& req, const std::string& body, 
         {{"mate_found", r.mate_found},
          {"subject",
           r.mate_found ? nlohmann::json(r.candidates.front().subject) : nlohmann::json(nullptr)},
+         {"score", std::isfinite(r.decision_score) ? nlohmann::json(r.decision_score)
+                                                   : nlohmann::json(nullptr)},
          {"threshold", std::isfinite(r.decision_threshold) ? nlohmann::json(r.decision_threshold)
                                                            : nlohmann::json(nullptr)},
          {"calibrated", r.calibrated}}},

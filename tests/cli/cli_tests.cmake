@@ -305,7 +305,7 @@ mpuface_identify_test(identify_json 0
     ARGS identify --gallery ${MPUFACE_IDN_DB} ${MPUFACE_IDN}/cara1_frontal2.ply --json)
 # The open-set decision of an uncalibrated gallery: the default threshold, said so.
 mpuface_identify_test(identify_decision_uncalibrated 0
-    "\"decision\": {\n *\"calibrated\": false,\n *\"calibrated_templates\": null,\n *\"mate_found\": true,\n *\"subject\": \"cara1\",\n *\"target_fpir\": null,\n *\"threshold\": 0.8\n"
+    "\"decision\": {\n *\"calibrated\": false,\n *\"calibrated_templates\": null,\n *\"mate_found\": true,\n *\"score\": 0\.[0-9]+,\n *\"subject\": \"cara1\",\n *\"target_fpir\": null,\n *\"threshold\": 0.8\n"
     ARGS identify --gallery ${MPUFACE_IDN_DB} ${MPUFACE_IDN}/cara1_frontal2.ply --json)
 mpuface_identify_test(identify_decision_table 0 "decision: mate found, cara1 .*uncalibrated default"
     ARGS identify --gallery ${MPUFACE_IDN_DB} ${MPUFACE_IDN}/cara1_frontal2.ply)
@@ -431,14 +431,14 @@ mpuface_cli_test(calibrate_verify_given 0 "\"calibrated\": false,.*\"threshold\"
     ARGS verify --gallery ${MPUFACE_COHORT_DB} --subject cara1 ${MPUFACE_IDN}/cara1_frontal2.ply
          --threshold 0.5 --json)
 mpuface_cli_test(calibrate_identify 0
-    "\"decision\": {\n *\"calibrated\": true,\n *\"calibrated_templates\": 3,\n *\"mate_found\": true,\n *\"subject\": \"cara1\",\n *\"target_fpir\": 0\\.01,"
+    "\"decision\": {\n *\"calibrated\": true,\n *\"calibrated_templates\": 3,\n *\"mate_found\": true,\n *\"score\": 0\\.[0-9]+,\n *\"subject\": \"cara1\",\n *\"target_fpir\": 0\\.01,"
     ARGS identify --gallery ${MPUFACE_COHORT_DB} ${MPUFACE_IDN}/cara1_frontal2.ply --json)
 # Ranked on the raw score, the identify threshold (measured normalised) does not apply.
 mpuface_cli_test(calibrate_identify_raw 0 "\"decision\": {\n *\"calibrated\": false,"
     ARGS identify --gallery ${MPUFACE_COHORT_DB} ${MPUFACE_IDN}/cara1_frontal2.ply --normalise none
          --json)
 mpuface_cli_test(calibrate_command 0
-    "calibrated: verify accepts at score >= 0\\.[0-9]+ \\(FMR <= 0\\.0001 over 6 impostor pairs\\); identify names a mate at normalised score >= 0\\.[0-9]+ \\(FPIR <= 0\\.05 over 3 searches"
+    "calibrated: verify accepts at score >= 0\\.[0-9]+ \\(FMR <= 0\\.0001 over 6 impostor pairs\\); identify names a mate at decision score >= 0\\.[0-9]+ \\(FPIR <= 0\\.05 over 3 searches"
     ARGS calibrate --gallery ${MPUFACE_COHORT_DB} --target-fmr 0.0001 --target-fpir 0.05)
 set_tests_properties(cli.calibrate_verify cli.calibrate_verify_given cli.calibrate_identify
                      cli.calibrate_identify_raw cli.calibrate_command PROPERTIES

@@ -3,8 +3,10 @@
 // without normalisation); stored in the gallery and read back (GalleryStore::calibration), gone
 // with the cohort; and, on built-in faces, the thresholds a cohort build stores equal those of
 // its members matched one by one.
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <random>
 #include <set>
 
@@ -44,65 +46,86 @@ TEST(Calibrate, ThresholdsMatchTheBruteForceOracle) {
   for (const std::size_t members : {2u, 5u, 40u}) {
     for (const std::size_t per_subject : {1u, 2u}) {
       for (const bool normalised : {false, true}) {
-        const std::size_t items = members * per_subject;
-        std::vector<std::string> member_subjects, item_subjects;
-        for (std::size_t m = 0; m < members; ++m)
-          member_subjects.push_back("s" + std::to_string(m));
-        for (std::size_t i = 0; i < items; ++i) {
-          item_subjects.push_back("s" + std::to_string(i / per_subject));
-        }
-        std::vector<double> raw(members * items);
-        for (double& v : raw) v = skip(rng) == 0 ? std::nan("") : grid(rng) / 30.0;
-        std::vector<CohortStats> norms;
-        CohortScale scale;
-        ScoreNormSettings norm;
-        if (normalised) {
-          // Each item's statistics over its column, as the cohort takes them.
+        for (const bool per_probe : {false, true}) {
+          const std::size_t items = members * per_subject;
+          std::vector<std::string> member_subjects, item_subjects;
+          for (std::size_t m = 0; m < members; ++m)
+            member_subjects.push_back("s" + std::to_string(m));
           for (std::size_t i = 0; i < items; ++i) {
-            std::vector<double> column;
-            for (std::size_t m = 0; m < members; ++m) {
-              const double x = raw[m * items + i];
-              if (item_subjects[i] != member_subjects[m] && !std::isnan(x)) column.push_back(x);
-            }
-            norms.push_back(cohort_stats(column));
+            item_subjects.push_back("s" + std::to_string(i / per_subject));
           }
-          scale = {0.25, 0.1};
-          norm.min_members = 2;
-        }
-        const CalibrationTargets targets{0.05, 0.2};
-        const GalleryCalibration c =
-            calibrate_thresholds(raw, member_subjects, item_subjects, norms, scale, norm, targets);
-        std::vector<double> impostor, top;
-        for (std::size_t m = 0; m < members; ++m) {
-          double best = std::nan("");
-          for (std::size_t i = 0; i < items; ++i) {
-            const double s = raw[m * items + i];
-            if (item_subjects[i] == member_subjects[m] || std::isnan(s)) continue;
-            impostor.push_back(s);
-            // Leave-one-out: the item's statistics recomputed from its column without this
-            // member's score.
-            double n = s;
-            if (normalised) {
-              std::vector<double> others;
-              for (std::size_t o = 0; o < members; ++o) {
-                const double x = raw[o * items + i];
-                if (o != m && item_subjects[i] != member_subjects[o] && !std::isnan(x)) {
-                  others.push_back(x);
-                }
+          std::vector<double> raw(members * items);
+          for (double& v : raw) v = skip(rng) == 0 ? std::nan("") : grid(rng) / 30.0;
+          std::vector<CohortStats> norms;
+          CohortScale scale;
+          ScoreNormSettings norm;
+          if (normalised) {
+            // Each item's statistics over its column, as the cohort takes them.
+            for (std::size_t i = 0; i < items; ++i) {
+              std::vector<double> column;
+              for (std::size_t m = 0; m < members; ++m) {
+                const double x = raw[m * items + i];
+                if (item_subjects[i] != member_subjects[m] && !std::isnan(x)) column.push_back(x);
               }
-              n = normalise_score(s, cohort_stats(others), scale, norm);
+              norms.push_back(cohort_stats(column));
             }
-            if (std::isnan(best) || n > best) best = n;
+            scale = {0.25, 0.1};
+            norm.min_members = 2;
           }
-          if (!std::isnan(best)) top.push_back(best);
+          const CalibrationTargets targets{0.05, 0.2};
+          ProbeNormSettings probe_norm;
+          probe_norm.enabled = per_probe;
+          const GalleryCalibration c = calibrate_thresholds(
+              raw, member_subjects, item_subjects, norms, scale, norm, targets, probe_norm);
+          std::vector<double> impostor, top;
+          for (std::size_t m = 0; m < members; ++m) {
+            std::map<std::string, double> best;  // each other subject's best score
+            for (std::size_t i = 0; i < items; ++i) {
+              const double s = raw[m * items + i];
+              if (item_subjects[i] == member_subjects[m] || std::isnan(s)) continue;
+              impostor.push_back(s);
+              // Leave-one-out: the item's statistics recomputed from its column without this
+              // member's score.
+              double n = s;
+              if (normalised) {
+                std::vector<double> others;
+                for (std::size_t o = 0; o < members; ++o) {
+                  const double x = raw[o * items + i];
+                  if (o != m && item_subjects[i] != member_subjects[o] && !std::isnan(x)) {
+                    others.push_back(x);
+                  }
+                }
+                n = normalise_score(s, cohort_stats(others), scale, norm);
+              }
+              if (!best.count(item_subjects[i]) || n > best[item_subjects[i]]) {
+                best[item_subjects[i]] = n;
+              }
+            }
+            // The search's decision score: its top score, centred on the next (up to 20)
+            // subjects' when there are at least 5 of them and the normalisation is on.
+            std::vector<double> ranked;
+            for (const auto& [subject, score] : best) ranked.push_back(score);
+            std::sort(ranked.rbegin(), ranked.rend());
+            if (ranked.empty()) continue;
+            double d = ranked[0];
+            const std::size_t n = std::min<std::size_t>(ranked.size() - 1, 20);
+            if (per_probe && n >= 5) {
+              double sum = 0;
+              for (std::size_t k = 1; k <= n; ++k) sum += ranked[k];
+              d = ranked[0] + (ranked[0] - sum / double(n));
+            }
+            top.push_back(d);
+          }
+          EXPECT_EQ(c.impostor_pairs, impostor.size());
+          EXPECT_EQ(c.searches, members);
+          EXPECT_EQ(c.templates, items);
+          EXPECT_EQ(c.verify_threshold, oracle_threshold(impostor, impostor.size(), targets.fmr))
+              << members << " members, " << per_subject << " a subject, normalised " << normalised;
+          EXPECT_NEAR(c.identify_threshold, oracle_threshold(top, members, targets.fpir), 1e-12)
+              << members << " members, " << per_subject << " a subject, normalised " << normalised
+              << ", per probe " << per_probe;
+          EXPECT_EQ(c.probe_norm_weight, per_probe ? 1.0 : 0.0);
         }
-        EXPECT_EQ(c.impostor_pairs, impostor.size());
-        EXPECT_EQ(c.searches, members);
-        EXPECT_EQ(c.templates, items);
-        EXPECT_EQ(c.verify_threshold, oracle_threshold(impostor, impostor.size(), targets.fmr))
-            << members << " members, " << per_subject << " a subject, normalised " << normalised;
-        EXPECT_NEAR(c.identify_threshold, oracle_threshold(top, members, targets.fpir), 1e-12)
-            << members << " members, " << per_subject << " a subject, normalised " << normalised;
       }
     }
   }
@@ -132,6 +155,8 @@ TEST(Calibrate, AnIdentifyThresholdAppliesOnlyUnderItsNormalisation) {
   GalleryCalibration c;
   c.normalised = true;
   c.norm_weight = ScoreNormSettings{}.weight;
+  c.probe_norm_weight = ProbeNormSettings{}.weight;
+  c.probe_norm_others = ProbeNormSettings{}.others;
   EXPECT_TRUE(identify_calibration_applies(c, ScoreNormSettings{}));
   ScoreNormSettings raw;
   raw.enabled = false;
@@ -140,7 +165,23 @@ TEST(Calibrate, AnIdentifyThresholdAppliesOnlyUnderItsNormalisation) {
   other.weight = 0.75;
   EXPECT_FALSE(identify_calibration_applies(c, other));
   c.normalised = false;
-  EXPECT_TRUE(identify_calibration_applies(c, raw));
+  EXPECT_TRUE(identify_calibration_applies(c, raw, ProbeNormSettings{}));
+  // Measured on the per-probe normalised decision score (weight 1 over 20 others): not under
+  // another weight, another count, or with it off; a calibration from before it (weight 0)
+  // applies only with it off.
+  c.probe_norm_weight = 1.0;
+  c.probe_norm_others = 20;
+  EXPECT_TRUE(identify_calibration_applies(c, raw, ProbeNormSettings{}));
+  ProbeNormSettings off;
+  off.enabled = false;
+  EXPECT_FALSE(identify_calibration_applies(c, raw, off));
+  ProbeNormSettings fewer;
+  fewer.others = 10;
+  EXPECT_FALSE(identify_calibration_applies(c, raw, fewer));
+  c.probe_norm_weight = 0;
+  c.probe_norm_others = 0;
+  EXPECT_FALSE(identify_calibration_applies(c, raw, ProbeNormSettings{}));
+  EXPECT_TRUE(identify_calibration_applies(c, raw, off));
 }
 
 TEST(Calibrate, SizesAndTargetsAreChecked) {
@@ -166,6 +207,8 @@ TEST(Calibrate, StoredAndReadBackAndGoneWithTheCohort) {
   c.searches = 61;
   c.templates = 61;
   c.matcher = "adaptive";
+  c.probe_norm_weight = 1.0;
+  c.probe_norm_others = 20;
   store.set_calibration(c);
   const std::optional<GalleryCalibration> back = store.calibration();
   ASSERT_TRUE(back.has_value());
@@ -177,6 +220,8 @@ TEST(Calibrate, StoredAndReadBackAndGoneWithTheCohort) {
   EXPECT_EQ(back->searches, 61u);
   EXPECT_EQ(back->templates, 61u);
   EXPECT_EQ(back->matcher, "adaptive");
+  EXPECT_EQ(back->probe_norm_weight, 1.0);
+  EXPECT_EQ(back->probe_norm_others, 20u);
   store.clear_cohort();
   EXPECT_FALSE(store.calibration().has_value());
 }

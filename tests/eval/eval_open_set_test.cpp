@@ -103,6 +103,36 @@ TEST(EvalOpenSet, ThresholdsAndRatesMatchTheBruteForceOracle) {
   }
 }
 
+// On the decision scores (ProbeRank::decision) the rates are those of the top scores with the
+// decision score put in their place: for a non-mated search its top score, for a mated one its
+// mate's score (the rank stays).
+TEST(EvalOpenSet, DecisionScoresCountAsTopScoresInTheirPlace) {
+  std::mt19937 rng(2011);
+  std::uniform_int_distribution<int> grid(0, 80);
+  for (const std::size_t non_mated : {0u, 9u, 150u}) {
+    Searches s = random_searches(rng, 40, non_mated);
+    Searches swapped = s;
+    for (std::size_t i = 0; i < s.ranks.size(); ++i) {
+      const bool failed = std::isnan(s.ranks[i].best_impostor);
+      s.ranks[i].decision = failed ? kNoScore : grid(rng) / 40.0;
+      double& top = i < 40 ? swapped.ranks[i].genuine : swapped.ranks[i].best_impostor;
+      top = s.ranks[i].decision;
+      if (i < 40 && s.ranks[i].rank == 0) top = kNoScore;
+    }
+    const std::vector<double> targets{0.2, 0.05, 0.01};
+    const OpenSet got =
+        open_set(s.ranks, s.mated, s.non_mated, targets, OpenSetScore::kProbeNormalised);
+    const OpenSet want = open_set(swapped.ranks, swapped.mated, swapped.non_mated, targets);
+    ASSERT_EQ(got.points.size(), want.points.size());
+    for (std::size_t k = 0; k < got.points.size(); ++k) {
+      EXPECT_EQ(got.points[k].threshold, want.points[k].threshold) << non_mated;
+      EXPECT_EQ(got.points[k].fpir, want.points[k].fpir) << non_mated;
+      EXPECT_EQ(got.points[k].fnir, want.points[k].fnir) << non_mated;
+    }
+    EXPECT_EQ(got.fnir_rank1, want.fnir_rank1);
+  }
+}
+
 TEST(EvalOpenSet, NoNonMatedSearchAboveTheThresholdMeansAnyScoreFinds) {
   Searches s;
   s.ranks = {ProbeRank{1, 0.3, 0.1, "b"}, ProbeRank{2, 0.2, 0.4, "c"},

@@ -105,10 +105,13 @@ struct IdentifyResult {
   // of the landmarks and the mean face's disagreed, or another place of the scan looked as much
   // like a face); every template kept the best of them.
   std::size_t frames = 1;
-  // The open-set decision: the first candidate is the probe's mate when its normalised score
-  // reaches decision_threshold (the gallery's calibrated one where `calibrated`, else
-  // EngineSettings::verify_threshold).
+  // The open-set decision: the first candidate is the probe's mate when decision_score reaches
+  // decision_threshold. Calibrated: the gallery's threshold, on the first candidate's
+  // normalised score centred on the next candidates' (per-probe normalisation:
+  // s1 + (s1 - mean of the next 20)). Else EngineSettings::verify_threshold on the first
+  // candidate's normalised score. NaN without candidates.
   bool mate_found = false;
+  double decision_score = 0;
   double decision_threshold = 0;
   bool calibrated = false;
   double prepare_ms = 0;       // probe preparation (cleaning, landmarks, crop)
