@@ -137,6 +137,11 @@ void add_eval_command(CLI::App& app, const GlobalOptions& global, Handler& handl
       ->capture_default_str();
   add_weighting_option(cmd, o->settings.icp.weighting);
   add_normalise_option(cmd, o->settings.norm);
+  cmd->add_option("--probe-norm-weight", o->settings.probe_norm.weight,
+                  "Open-set decisions: the top score centred on the next candidates' with this "
+                  "weight, s1 + w (s1 - mean) (0: the top score itself)")
+      ->check(CLI::Range(0.0, 10.0))
+      ->capture_default_str();
   cmd->add_option("--iterations", o->settings.icp.max_iterations, "ICP iterations at most")
       ->check(CLI::Range(1, 1000))
       ->capture_default_str();

@@ -54,6 +54,9 @@ struct EvalSettings {
   // gallery's own enrolled scans (at most cohort_subjects subjects), each template normalised
   // against the members of other subjects, as `mpuface gallery cohort` does for a gallery.
   ScoreNormSettings norm;
+  // The open-set decision's per-probe normalisation (identify/probe_norm.hpp): the calibrated
+  // threshold and the decision scores of the open-set rows.
+  ProbeNormSettings probe_norm;
   std::size_t cohort_subjects = 300;
   EnrollSettings enroll;
   ProbeSettings probe;

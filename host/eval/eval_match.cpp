@@ -43,7 +43,7 @@ void normalise(MatcherEval& m, const EvalSettings& s, const Matcher& matcher,
     std::vector<std::string> member_subjects;
     for (const CohortMember& c : members) member_subjects.push_back(c.subject);
     m.calibration = calibrate_thresholds(cohort, member_subjects, m.scores.gallery_subjects, stats,
-                                         scale, s.norm, CalibrationTargets{});
+                                         scale, s.norm, CalibrationTargets{}, s.probe_norm);
     m.raw_scores = m.scores.scores;
   }
   const bool any = std::any_of(stats.begin(), stats.end(), [&](const CohortStats& t) {
@@ -166,7 +166,7 @@ void run_matcher(MatcherEval& m, const EvalSettings& s, const std::vector<Galler
 }
 
 void score(MatcherEval& m, const EvalReport& r, const EvalSettings& s) {
-  m.ranks = probe_ranks(m.scores);
+  m.ranks = probe_ranks(m.scores, s.probe_norm);
   const std::vector<std::size_t> mated = mated_rows(r);
   m.all = identification(m.ranks, mated, s.max_rank);
   for (const std::string& c : r.categories) {
