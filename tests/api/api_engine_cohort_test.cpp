@@ -66,6 +66,7 @@ TEST(EngineCohort, DecisionsUseTheGallerysCalibration) {
   ASSERT_TRUE(e->identify(engine_scan(2, "frontal2"), 0, id).ok());
   EXPECT_FALSE(id.calibrated);
   EXPECT_EQ(id.decision_threshold, EngineSettings{}.verify_threshold);
+  EXPECT_EQ(id.decision_score, id.candidates.front().normalised_score);  // uncalibrated
   EXPECT_EQ(id.mate_found, id.candidates.front().normalised_score >= id.decision_threshold);
 
   GalleryCalibration c;
@@ -82,8 +83,18 @@ TEST(EngineCohort, DecisionsUseTheGallerysCalibration) {
   ASSERT_TRUE(e->identify(engine_scan(2, "frontal2"), 0, id).ok());
   EXPECT_TRUE(id.calibrated);
   EXPECT_EQ(id.decision_threshold, c.identify_threshold);
-  EXPECT_EQ(id.mate_found, id.candidates.front().normalised_score >= c.identify_threshold);
+  // Calibrated: on the per-probe normalised score of the whole candidate list (this small
+  // gallery has fewer than 5 other subjects: the top score itself).
+  ASSERT_LT(id.candidates.size(), 6u);
+  EXPECT_EQ(id.decision_score, id.candidates.front().normalised_score);
+  EXPECT_EQ(id.mate_found, id.decision_score >= c.identify_threshold);
   EXPECT_TRUE(id.mate_found) << "a genuine frontal capture of the built-in face";
+  // The decision reads the whole candidate list, whatever k returns.
+  IdentifyResult one;
+  ASSERT_TRUE(e->identify(engine_scan(2, "frontal2"), 1, one).ok());
+  EXPECT_EQ(one.candidates.size(), 1u);
+  EXPECT_EQ(one.decision_score, id.decision_score);
+  EXPECT_EQ(one.mate_found, id.mate_found);
 
   EngineSettings off;
   off.use_calibration = false;
