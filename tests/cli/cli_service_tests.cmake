@@ -46,6 +46,10 @@ mpuface_cli_test(serve_token_file_readable_by_others 2
 mpuface_cli_test(serve_missing_gallery_needs_create 3
     "nowhere.db: no such gallery \\(serve creates a new one only with --create\\)"
     ARGS serve --gallery ${MPUFACE_SERVE_TMP}/nowhere.db --listen 127.0.0.1:0)
+# Beyond loopback without a token: a warning (before the missing gallery stops it).
+mpuface_cli_test(serve_beyond_loopback_warns 3
+    "listening on 0\\.0\\.0\\.0 without a token: anyone who reaches this address may enroll"
+    ARGS serve --gallery ${MPUFACE_SERVE_TMP}/nowhere.db --listen 0.0.0.0:0)
 # A token file with a malformed line or no token at all is refused, naming the file and line.
 file(WRITE ${MPUFACE_SERVE_TMP}/bad_tokens.txt "# tokens\nreader read r-1\nwriter maybe w-2\n")
 file(WRITE ${MPUFACE_SERVE_TMP}/no_tokens.txt "# nothing here\n\n")
