@@ -80,6 +80,11 @@ mpuface_identify_result* pack(const IdentifyResult& r) {
   out->queue_ms = r.queue_ms;
   out->match_ms = r.match_ms;
   out->quality = new (block + quality_at) mpuface_quality(c_quality(r.quality));
+  out->mate_found = r.mate_found ? 1 : 0;
+  out->decision_score = r.decision_score;
+  out->decision_threshold = r.decision_threshold;
+  out->calibrated = r.calibrated ? 1 : 0;
+  out->frames = r.frames;
   for (std::size_t i = 0; i < r.candidates.size(); ++i) {
     const RankedCandidate& c = r.candidates[i];
     char* text = block + text_at;

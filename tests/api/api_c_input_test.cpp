@@ -33,6 +33,14 @@ TEST(ApiC, PointsEnrollThenRemoveThenVerifyIsNotFound) {
   ASSERT_EQ(mpuface_identify_points(engine, probe_xyz.data(), nullptr, probe.points.size(), 5, &r),
             MPUFACE_OK)
       << mpuface_last_error();
+  // The decision beside the candidates (an uncalibrated gallery: the top score against the
+  // settings' verify threshold).
+  ASSERT_GT(r->count, 0u);
+  EXPECT_EQ(r->calibrated, 0);
+  EXPECT_EQ(r->decision_threshold, 0.80);
+  EXPECT_EQ(r->decision_score, r->candidates[0].score);  // no cohort: normalised = raw
+  EXPECT_EQ(r->mate_found, r->decision_score >= r->decision_threshold ? 1 : 0);
+  EXPECT_GE(r->frames, 1u);
   size_t removed = 0;
   ASSERT_EQ(mpuface_remove(engine, "s4", &removed), MPUFACE_OK) << mpuface_last_error();
   EXPECT_EQ(removed, 1u);

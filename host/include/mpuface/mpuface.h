@@ -102,6 +102,15 @@ typedef struct mpuface_identify_result {
   double queue_ms;                /* waiting for the batch to start */
   double match_ms;                /* the batch's matching */
   const mpuface_quality* quality; /* the probe's; in this result's memory, freed with it */
+  /* Appended in 0.2 (the library allocates the result, so older callers read the fields above
+   * only). The open-set decision: the first candidate is the probe's mate when decision_score
+   * >= decision_threshold (the gallery's calibrated threshold where calibrated is non-zero,
+   * else the settings' verify_threshold); NaN without candidates. */
+  int mate_found;
+  double decision_score;
+  double decision_threshold;
+  int calibrated;
+  size_t frames; /* frames the probe was matched in (more than 1 where its frame was uncertain) */
 } mpuface_identify_result;
 
 /* The caller allocates it, so it cannot grow without breaking programs built against this
