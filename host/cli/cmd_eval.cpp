@@ -104,8 +104,9 @@ void add_eval_command(CLI::App& app, const GlobalOptions& global, Handler& handl
   cmd->add_option("--out", o->out, "Report folder (report.md, report.json, plots, score files)")
       ->required();
   cmd->add_option("--gallery-category", o->gallery_category,
-                  "Enroll this category (one scan a subject) and probe with the rest, even when "
-                  "the manifest has roles (default: the manifest's roles, else frontal1)");
+                  "Enroll this category (one scan a subject; comma-separated categories: one of "
+                  "each, several captures a subject) and probe with the rest, even when the "
+                  "manifest has roles (default: the manifest's roles, else frontal1)");
   cmd->add_option("--probes", o->probes, "Probe categories only (comma-separated; default all)");
   cmd->add_option("--distractors", o->settings.distractors,
                   "Folders whose gallery scans join the gallery as distractor identities "

@@ -86,7 +86,15 @@ Protocol make_protocol(const std::filesystem::path& dir, const std::string& gall
     return probe_categories.empty() || std::find(probe_categories.begin(), probe_categories.end(),
                                                  category) != probe_categories.end();
   };
-  std::set<std::string> enrolled;
+  // Several gallery categories ("frontal1,frontal2"): a template of each a subject, the
+  // first scan of each category (several captures a subject).
+  std::set<std::string> gallery_set;
+  for (std::size_t at = 0; at <= gallery_category.size();) {
+    const std::size_t comma = std::min(gallery_category.find(',', at), gallery_category.size());
+    if (comma > at) gallery_set.insert(gallery_category.substr(at, comma - at));
+    at = comma + 1;
+  }
+  std::set<std::pair<std::string, std::string>> enrolled;
   std::vector<std::string> gallery_cats, probe_cats;
   for (const Row& r : rows) {
     bool gallery = false, probe = false;
@@ -94,8 +102,9 @@ Protocol make_protocol(const std::filesystem::path& dir, const std::string& gall
       gallery = r.role == "gallery";
       probe = r.role == "probe" && wanted(r.category);
     } else {
-      gallery = r.category == gallery_category && enrolled.insert(r.subject).second;
-      probe = r.category != gallery_category && wanted(r.category);
+      const bool in_gallery = gallery_set.count(r.category) > 0;
+      gallery = in_gallery && enrolled.insert({r.subject, r.category}).second;
+      probe = !in_gallery && wanted(r.category);
     }
     if (gallery) {
       p.gallery.push_back({r.subject, r.path});
@@ -119,7 +128,8 @@ Protocol make_protocol(const std::filesystem::path& dir, const std::string& gall
   p.description =
       "gallery = " +
       (p.manifest_roles ? std::string("manifest role 'gallery'")
-                        : "the first '" + gallery_category + "' scan of each subject") +
+                        : "the first '" + gallery_category + "' scan of each subject" +
+                              (gallery_set.size() > 1 ? " (each category)" : "")) +
       " (" + std::to_string(p.gallery.size()) + ": " + count_by_category(gallery_cats) +
       "); probes = " +
       (p.manifest_roles ? std::string("manifest role 'probe'") : std::string("every other scan")) +

@@ -64,6 +64,15 @@ TEST(EvalProtocol, GavabDbFileNamesGiveFrontal1AgainstTheRest) {
   ASSERT_EQ(neutral2.gallery.size(), 1u);  // only cara10 has a frontal2
   EXPECT_EQ(neutral2.gallery[0].subject, "cara10");
   EXPECT_EQ(neutral2.probes.size(), 4u);
+  // Several gallery categories: a template of each a subject (several captures), the rest
+  // probes.
+  const Protocol both = make_protocol(d.path, "frontal1,frontal2", {}, true);
+  ASSERT_EQ(both.gallery.size(), 3u);  // cara2: frontal1; cara10: frontal1 and frontal2
+  EXPECT_EQ(both.gallery[1].subject, "cara10");
+  EXPECT_EQ(both.gallery[2].subject, "cara10");
+  ASSERT_EQ(both.probes.size(), 2u);
+  for (const ProbeJob& probe : both.probes) EXPECT_NE(probe.category.rfind("frontal", 0), 0u);
+  EXPECT_NE(both.description.find("(each category)"), std::string::npos) << both.description;
 }
 
 TEST(EvalProtocol, ManifestRolesDecideUnlessTheCategoryIsForced) {
