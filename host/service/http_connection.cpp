@@ -161,6 +161,16 @@ asio::awaitable<void> linger(beast::tcp_stream& tcp_layer) {
   }
 }
 
+// stop()'s cut: the reading side shut, then the pending operations cancelled. Cancelling alone
+// misses a composed read (a body) whose current step has just completed: its next step would
+// wait on. A shut reading side makes every later read end at once (end of stream), while the
+// writing side stays open for the 503.
+void cut_reading(beast::tcp_stream& tcp_layer) {
+  beast::error_code ignored;
+  tcp_layer.socket().shutdown(tcp::socket::shutdown_receive, ignored);
+  tcp_layer.cancel();
+}
+
 }  // namespace
 
 asio::awaitable<void> run_connection(HttpServer::Core& core, tcp::socket socket, std::uint64_t id,
@@ -171,7 +181,7 @@ asio::awaitable<void> run_connection(HttpServer::Core& core, tcp::socket socket,
   const std::string remote = ec ? std::string("-") : peer.address().to_string();
   if (!core.tls) {
     beast::tcp_stream stream(std::move(socket));
-    conn->cut = [&stream] { stream.cancel(); };
+    conn->cut = [&stream] { cut_reading(stream); };
     co_await serve(core, stream, *conn, remote);
     conn->cut = nullptr;
     if (!core.stopping) co_await linger(stream);
@@ -179,7 +189,7 @@ asio::awaitable<void> run_connection(HttpServer::Core& core, tcp::socket socket,
   }
   beast::ssl_stream<beast::tcp_stream> stream(beast::tcp_stream(std::move(socket)), *core.tls);
   beast::tcp_stream& tcp_layer = beast::get_lowest_layer(stream);
-  conn->cut = [&tcp_layer] { tcp_layer.cancel(); };
+  conn->cut = [&tcp_layer] { cut_reading(tcp_layer); };
   if (core.stopping) co_return;
   // A client that opens a connection and says nothing holds a slot no longer than this.
   tcp_layer.expires_after(seconds(std::min(core.settings.request_timeout_s, 10.0)));

@@ -12,6 +12,15 @@ namespace {
 // Accepts until the acceptor is closed. A connection over max_connections is closed at once;
 // an accept that fails for want of descriptors waits a little instead of spinning.
 asio::awaitable<void> accept_loop(HttpServer::Core& core) {
+  // Says the loop ended however it ends (returned, or destroyed with the io_context).
+  struct Ended {
+    HttpServer::Core& core;
+    ~Ended() {
+      const std::lock_guard<std::mutex> lock(core.mutex);
+      core.accepting = false;
+      core.closed.notify_all();
+    }
+  } ended{core};
   for (;;) {
     beast::error_code ec;
     tcp::socket socket =
@@ -98,6 +107,7 @@ int HttpServer::listen(const std::string& host, int port) {
   if (ec) throw cannot(ec);
   const int bound = acceptor.local_endpoint().port();
   core.started = true;
+  core.accepting = true;
   asio::co_spawn(*core.accept_strand, accept_loop(core), asio::detached);
   core.handlers.emplace(std::max<std::size_t>(core.settings.handler_threads, 1));
   const std::size_t threads = std::max<std::size_t>(core.settings.io_threads, 1);
@@ -126,7 +136,8 @@ void HttpServer::stop() {
     });
   }
   const auto drain = std::chrono::duration<double>(std::max(core.settings.drain_s, 0.0));
-  core.closed.wait_for(lock, drain, [&core] { return core.connections.empty(); });
+  core.closed.wait_for(lock, drain,
+                       [&core] { return !core.accepting && core.connections.empty(); });
   lock.unlock();
   core.io.stop();         // what is left is cut
   core.handlers->join();  // a handler still running finishes (its answer is not written)

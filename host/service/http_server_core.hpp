@@ -69,6 +69,9 @@ struct HttpServer::Core {
   std::condition_variable closed;
   std::map<std::uint64_t, std::shared_ptr<HttpConnection>> connections;
   std::uint64_t next_connection = 0;
+  // The accept loop runs (stop() waits for its end too: an accept that completed as the acceptor
+  // closed holds a socket that only the loop's next step closes).
+  bool accepting = false;
 
   // After the members the coroutines' frames touch as they are destroyed (with the context).
   asio::io_context io;
