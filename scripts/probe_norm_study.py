@@ -61,48 +61,47 @@ S, real = load(path)
 gallery = set()
 for p in S:
     gallery |= set(S[p].keys())
-for name, fn in [("raw", raw), ("gap", gap), ("tnorm-all", tnorm(0)), ("tnorm-10", tnorm(10)), ("tnorm-20", tnorm(20)), ("wscore-10", wscore(10)), ("wscore-20", wscore(20))]:
+
+
+def report(label, fn):
     out = []
     for t in (0.01, 0.05, 0.1):
         thr, fnir, m, n = rates(S, real, gallery, fn, t)
         out.append(f"FPIR {t:.2f}: FNIR {100*fnir:5.1f}%")
-    print(f"{name:10s} ({m} mated, {n} non-mated)  " + "  ".join(out))
-print("-- blends")
+    print(f"{label:10s} ({m} mated, {n} non-mated)  " + "  ".join(out))
+
+
 def blend_t(a):
     def f(items):
         rest = [s for _, s in items[1:]]
         m = st.mean(rest); sd = st.pstdev(rest) or 1e-6
         return items[0][1] + a * (items[0][1] - m) / sd * 0.05
     return f
+
+
 def blend_gap(a):
     return lambda items: items[0][1] + a * (items[0][1] - items[1][1])
-for name, fn in [("raw+0.5t", blend_t(0.5)), ("raw+1t", blend_t(1)), ("raw+2t", blend_t(2)), ("raw+0.5gap", blend_gap(0.5)), ("raw+1gap", blend_gap(1)), ("raw+2gap", blend_gap(2))]:
-    out = []
-    for t in (0.01, 0.05, 0.1):
-        thr, fnir, m, n = rates(S, real, gallery, fn, t)
-        out.append(f"FPIR {t:.2f}: FNIR {100*fnir:5.1f}%")
-    print(f"{name:10s} " + "  ".join(out))
+
+
+def centred(a, n=None):
+    """s1 + a (s1 - mean of the next n subjects; all of them when n is None)."""
+    def f(items):
+        rest = [s for _, s in (items[1:] if n is None else items[1:1 + n])]
+        return items[0][1] + a * (items[0][1] - st.mean(rest))
+    return f
+
+
+for name, fn in [("raw", raw), ("gap", gap), ("tnorm-all", tnorm(0)), ("tnorm-10", tnorm(10)),
+                 ("tnorm-20", tnorm(20)), ("wscore-10", wscore(10)), ("wscore-20", wscore(20))]:
+    report(name, fn)
+print("-- blends")
+for name, fn in [("raw+0.5t", blend_t(0.5)), ("raw+1t", blend_t(1)), ("raw+2t", blend_t(2)),
+                 ("raw+0.5gap", blend_gap(0.5)), ("raw+1gap", blend_gap(1)),
+                 ("raw+2gap", blend_gap(2))]:
+    report(name, fn)
 print("-- centred blends: s1 + a (s1 - mean of the other subjects)")
-def centred(a):
-    def f(items):
-        rest = [s for _, s in items[1:]]
-        return items[0][1] + a * (items[0][1] - st.mean(rest))
-    return f
 for a in (0.25, 0.5, 1.0, 2.0):
-    out = []
-    for t in (0.01, 0.05, 0.1):
-        thr, fnir, m, n = rates(S, real, gallery, centred(a), t)
-        out.append(f"FPIR {t:.2f}: FNIR {100*fnir:5.1f}%")
-    print(f"a={a:<5}    " + "  ".join(out))
+    report(f"a={a}", centred(a))
 print("-- centred a=1 over the top-N others")
-def centredN(a, n):
-    def f(items):
-        rest = [s for _, s in items[1:1 + n]]
-        return items[0][1] + a * (items[0][1] - st.mean(rest))
-    return f
 for n in (5, 10, 20, 1000):
-    out = []
-    for t in (0.01, 0.05, 0.1):
-        thr, fnir, m, nn = rates(S, real, gallery, centredN(1.0, n), t)
-        out.append(f"FPIR {t:.2f}: FNIR {100*fnir:5.1f}%")
-    print(f"N={n:<5}    " + "  ".join(out))
+    report(f"N={n}", centred(1.0, n))
