@@ -96,7 +96,6 @@ asio::awaitable<void> serve(HttpServer::Core& core, Stream& stream, HttpConnecti
       if (req.target.size() > kMaxTargetBytes) {
         close = true;
         req.target = req.target.substr(0, 200) + "...";  // what the log shows of it
-        req.path.clear();
         core.hooks.error(
             req, res, 414, "uri_too_long",
             "the request target is over " + std::to_string(kMaxTargetBytes) + " bytes");
@@ -105,10 +104,16 @@ asio::awaitable<void> serve(HttpServer::Core& core, Stream& stream, HttpConnecti
         core.hooks.error(req, res, 431, "headers_too_large",
                          "the request has " + std::to_string(req.headers.size()) +
                              " header fields, over the limit of " + std::to_string(s.max_headers));
-      } else if (core.hooks.screen(req, res)) {
-        close = true;  // its body, if any, stays unread
-      } else if (!(route = find_route(core, req))) {
-        no_route(core, req, res);
+      } else {
+        // Routed first, so that a request the screen refuses is still named by its route (the
+        // metrics' endpoint label); it runs only if the screen lets it through.
+        route = find_route(core, req);
+        if (core.hooks.screen(req, res)) {
+          close = true;  // its body, if any, stays unread
+          route = nullptr;
+        } else if (!route) {
+          no_route(core, req, res);
+        }
       }
     }
     if (route && route->reads_body && !parser.is_done()) {

@@ -52,6 +52,7 @@ const HttpRoute* find_route(const HttpServer::Core& core, Request& req) {
     std::smatch m;
     if (r.method == method && std::regex_match(req.path, m, r.pattern)) {
       req.matches.assign(m.begin(), m.end());
+      req.route = r.name;
       return &r;
     }
   }

@@ -25,8 +25,10 @@ struct Request {
   Headers headers;
   std::string remote_addr;
   std::chrono::steady_clock::time_point received;  // when its header was in
-  // The whole path and the route pattern's groups (subject ids), once routed.
+  // The whole path and the route pattern's groups (subject ids), and the route's name, once
+  // routed ("" for a request no route took).
   std::vector<std::string> matches;
+  std::string route;
   // The body, for the routes that read one (the scan routes); empty for the others.
   std::string body;
   // Set by the service as it handles the request: its id (X-Request-Id) and its token's name.

@@ -78,10 +78,10 @@ HttpServer::~HttpServer() {
   stop();
 }
 
-void HttpServer::route(const std::string& method, const std::string& pattern, HttpHandler handler,
-                       bool reads_body) {
+void HttpServer::route(const std::string& name, const std::string& method,
+                       const std::string& pattern, HttpHandler handler, bool reads_body) {
   if (core_->started) throw Error(ErrorKind::kUsage, "routes are added before listen()");
-  core_->routes.push_back({method, std::regex(pattern), std::move(handler), reads_body});
+  core_->routes.push_back({name, method, std::regex(pattern), std::move(handler), reads_body});
 }
 
 int HttpServer::listen(const std::string& host, int port) {

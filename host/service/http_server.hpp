@@ -60,12 +60,13 @@ class HttpServer {
   HttpServer(const HttpServer&) = delete;
   HttpServer& operator=(const HttpServer&) = delete;
 
-  // `pattern` is a std::regex matched on the whole decoded path; its groups fill
-  // Request::matches. With `reads_body` the body is read into Request::body (within
-  // max_body_bytes and the request's deadline) before the handler runs; other routes get no
-  // body, and a request that brings one has its connection closed after the answer.
-  void route(const std::string& method, const std::string& pattern, HttpHandler handler,
-             bool reads_body);
+  // `name` labels the requests it takes (Request::route). `pattern` is a std::regex matched on
+  // the whole decoded path; its groups fill Request::matches. With `reads_body` the body is read
+  // into Request::body (within max_body_bytes and the request's deadline) before the handler runs;
+  // other routes get no body, and a request that brings one has its connection closed after the
+  // answer.
+  void route(const std::string& name, const std::string& method, const std::string& pattern,
+             HttpHandler handler, bool reads_body);
   // Binds host:port (0: a free port), starts the threads and returns the port. Error(kIo) when
   // it cannot bind, Error(kUsage) when already started.
   int listen(const std::string& host, int port);

@@ -35,6 +35,7 @@ using tcp = asio::ip::tcp;
 using Strand = asio::strand<asio::io_context::executor_type>;
 
 struct HttpRoute {
+  std::string name;
   std::string method;
   std::regex pattern;
   HttpHandler handler;

@@ -1,35 +1,15 @@
 #include "service/routes.hpp"
 
-#include <array>
 #include <cctype>
 #include <chrono>
 #include <exception>
 #include <optional>
-#include <regex>
 
 #include "service/http_errors.hpp"
 
 namespace mpuface::service {
 
 namespace {
-
-struct Route {
-  const char* method;
-  std::regex path;
-  const char* endpoint;
-};
-
-const std::array<Route, 6>& route_table() {
-  static const std::array<Route, 6> table = {{
-      {"PUT", std::regex(kEnrollPath), "enroll"},
-      {"DELETE", std::regex(kRemovePath), "remove"},
-      {"POST", std::regex(kIdentifyPath), "identify"},
-      {"POST", std::regex(kVerifyPath), "verify"},
-      {"GET", std::regex(kHealthPath), "health"},
-      {"GET", std::regex(kMetricsPath), "metrics"},
-  }};
-  return table;
-}
 
 // Compares without an early exit, the lengths included, so the time taken tells neither how
 // much of a guess was right nor how long the token is: every byte of the guess is compared
@@ -81,13 +61,6 @@ void run_guarded(Response& res, const std::function<void()>& body) {
 }
 
 }  // namespace
-
-std::string endpoint_of(const std::string& method, const std::string& path) {
-  for (const Route& r : route_table()) {
-    if (method == r.method && std::regex_match(path, r.path)) return r.endpoint;
-  }
-  return "other";
-}
 
 bool valid_subject(const std::string& id) {
   if (id.empty() || id.size() > 128) return false;

@@ -37,10 +37,6 @@ inline constexpr const char* kVerifyPath = R"(/v1/verify/([^/]*))";
 inline constexpr const char* kHealthPath = "/v1/health";
 inline constexpr const char* kMetricsPath = "/v1/metrics";
 
-// The metrics label of a request: enroll, remove, identify, verify, health, metrics or other
-// (unknown paths and wrong methods).
-std::string endpoint_of(const std::string& method, const std::string& path);
-
 // Subject ids: 1-128 characters of [A-Za-z0-9._-], at least one of them a letter or a digit.
 bool valid_subject(const std::string& id);
 // The token the request carries (`Authorization: Bearer <token>`) among the service's, or

@@ -61,9 +61,10 @@ void add_admin_routes(HttpServer& server, ServiceContext& ctx) {
 
   using Req = const Request&;
   using Res = Response&;
-  server.route("GET", kHealthPath, guarded(ctx, [&ctx](Req, Res res) { health(ctx, res); }), false);
-  server.route("GET", kMetricsPath, guarded(ctx, [&ctx](Req, Res res) { metrics(ctx, res); }),
-               false);
+  server.route("health", "GET", kHealthPath,
+               guarded(ctx, [&ctx](Req, Res res) { health(ctx, res); }), false);
+  server.route("metrics", "GET", kMetricsPath,
+               guarded(ctx, [&ctx](Req, Res res) { metrics(ctx, res); }), false);
 }
 
 }  // namespace mpuface::service

@@ -160,17 +160,17 @@ void add_scan_routes(HttpServer& server, ServiceContext& ctx) {
   using Body = const std::string&;
   using Res = Response&;
   server.route(
-      "PUT", kEnrollPath,
+      "enroll", "PUT", kEnrollPath,
       guarded_scan(ctx, [&ctx](Req req, Body body, Res res) { enroll(ctx, req, body, res); }),
       true);
-  server.route("DELETE", kRemovePath,
+  server.route("remove", "DELETE", kRemovePath,
                guarded(ctx, [&ctx](Req req, Res res) { remove(ctx, req, res); }), false);
   server.route(
-      "POST", kIdentifyPath,
+      "identify", "POST", kIdentifyPath,
       guarded_scan(ctx, [&ctx](Req req, Body body, Res res) { identify(ctx, req, body, res); }),
       true);
   server.route(
-      "POST", kVerifyPath,
+      "verify", "POST", kVerifyPath,
       guarded_scan(ctx, [&ctx](Req req, Body body, Res res) { verify(ctx, req, body, res); }),
       true);
 }

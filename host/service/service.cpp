@@ -18,9 +18,11 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// One line a request at info, and the request counters and duration histogram.
+// One line a request at info, and the request counters and duration histogram, labelled by the
+// route that took it (enroll, remove, identify, verify, health, metrics) or "other" (unknown
+// paths, wrong methods, requests refused before routing).
 void log_request(ServiceContext& ctx, const Request& req, const Response& res) {
-  const std::string endpoint = endpoint_of(req.method, req.path);
+  const std::string endpoint = req.route.empty() ? "other" : req.route;
   const std::string code = std::to_string(res.status);
   ctx.metrics.increment("mpuface_requests_total", {{"endpoint", endpoint}, {"code", code}});
   const double ms = std::chrono::duration<double, std::milli>(Clock::now() - req.received).count();
