@@ -119,7 +119,7 @@ HttpHandler guarded(ServiceContext& ctx, RouteBody body) {
   };
 }
 
-HttpHandler guarded_scan(ServiceContext& ctx, ScanRouteBody body) {
+HttpHandler guarded_scan(ServiceContext& ctx, RouteBody body) {
   return [&ctx, body = std::move(body)](Request& req, Response& res) {
     const RequestScope scope(req);
     // The screen (request_screen.hpp) refused unauthorised requests before their bodies; this
@@ -134,7 +134,7 @@ HttpHandler guarded_scan(ServiceContext& ctx, ScanRouteBody body) {
                         std::to_string(ctx.settings.max_concurrent) +
                             " scan requests are in flight (--max-concurrent): retry later");
     }
-    run_guarded(res, [&] { body(req, req.body, res); });
+    run_guarded(res, [&] { body(req, res); });
   };
 }
 

@@ -62,12 +62,11 @@ using RouteBody = std::function<void(const Request&, Response&)>;
 // internal with its message.
 HttpHandler guarded(ServiceContext& ctx, RouteBody body);
 
-using ScanRouteBody = std::function<void(const Request&, const std::string& body, Response&)>;
-// The handler of enroll, identify and verify, whose bodies the server has read (under
-// max_body_bytes and the request's deadline, after the screen, request_screen.hpp): it takes a
-// slot under max_concurrent (else 503), so that a slow upload never holds one, and runs `body`,
+// The handler of enroll, identify and verify, whose bodies (Request::body) the server has read
+// (under max_body_bytes and the request's deadline, after the screen, request_screen.hpp): it takes
+// a slot under max_concurrent (else 503), so that a slow upload never holds one, and runs `body`,
 // guarded like the others.
-HttpHandler guarded_scan(ServiceContext& ctx, ScanRouteBody body);
+HttpHandler guarded_scan(ServiceContext& ctx, RouteBody body);
 
 void add_scan_routes(HttpServer& server, ServiceContext& ctx);
 // Also declares every metric family (before the first request).

@@ -58,11 +58,11 @@ std::optional<std::size_t> top_k_of(const Request& req, Response& res) {
   return k;
 }
 
-void enroll(ServiceContext& ctx, const Request& req, const std::string& body, Response& res) {
+void enroll(ServiceContext& ctx, const Request& req, Response& res) {
   const Clock::time_point t0 = Clock::now();
   const std::optional<std::string> subject = subject_of(req, res);
   Scan scan;
-  if (!subject || !read_scan_body(req, body, ctx.settings, scan, res)) return;
+  if (!subject || !read_scan_body(req, req.body, ctx.settings, scan, res)) return;
   Enrollment e;
   const Status st = ctx.engine.enroll(scan, *subject, e, "request body");
   if (!st.ok()) return send_status(res, st);
@@ -86,11 +86,11 @@ void remove(ServiceContext& ctx, const Request& req, Response& res) {
   send_json(res, 200, {{"subject", *subject}, {"removed_templates", removed}});
 }
 
-void identify(ServiceContext& ctx, const Request& req, const std::string& body, Response& res) {
+void identify(ServiceContext& ctx, const Request& req, Response& res) {
   const Clock::time_point t0 = Clock::now();
   const std::optional<std::size_t> k = top_k_of(req, res);
   Scan scan;
-  if (!k || !read_scan_body(req, body, ctx.settings, scan, res)) return;
+  if (!k || !read_scan_body(req, req.body, ctx.settings, scan, res)) return;
   const double parse_ms = ms_since(t0);
   IdentifyResult r;
   const Status st = ctx.engine.identify(scan, *k, r, "request body");
@@ -131,11 +131,11 @@ void identify(ServiceContext& ctx, const Request& req, const std::string& body, 
        {"ms", timings}});  // "ms": the earlier name of timings_ms, a deprecated alias
 }
 
-void verify(ServiceContext& ctx, const Request& req, const std::string& body, Response& res) {
+void verify(ServiceContext& ctx, const Request& req, Response& res) {
   const Clock::time_point t0 = Clock::now();
   const std::optional<std::string> subject = subject_of(req, res);
   Scan scan;
-  if (!subject || !read_scan_body(req, body, ctx.settings, scan, res)) return;
+  if (!subject || !read_scan_body(req, req.body, ctx.settings, scan, res)) return;
   VerifyResult v;
   const Status st = ctx.engine.verify(scan, *subject, v, "request body");
   if (!st.ok()) return send_status(res, st);
@@ -157,22 +157,15 @@ void verify(ServiceContext& ctx, const Request& req, const std::string& body, Re
 
 void add_scan_routes(HttpServer& server, ServiceContext& ctx) {
   using Req = const Request&;
-  using Body = const std::string&;
   using Res = Response&;
-  server.route(
-      "enroll", "PUT", kEnrollPath,
-      guarded_scan(ctx, [&ctx](Req req, Body body, Res res) { enroll(ctx, req, body, res); }),
-      true);
+  server.route("enroll", "PUT", kEnrollPath,
+               guarded_scan(ctx, [&ctx](Req req, Res res) { enroll(ctx, req, res); }), true);
   server.route("remove", "DELETE", kRemovePath,
                guarded(ctx, [&ctx](Req req, Res res) { remove(ctx, req, res); }), false);
-  server.route(
-      "identify", "POST", kIdentifyPath,
-      guarded_scan(ctx, [&ctx](Req req, Body body, Res res) { identify(ctx, req, body, res); }),
-      true);
-  server.route(
-      "verify", "POST", kVerifyPath,
-      guarded_scan(ctx, [&ctx](Req req, Body body, Res res) { verify(ctx, req, body, res); }),
-      true);
+  server.route("identify", "POST", kIdentifyPath,
+               guarded_scan(ctx, [&ctx](Req req, Res res) { identify(ctx, req, res); }), true);
+  server.route("verify", "POST", kVerifyPath,
+               guarded_scan(ctx, [&ctx](Req req, Res res) { verify(ctx, req, res); }), true);
 }
 
 }  // namespace mpuface::service
