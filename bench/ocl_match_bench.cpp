@@ -164,16 +164,16 @@ void BM_OclIcp1toN(benchmark::State& state) {
   std::vector<MatchPair> pairs;
   for (std::size_t i = 0; i < n; ++i) pairs.push_back({0, i, Eigen::Isometry3d::Identity()});
   run_batch(state, m, {&probes()[0]}, pairs);
-  double bytes = 0, device = 0, bricks = 0;
+  double bytes = 0, bricks = 0;
   for (const GalleryItem& item : gallery(n)) {
     const TemplateGrid& g = item.tmpl->grid;
     bytes += static_cast<double>(g.payload_bytes());
-    device += static_cast<double>(g.brick_count() * MPU_APRON_STRIDE +
-                                  g.brick_index.size() * sizeof(std::int32_t) + 52);
     bricks += static_cast<double>(g.brick_count());
   }
   state.counters["gallery_MB"] = bytes / 1e6;
-  state.counters["device_MB"] = device / 1e6;
+  state.counters["device_MB"] = static_cast<double>(m.gallery_bytes()) / 1e6;
+  state.counters["device_KB_a_template"] =
+      static_cast<double>(m.gallery_bytes()) / 1024.0 / static_cast<double>(n);
   state.counters["prepare_s"] = prepare_seconds();
   state.counters["bricks"] = bricks / static_cast<double>(n);
   state.SetLabel(mpuface::cl::select_device("").name);

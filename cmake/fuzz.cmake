@@ -21,7 +21,8 @@ foreach(src IN LISTS MPUFACE_FUZZERS)
 endforeach()
 # The template format depends on nothing but Eigen and mpuface/error.hpp: compiled straight in.
 if(TARGET fuzz_template)
-  target_sources(fuzz_template PRIVATE ${CMAKE_SOURCE_DIR}/gallery/bake/template_format.cpp)
+  target_sources(fuzz_template PRIVATE ${CMAKE_SOURCE_DIR}/gallery/bake/template_format.cpp
+                                       ${CMAKE_SOURCE_DIR}/gallery/bake/template_prune.cpp)
   target_include_directories(fuzz_template PRIVATE ${CMAKE_SOURCE_DIR}/gallery
                                                    ${CMAKE_SOURCE_DIR}/kernels)
 endif()

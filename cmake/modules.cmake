@@ -112,7 +112,7 @@ mpuface_module(face DIR host/face DEPS mpu registration
 add_library(mpuface_kernel_headers INTERFACE)
 target_include_directories(mpuface_kernel_headers INTERFACE ${CMAKE_SOURCE_DIR}/kernels)
 mpuface_module(bake DIR gallery/bake DEPS mpu
-  SOURCES arena.cpp bake.cpp sampler.cpp template_format.cpp template_mesh.cpp
+  SOURCES arena.cpp bake.cpp sampler.cpp template_format.cpp template_mesh.cpp template_prune.cpp
   PUBLIC_LIBS mpuface_kernel_headers)
 mpuface_module(match DIR host/match DEPS bake cl embree registration
   SOURCES adaptive_cpu.cpp adaptive_ocl.cpp adaptive_ocl_apron.cpp adaptive_ocl_batch.cpp
@@ -123,7 +123,7 @@ mpuface_module(identify DIR host/identify DEPS match
           verify.cpp)
 mpuface_module(store DIR gallery/store DEPS identify
   SOURCES gallery_calibration.cpp gallery_cohort.cpp gallery_load.cpp gallery_schema.cpp
-          gallery_store.cpp sqlite_db.cpp
+          gallery_store.cpp gallery_upgrade.cpp sqlite_db.cpp
   PUBLIC_LIBS SQLite::SQLite3)
 mpuface_module(enroll DIR gallery/enroll DEPS store face
   SOURCES calibrate.cpp cohort.cpp duplicate_check.cpp enroll.cpp enroll_batch.cpp)

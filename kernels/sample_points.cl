@@ -1,6 +1,6 @@
 // Samples one template of the arena at many points, for the oracle tests of the OpenCL samplers
 // against gallery/bake/sampler.cpp and for the ns-per-sample benchmark:
-//   sample_points:        the mirror sampler on the 8^3 bricks (template_sample.h), a point a
+//   sample_points:        the mirror sampler on the plain 4^3 bricks (template_sample.h), a point a
 //                         work-item;
 //   sample_points_apron:  the ICP kernel's one-point sampler on the aproned bricks;
 //   sample_points_lanes:  the ICP kernel's MPU_LANES-point sampler, MPU_LANES points a work-item.
@@ -11,17 +11,15 @@
 
 __kernel void sample_points(__global const MpuArenaHeader* headers, __global const float* inv_h,
                             __global const int* brick_index, __global const char* codes,
-                            __global const uchar* valid, const uint item,
-                            __global const float4* points, const uint count, __global float4* out,
-                            __global int* out_valid) {
+                            const uint item, __global const float4* points, const uint count,
+                            __global float4* out, __global int* out_valid) {
   const uint i = get_global_id(0);
   if (i >= count) return;
   __global const MpuArenaHeader* h = headers + item;
   const MpuGrid grid = mpu_grid(h, inv_h[item]);
   const float4 p = points[i];
-  const MpuSample s = mpu_sample(
-      &grid, brick_index + h->index_offset, codes + (ulong)h->brick_offset * MPU_BRICK_VOXELS,
-      valid + (ulong)h->brick_offset * MPU_BRICK_MASK_BYTES, p.x, p.y, p.z);
+  const MpuSample s = mpu_sample(&grid, brick_index + h->index_offset,
+                                 codes + (ulong)h->brick_offset * MPU_BRICK_VOXELS, p.x, p.y, p.z);
   out[i] = (float4)(s.value, s.gx, s.gy, s.gz);
   out_valid[i] = s.valid;
 }

@@ -4,15 +4,18 @@
 #ifndef MPU_TEMPLATE_LAYOUT_H
 #define MPU_TEMPLATE_LAYOUT_H
 
-/* Bricks of 8 x 8 x 8 grid samples; voxel (x, y, z) of a brick is at x + 8 * (y + 8 * z). */
-#define MPU_BRICK_LOG2 3
-#define MPU_BRICK_DIM 8
-#define MPU_BRICK_VOXELS 512
-/* One validity bit a voxel: byte (v >> 3), bit (v & 7), 64 bytes a brick. */
-#define MPU_BRICK_MASK_BYTES 64
+/* Bricks of 4 x 4 x 4 grid samples; voxel (x, y, z) of a brick is at x + 4 * (y + 4 * z). A
+ * 4 mm band around a face is 5-6 voxels thick at 1.5-2 mm, so 8^3 bricks were mostly dead
+ * volume: 4^3 bricks hold the same valid voxels in about a third of the bytes. */
+#define MPU_BRICK_LOG2 2
+#define MPU_BRICK_DIM 4
+#define MPU_BRICK_VOXELS 64
 /* Entry of the dense brick index for a brick that holds no surface. */
 #define MPU_EMPTY_BRICK (-1)
 /* Signed distance codes: int8, value_mm = code * scale_mm, |code| <= MPU_CODE_MAX. */
 #define MPU_CODE_MAX 127
+/* The code of an invalid voxel (no input sample near it, or outside the implicit's support):
+ * validity is folded into the codes, no separate mask. */
+#define MPU_CODE_INVALID (-128)
 
 #endif

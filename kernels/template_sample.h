@@ -47,15 +47,10 @@ MPU_INLINE int mpu_brick_voxel(int x, int y, int z) {
   return x + MPU_BRICK_DIM * (y + MPU_BRICK_DIM * z);
 }
 
-MPU_INLINE int mpu_valid_bit(__global const uchar* valid, int brick, int v) {
-  return (valid[brick * MPU_BRICK_MASK_BYTES + (v >> 3)] >> (v & 7)) & 1;
-}
-
-/* index: the template's brick index; codes and valid: the arena's arrays offset by the
- * template's brick_offset bricks, so brick ids stay local as in the C++ grid. */
+/* index: the template's brick index; codes: the arena's codes offset by the template's
+ * brick_offset bricks, so brick ids stay local as in the C++ grid. */
 MPU_INLINE MpuSample mpu_sample(const MpuGrid* grid, __global const int* index,
-                                __global const char* codes, __global const uchar* valid, float px,
-                                float py, float pz) {
+                                __global const char* codes, float px, float py, float pz) {
   /* The host sampler is compiled without fma; keep every a * b + c rounded twice here too. */
 #pragma OPENCL FP_CONTRACT OFF
   MpuSample out;
@@ -99,8 +94,8 @@ MPU_INLINE MpuSample mpu_sample(const MpuGrid* grid, __global const int* index,
     for (int corner = 0; corner < 8; ++corner) {
       const int offset =
           (corner & 1) + MPU_BRICK_DIM * (((corner >> 1) & 1) + MPU_BRICK_DIM * (corner >> 2));
+      all_valid &= base[offset] != MPU_CODE_INVALID;
       c[corner] = (float)base[offset];
-      all_valid &= mpu_valid_bit(valid, brick, v0 + offset);
     }
   } else {
     /* General path: each corner through the index (corners may lie in neighbouring bricks). */
@@ -113,8 +108,9 @@ MPU_INLINE MpuSample mpu_sample(const MpuGrid* grid, __global const int* index,
       if (brick < 0) return out;
       const int v = mpu_brick_voxel(cx & (MPU_BRICK_DIM - 1), cy & (MPU_BRICK_DIM - 1),
                                     cz & (MPU_BRICK_DIM - 1));
-      c[corner] = (float)codes[brick * MPU_BRICK_VOXELS + v];
-      all_valid &= mpu_valid_bit(valid, brick, v);
+      const char code = codes[brick * MPU_BRICK_VOXELS + v];
+      all_valid &= code != MPU_CODE_INVALID;
+      c[corner] = (float)code;
     }
   }
 

@@ -20,8 +20,7 @@ TemplateArena pack_arena(const std::vector<const TemplateGrid*>& grids) {
     const std::size_t cells = static_cast<std::size_t>(g->bricks[0]) *
                               static_cast<std::size_t>(g->bricks[1]) *
                               static_cast<std::size_t>(g->bricks[2]);
-    if (g->brick_index.size() != cells || g->codes.size() % MPU_BRICK_VOXELS != 0 ||
-        g->valid.size() != g->brick_count() * MPU_BRICK_MASK_BYTES) {
+    if (g->brick_index.size() != cells || g->codes.size() % MPU_BRICK_VOXELS != 0) {
       throw Error(ErrorKind::kUsage,
                   "pack_arena: template " + std::to_string(i) + " has inconsistent sizes");
     }
@@ -36,7 +35,6 @@ TemplateArena pack_arena(const std::vector<const TemplateGrid*>& grids) {
   arena.headers.reserve(grids.size());
   arena.brick_index.reserve(index_total);
   arena.codes.reserve(brick_total * MPU_BRICK_VOXELS);
-  arena.valid.reserve(brick_total * MPU_BRICK_MASK_BYTES);
   for (const TemplateGrid* g : grids) {
     ArenaHeader h{};
     for (int a = 0; a < 3; ++a) {
@@ -52,7 +50,6 @@ TemplateArena pack_arena(const std::vector<const TemplateGrid*>& grids) {
     arena.headers.push_back(h);
     arena.brick_index.insert(arena.brick_index.end(), g->brick_index.begin(), g->brick_index.end());
     arena.codes.insert(arena.codes.end(), g->codes.begin(), g->codes.end());
-    arena.valid.insert(arena.valid.end(), g->valid.begin(), g->valid.end());
   }
   return arena;
 }

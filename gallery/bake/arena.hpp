@@ -1,5 +1,5 @@
-// All templates of a gallery packed for one device buffer: the brick indices, codes and
-// validity masks of every template back to back, and a header table with each template's grid
+// All templates of a gallery packed for one device buffer: the brick indices and codes of every
+// template back to back, and a header table with each template's grid
 // and offsets. Matching uploads these arrays as they are.
 #pragma once
 
@@ -25,10 +25,8 @@ struct TemplateArena {
   std::vector<ArenaHeader> headers;
   std::vector<std::int32_t> brick_index;  // ids are local to their template; add brick_offset
   std::vector<std::int8_t> codes;         // all bricks, MPU_BRICK_VOXELS each
-  std::vector<std::uint8_t> valid;        // all bricks, MPU_BRICK_MASK_BYTES each
   std::size_t bytes() const {
-    return headers.size() * sizeof(ArenaHeader) + brick_index.size() * 4 + codes.size() +
-           valid.size();
+    return headers.size() * sizeof(ArenaHeader) + brick_index.size() * 4 + codes.size();
   }
 };
 

@@ -17,6 +17,9 @@ struct BakeSettings {
   float validity_radius_mm = 2.5f;  // a voxel is valid when an input sample lies this close
   int newton_steps = 3;             // projection of a grid point onto f = 0 for the distance
   float margin_mm = 6.0f;           // box around the samples
+  // Clear the valid voxels that no valid sample reads and drop the bricks left empty: every
+  // sample stays the same, the template gets smaller. Off only for the tests that check that.
+  bool prune = true;
 };
 
 // Samples f on the grid around `samples` (the enrolled points, which also set validity).

@@ -7,8 +7,9 @@
 //
 // Corners are numbered c = i + 2 j + 4 k for the offsets (i, j, k) in {0, 1}^3. A cell whose
 // lower corner has all three voxel coordinates below MPU_BRICK_DIM - 1 lies inside one brick
-// (7^3 / 8^3 = 67% of the cells): one index lookup and fixed code offsets serve all 8 corners
-// (measured on a 2-core EPYC VM: 49-53 ns a sample, 64-67 ns through the general path alone).
+// (3^3 / 4^3 = 42% of the cells): one index lookup and fixed code offsets serve all 8 corners
+// (measured with 8^3 bricks on a 2-core EPYC VM: 49-53 ns a sample, 64-67 ns through the general
+// path alone). An invalid code (MPU_CODE_INVALID) at any corner makes the sample invalid.
 #include "bake/bake.hpp"
 
 #include "cell_trilinear.h"
@@ -20,10 +21,6 @@ inline int brick_voxel(int x, int y, int z) {
   return x + MPU_BRICK_DIM * (y + MPU_BRICK_DIM * z);
 }
 
-inline int valid_bit(const std::uint8_t* valid, int brick, int v) {
-  return (valid[brick * MPU_BRICK_MASK_BYTES + (v >> 3)] >> (v & 7)) & 1;
-}
-
 }  // namespace
 
 TemplateSample sample(const TemplateGrid& grid, const Eigen::Vector3f& p) {
@@ -31,7 +28,6 @@ TemplateSample sample(const TemplateGrid& grid, const Eigen::Vector3f& p) {
   out.value = grid.band_mm;
   const std::int32_t* index = grid.brick_index.data();
   const std::int8_t* codes = grid.codes.data();
-  const std::uint8_t* valid = grid.valid.data();
   const int nx = grid.bricks[0];
   const int ny = grid.bricks[1];
   const int nz = grid.bricks[2];
@@ -67,8 +63,8 @@ TemplateSample sample(const TemplateGrid& grid, const Eigen::Vector3f& p) {
     for (int corner = 0; corner < 8; ++corner) {
       const int offset =
           (corner & 1) + MPU_BRICK_DIM * (((corner >> 1) & 1) + MPU_BRICK_DIM * (corner >> 2));
+      all_valid &= base[offset] != MPU_CODE_INVALID;
       c[corner] = (float)base[offset];
-      all_valid &= valid_bit(valid, brick, v0 + offset);
     }
   } else {
     // General path: each corner through the index (corners may lie in neighbouring bricks).
@@ -81,8 +77,9 @@ TemplateSample sample(const TemplateGrid& grid, const Eigen::Vector3f& p) {
       if (brick < 0) return out;
       const int v =
           brick_voxel(cx & (MPU_BRICK_DIM - 1), cy & (MPU_BRICK_DIM - 1), cz & (MPU_BRICK_DIM - 1));
-      c[corner] = (float)codes[brick * MPU_BRICK_VOXELS + v];
-      all_valid &= valid_bit(valid, brick, v);
+      const std::int8_t code = codes[brick * MPU_BRICK_VOXELS + v];
+      all_valid &= code != MPU_CODE_INVALID;
+      c[corner] = (float)code;
     }
   }
 

@@ -1,6 +1,7 @@
 // A template: the implicit of one gallery face baked into a sparse brick grid over a narrow band
-// (signed distance, int8 codes, a validity bit a voxel), plus what matching needs to know about
-// the face (landmarks, canonical transform, provenance). Layout constants: template_layout.h.
+// (signed distance as int8 codes, MPU_CODE_INVALID where no input sample supports the voxel),
+// plus what matching needs to know about the face (landmarks, canonical transform, provenance).
+// Layout constants: template_layout.h.
 #pragma once
 
 #include <array>
@@ -25,13 +26,12 @@ struct TemplateGrid {
   Eigen::Vector3f origin = Eigen::Vector3f::Zero();
   std::array<std::int32_t, 3> bricks{0, 0, 0};  // brick counts along x, y, z
   std::vector<std::int32_t> brick_index;        // bricks[0]*bricks[1]*bricks[2]; x fastest
-  std::vector<std::int8_t> codes;               // brick_count() * MPU_BRICK_VOXELS
-  std::vector<std::uint8_t> valid;              // brick_count() * MPU_BRICK_MASK_BYTES
+  std::vector<std::int8_t> codes;  // brick_count() * MPU_BRICK_VOXELS; MPU_CODE_INVALID: invalid
 
   std::size_t brick_count() const { return codes.size() / MPU_BRICK_VOXELS; }
-  // Bytes that matching reads (index + codes + validity).
+  // Bytes that matching reads (index + codes).
   std::size_t payload_bytes() const {
-    return brick_index.size() * sizeof(std::int32_t) + codes.size() + valid.size();
+    return brick_index.size() * sizeof(std::int32_t) + codes.size();
   }
 };
 
@@ -53,10 +53,29 @@ struct Template {
   TemplateMeta meta;
 };
 
+// The most cells a template's dense brick index may have (64 MiB of index): bake refuses a box
+// that needs more, the reader a template that claims more (its index is not in the bytes, so a
+// short input must not make it allocate without bound).
+inline constexpr std::uint64_t kMaxTemplateIndexCells = std::uint64_t{1} << 24;
+
+// Clears the valid voxels that are a corner of no cell with 8 valid corners (no sample can read
+// them: a sample needs all 8) and drops the bricks left without a valid voxel, renumbering the
+// others in index order. Every sample of the grid stays the same.
+void prune_grid(TemplateGrid& grid);
+
 // Binary format: little-endian, magic "MPUT", a format version, the payload length and a CRC32
-// over the payload. A corrupt, truncated or wrong-version template gives Error(kParse) naming
-// `name` and what is wrong.
-inline constexpr std::uint32_t kTemplateFormatVersion = 1;
+// over the payload. A corrupt, truncated or unknown-version template gives Error(kParse) naming
+// `name` and what is wrong. serialize_template writes the current version; deserialize_template
+// reads it and every older one, converted to the current layout.
+// Version 1: 8^3 bricks, a dense brick index, a validity bit mask; read exactly (the same
+// samples). Version 2: 4^3 bricks, validity folded into the codes, only the bricks that a valid
+// sample can read, and the index stored as the list of the bricks' cells.
+inline constexpr std::uint32_t kTemplateFormatVersion = 2;
+inline constexpr std::uint32_t kOldestTemplateFormatVersion = 1;
+
+// The version of a template's bytes (after its magic), or 0 when they are too short or not a
+// template: what a gallery reads to find the templates that `gallery upgrade` rewrites.
+std::uint32_t template_format_version(std::string_view bytes);
 std::string serialize_template(const Template& t);
 Template deserialize_template(std::string_view bytes, const std::string& name);
 

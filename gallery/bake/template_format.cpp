@@ -4,8 +4,9 @@
 //
 // Layout: "MPUT" | u32 version | u64 payload length | u32 CRC32(payload) | payload, where the
 // payload is
-//   grid:  f32 voxel_mm, band_mm, scale_mm, origin[3] | i32 bricks[3] | i32 brick_index[n]
-//          | u32 brick_count | i8 codes[count * 512] | u8 valid[count * 64]
+//   grid:  f32 voxel_mm, band_mm, scale_mm, origin[3] | i32 bricks[3] | u32 brick_count
+//          | u32 cell[count] (each brick's cell of the dense index, strictly increasing: brick
+//          ids are in index order) | i8 codes[count * 64] (MPU_CODE_INVALID: invalid voxel)
 //   meta:  u32 landmark count, each (u32 name length, name, f32 position[3], f32 confidence)
 //          | f32 canonical[16] (row by row) | MpuSettings (f64 epsilon, i32 max_level, f64 alpha,
 //          i32 n_min, f64 lambda, i32 max_growth_steps, f64 root_scale, u8 sharp, u64 min_points)
@@ -112,10 +113,11 @@ void write_payload(Writer& w, const Template& t) {
   w.f32(g.scale_mm);
   for (int i = 0; i < 3; ++i) w.f32(g.origin[i]);
   for (int i = 0; i < 3; ++i) w.i32(g.bricks[i]);
-  for (std::int32_t id : g.brick_index) w.i32(id);
   w.u32(static_cast<std::uint32_t>(g.brick_count()));
+  for (std::size_t cell = 0; cell < g.brick_index.size(); ++cell) {
+    if (g.brick_index[cell] != MPU_EMPTY_BRICK) w.u32(static_cast<std::uint32_t>(cell));
+  }
   w.bytes(g.codes.data(), g.codes.size());
-  w.bytes(g.valid.data(), g.valid.size());
 
   const TemplateMeta& m = t.meta;
   w.u32(static_cast<std::uint32_t>(m.landmarks.size()));
@@ -141,7 +143,9 @@ void write_payload(Writer& w, const Template& t) {
   w.str(m.source_name);
 }
 
-void read_grid(Reader& r, TemplateGrid& g) {
+// The fields both versions share: voxel size, band, code scale, origin and brick counts; returns
+// the dense index's cell count.
+std::uint64_t read_grid_header(Reader& r, TemplateGrid& g) {
   g.voxel_mm = r.f32("voxel size");
   g.band_mm = r.f32("band");
   g.scale_mm = r.f32("code scale");
@@ -158,17 +162,55 @@ void read_grid(Reader& r, TemplateGrid& g) {
     }
     cells *= static_cast<std::uint64_t>(g.bricks[i]);
   }
-  r.need(cells * 4, "brick index");  // checked before allocating
-  g.brick_index.resize(static_cast<std::size_t>(cells));
-  for (std::int32_t& id : g.brick_index) id = r.i32("brick index");
+  return cells;
+}
+
+void read_grid(Reader& r, TemplateGrid& g) {
+  const std::uint64_t cells = read_grid_header(r, g);
+  if (cells > kMaxTemplateIndexCells)
+    r.fail("brick index of " + std::to_string(cells) + " cells too large");
   const std::uint32_t count = r.u32("brick count");
-  if (count > kMaxBricks) r.fail("brick count " + std::to_string(count) + " too large");
+  if (count > kMaxBricks || count > cells) {
+    r.fail("brick count " + std::to_string(count) + " out of range (" + std::to_string(cells) +
+           " cells)");
+  }
   const std::uint64_t voxel_bytes = static_cast<std::uint64_t>(count) * MPU_BRICK_VOXELS;
-  const std::uint64_t mask_bytes = static_cast<std::uint64_t>(count) * MPU_BRICK_MASK_BYTES;
-  r.need(voxel_bytes + mask_bytes, "bricks");
+  r.need(static_cast<std::uint64_t>(count) * 4 + voxel_bytes, "bricks");  // before allocating
+  g.brick_index.assign(static_cast<std::size_t>(cells), MPU_EMPTY_BRICK);
+  std::uint64_t next = 0;  // the lowest cell the next brick may take
+  for (std::uint32_t id = 0; id < count; ++id) {
+    const std::uint32_t cell = r.u32("brick cells");
+    if (cell < next || cell >= cells) {
+      r.fail("brick " + std::to_string(id) + " at cell " + std::to_string(cell) +
+             (cell >= cells ? " beyond the index (" + std::to_string(cells) + " cells)"
+                            : " out of order (cells must increase)"));
+    }
+    g.brick_index[cell] = static_cast<std::int32_t>(id);
+    next = std::uint64_t{cell} + 1;
+  }
+  g.codes.resize(static_cast<std::size_t>(voxel_bytes));
+  r.bytes(g.codes.data(), g.codes.size(), "codes");
+}
+
+// Version 1: 8^3 bricks, a dense int32 index, a validity bit mask a brick. Read and converted to
+// the current layout exactly (the same voxels on the same lattice, validity folded into the
+// codes, then pruned), so every sample of the template stays what it was.
+void read_grid_v1(Reader& r, TemplateGrid& g) {
+  constexpr int kOld = 8, kOldVoxels = 512, kOldMask = 64, kSplit = kOld / MPU_BRICK_DIM;
+  const std::uint64_t cells = read_grid_header(r, g);
+  if (cells > kMaxTemplateIndexCells / (kSplit * kSplit * kSplit)) {
+    r.fail("brick index of " + std::to_string(cells) + " cells too large");
+  }
+  r.need(cells * 4, "brick index");  // checked before allocating
+  std::vector<std::int32_t> index(static_cast<std::size_t>(cells));
+  for (std::int32_t& id : index) id = r.i32("brick index");
+  const std::uint32_t count = r.u32("brick count");
+  if (count > 0x7FFFFFFFu / kOldVoxels)
+    r.fail("brick count " + std::to_string(count) + " too large");
+  r.need(std::uint64_t{count} * (kOldVoxels + kOldMask), "bricks");
   std::vector<bool> used(count, false);
   std::uint64_t referenced = 0;
-  for (std::int32_t id : g.brick_index) {
+  for (std::int32_t id : index) {
     if (id == MPU_EMPTY_BRICK) continue;
     if (id < 0 || static_cast<std::uint32_t>(id) >= count) {
       r.fail("brick index entry " + std::to_string(id) + " out of range (brick count " +
@@ -183,10 +225,45 @@ void read_grid(Reader& r, TemplateGrid& g) {
     r.fail("brick index references " + std::to_string(referenced) + " of " + std::to_string(count) +
            " bricks");
   }
-  g.codes.resize(static_cast<std::size_t>(voxel_bytes));
-  r.bytes(g.codes.data(), g.codes.size(), "codes");
-  g.valid.resize(static_cast<std::size_t>(mask_bytes));
-  r.bytes(g.valid.data(), g.valid.size(), "validity masks");
+  std::vector<std::int8_t> codes(std::size_t{count} * kOldVoxels);
+  r.bytes(codes.data(), codes.size(), "codes");
+  std::vector<std::uint8_t> valid(std::size_t{count} * kOldMask);
+  r.bytes(valid.data(), valid.size(), "validity masks");
+
+  const std::int64_t old[3] = {g.bricks[0], g.bricks[1], g.bricks[2]};
+  for (int a = 0; a < 3; ++a) g.bricks[a] *= kSplit;
+  const std::int64_t n[3] = {g.bricks[0], g.bricks[1], g.bricks[2]};
+  g.brick_index.assign(static_cast<std::size_t>(n[0] * n[1] * n[2]), MPU_EMPTY_BRICK);
+  g.codes.clear();
+  std::int8_t brick[MPU_BRICK_VOXELS];
+  for (std::int64_t z = 0; z < n[2]; ++z) {
+    for (std::int64_t y = 0; y < n[1]; ++y) {
+      for (std::int64_t x = 0; x < n[0]; ++x) {
+        const std::int32_t from = index[static_cast<std::size_t>(
+            x / kSplit + old[0] * (y / kSplit + old[1] * (z / kSplit)))];
+        if (from < 0) continue;
+        bool any = false;
+        for (int v = 0; v < MPU_BRICK_VOXELS; ++v) {
+          const int vx = static_cast<int>(x % kSplit) * MPU_BRICK_DIM + (v & (MPU_BRICK_DIM - 1));
+          const int vy = static_cast<int>(y % kSplit) * MPU_BRICK_DIM +
+                         ((v >> MPU_BRICK_LOG2) & (MPU_BRICK_DIM - 1));
+          const int vz = static_cast<int>(z % kSplit) * MPU_BRICK_DIM + (v >> (2 * MPU_BRICK_LOG2));
+          const int o = vx + kOld * (vy + kOld * vz);
+          const std::size_t b = static_cast<std::size_t>(from);
+          const bool ok = (valid[b * kOldMask + static_cast<std::size_t>(o >> 3)] >> (o & 7)) & 1;
+          const std::int8_t c = codes[b * kOldVoxels + static_cast<std::size_t>(o)];
+          if (ok && c == MPU_CODE_INVALID) r.fail("a valid voxel holds the code -128");
+          brick[v] = ok ? c : static_cast<std::int8_t>(MPU_CODE_INVALID);
+          any = any || ok;
+        }
+        if (!any) continue;
+        g.brick_index[static_cast<std::size_t>(x + n[0] * (y + n[1] * z))] =
+            static_cast<std::int32_t>(g.brick_count());
+        g.codes.insert(g.codes.end(), brick, brick + MPU_BRICK_VOXELS);
+      }
+    }
+  }
+  prune_grid(g);
 }
 
 void read_meta(Reader& r, TemplateMeta& m) {
@@ -246,8 +323,15 @@ std::string serialize_template(const Template& t) {
   const std::size_t cells = static_cast<std::size_t>(g.bricks[0]) *
                             static_cast<std::size_t>(g.bricks[1]) *
                             static_cast<std::size_t>(g.bricks[2]);
-  if (g.brick_index.size() != cells || g.codes.size() % MPU_BRICK_VOXELS != 0 ||
-      g.valid.size() != g.brick_count() * MPU_BRICK_MASK_BYTES) {
+  std::size_t allocated = 0;
+  for (std::int32_t id : g.brick_index) {
+    if (id == MPU_EMPTY_BRICK) continue;
+    if (id != static_cast<std::int32_t>(allocated)) {
+      throw Error(ErrorKind::kInternal, "serialize_template: brick ids are not in index order");
+    }
+    ++allocated;
+  }
+  if (g.brick_index.size() != cells || g.codes.size() != allocated * MPU_BRICK_VOXELS) {
     throw Error(ErrorKind::kInternal, "serialize_template: inconsistent template grid sizes");
   }
   Writer payload;
@@ -261,15 +345,25 @@ std::string serialize_template(const Template& t) {
   return w.out + payload.out;
 }
 
+std::uint32_t template_format_version(std::string_view bytes) {
+  if (bytes.size() < 8 || std::memcmp(bytes.data(), kMagic, 4) != 0) return 0;
+  std::uint32_t v = 0;
+  for (int i = 0; i < 4; ++i)
+    v |= std::uint32_t{static_cast<unsigned char>(bytes[4 + i])} << (8 * i);
+  return v;
+}
+
 Template deserialize_template(std::string_view bytes, const std::string& name) {
   Reader header(bytes, 0, name);
   header.need(kHeaderBytes, "header");
   if (std::memcmp(bytes.data(), kMagic, 4) != 0) throw_parse(name, "not a template (bad magic)");
   header.u32("magic");
   const std::uint32_t version = header.u32("version");
-  if (version != kTemplateFormatVersion) {
-    throw_parse(name, "unsupported template format version " + std::to_string(version) +
-                          " (expected " + std::to_string(kTemplateFormatVersion) + ")");
+  if (version < kOldestTemplateFormatVersion || version > kTemplateFormatVersion) {
+    throw_parse(name, "template format version " + std::to_string(version) +
+                          " unsupported (this build reads versions " +
+                          std::to_string(kOldestTemplateFormatVersion) + " to " +
+                          std::to_string(kTemplateFormatVersion) + ")");
   }
   const std::uint64_t length = header.u64("payload length");
   const std::uint32_t crc = header.u32("CRC");
@@ -286,7 +380,11 @@ Template deserialize_template(std::string_view bytes, const std::string& name) {
 
   Template t;
   Reader r(bytes, kHeaderBytes, name);
-  read_grid(r, t.grid);
+  if (version == 1) {
+    read_grid_v1(r, t.grid);
+  } else {
+    read_grid(r, t.grid);
+  }
   read_meta(r, t.meta);
   if (r.remaining() != 0) {
     r.fail(std::to_string(r.remaining()) + " unread bytes at the end of the payload");

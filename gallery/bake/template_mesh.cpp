@@ -23,8 +23,9 @@ struct GridAccess {
     const std::size_t voxel =
         static_cast<std::size_t>((x & m) + MPU_BRICK_DIM * ((y & m) + MPU_BRICK_DIM * (z & m)));
     const std::size_t base = static_cast<std::size_t>(id);
-    v = g.codes[base * MPU_BRICK_VOXELS + voxel] * g.scale_mm;
-    valid = (g.valid[base * MPU_BRICK_MASK_BYTES + (voxel >> 3)] >> (voxel & 7)) & 1;
+    const std::int8_t code = g.codes[base * MPU_BRICK_VOXELS + voxel];
+    v = code * g.scale_mm;
+    valid = code != MPU_CODE_INVALID;
     return true;
   }
 };
@@ -37,15 +38,14 @@ constexpr int kEdge[12][2] = {{0, 1}, {2, 3}, {4, 5}, {6, 7}, {0, 2}, {1, 3},
 using Cell = std::pair<std::array<std::int64_t, 3>, std::array<float, 8>>;
 
 // The vertex of cell (x, y, z): the mean of its sign-changing edges' crossings, in mm; false when
-// the cell has a corner outside the band (or, with valid_only, an invalid one) or no sign change.
-bool cell_vertex(const GridAccess& access, const TemplateGrid& grid, bool valid_only,
-                 std::int64_t x, std::int64_t y, std::int64_t z, std::array<float, 8>& v,
-                 Eigen::Vector3f& p) {
+// the cell has a corner outside the band or an invalid one, or no sign change.
+bool cell_vertex(const GridAccess& access, const TemplateGrid& grid, std::int64_t x, std::int64_t y,
+                 std::int64_t z, std::array<float, 8>& v, Eigen::Vector3f& p) {
   bool ok = true, neg = false, pos = false;
   for (int c = 0; c < 8 && ok; ++c) {
     bool valid = false;
-    ok = access.at(x + kCorner[c][0], y + kCorner[c][1], z + kCorner[c][2], v[c], valid) &&
-         (valid || !valid_only) && std::abs(v[c]) < grid.band_mm;
+    ok = access.at(x + kCorner[c][0], y + kCorner[c][1], z + kCorner[c][2], v[c], valid) && valid &&
+         std::abs(v[c]) < grid.band_mm;
     (v[c] < 0 ? neg : pos) = true;
   }
   if (!ok || !neg || !pos) return false;
@@ -104,7 +104,7 @@ void connect_quads(const std::vector<Cell>& cells,
 
 }  // namespace
 
-Scan template_mesh(const TemplateGrid& grid, bool valid_only) {
+Scan template_mesh(const TemplateGrid& grid) {
   const GridAccess access{grid};
   const std::int64_t nx = std::int64_t{grid.bricks[0]} * MPU_BRICK_DIM;
   const std::int64_t ny = std::int64_t{grid.bricks[1]} * MPU_BRICK_DIM;
@@ -122,12 +122,12 @@ Scan template_mesh(const TemplateGrid& grid, bool valid_only) {
           continue;
         }
         for (int i = 0; i < MPU_BRICK_VOXELS; ++i) {
-          const std::int64_t x = bx * MPU_BRICK_DIM + (i & 7),
-                             y = by * MPU_BRICK_DIM + ((i >> 3) & 7),
-                             z = bz * MPU_BRICK_DIM + (i >> 6);
+          const std::int64_t x = bx * MPU_BRICK_DIM + (i & (MPU_BRICK_DIM - 1)),
+                             y = by * MPU_BRICK_DIM + ((i >> MPU_BRICK_LOG2) & (MPU_BRICK_DIM - 1)),
+                             z = bz * MPU_BRICK_DIM + (i >> (2 * MPU_BRICK_LOG2));
           std::array<float, 8> v{};
           Eigen::Vector3f p;
-          if (!cell_vertex(access, grid, valid_only, x, y, z, v, p)) continue;
+          if (!cell_vertex(access, grid, x, y, z, v, p)) continue;
           vertex_of[key(x, y, z)] = static_cast<std::uint32_t>(mesh.points.size());
           mesh.points.push_back(p);
           cells.push_back({{x, y, z}, v});

@@ -7,9 +7,10 @@
 
 namespace mpuface {
 
-// One vertex for each grid cell whose 8 corners are allocated and change sign (at the mean of
-// the edge crossings), two triangles for each sign-changing edge shared by 4 such cells; normals
-// from the sampler's gradient. valid_only: skip cells with an invalid corner (filled holes).
-Scan template_mesh(const TemplateGrid& grid, bool valid_only = false);
+// One vertex for each grid cell whose 8 corners are valid and change sign (at the mean of the
+// edge crossings), two triangles for each sign-changing edge shared by 4 such cells; normals
+// from the sampler's gradient. Holes the MPU filled are holes here: a template keeps only the
+// voxels an input sample supports.
+Scan template_mesh(const TemplateGrid& grid);
 
 }  // namespace mpuface

@@ -137,6 +137,12 @@ class GalleryStore {
   std::vector<SubjectRow> subjects() const;
   std::vector<TemplateRow> templates() const;
   CheckReport check() const;  // every checksum, every blob decodes
+  // Templates stored in an older template format (read and converted exactly on every load;
+  // gallery_upgrade.cpp), and their rewrite in the current one, in one transaction: returns how
+  // many were rewritten. A template that fails its checksum gives Error(kParse) and nothing is
+  // written.
+  std::size_t older_templates() const;
+  std::size_t upgrade_templates();
   // Templates removed; 0 = unknown. The subject's rows are overwritten in the file, not only
   // unlinked (secure_delete), and the WAL is checkpointed, so its biometric data is gone from
   // the file, not only from the tables.

@@ -136,6 +136,10 @@ void add_eval_command(CLI::App& app, const GlobalOptions& global, Handler& handl
                   "template keeping the best (0: the chosen frame only)")
       ->check(CLI::Range(0, 4))
       ->capture_default_str();
+  cmd->add_option("--voxel", o->settings.enroll.bake.voxel_mm,
+                  "Template voxel size (mm) of the gallery it enrolls")
+      ->check(CLI::Range(0.25, 8.0))
+      ->capture_default_str();
   add_weighting_option(cmd, o->settings.icp.weighting);
   add_normalise_option(cmd, o->settings.norm);
   cmd->add_option("--probe-norm-weight", o->settings.probe_norm.weight,

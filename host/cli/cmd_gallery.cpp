@@ -24,9 +24,8 @@ struct GalleryOptions {
   std::string gallery;
   std::string subject;
   bool json = false;
-  std::string out;          // export: mesh file; backup: the copy
-  bool valid_only = false;  // export: leave out filled holes
-  std::string from;         // restore: the backup
+  std::string out;   // export: mesh file; backup: the copy
+  std::string from;  // restore: the backup
 };
 
 enum class SubjectOption { kNone, kOptional, kRequired };
@@ -180,6 +179,26 @@ int run_remove(const GalleryOptions& o) {
   return 0;
 }
 
+// Rewrites the templates of an older template format in the current one (an exact conversion:
+// every sample and score stays the same).
+int run_upgrade(const GalleryOptions& o) {
+  GalleryStore store = GalleryStore::open(o.gallery, false);
+  const std::size_t total = store.templates().size();
+  const std::size_t upgraded = store.upgrade_templates();
+  if (o.json) {
+    const nlohmann::json out = {
+        {"upgraded", upgraded}, {"templates", total}, {"format", kTemplateFormatVersion}};
+    std::printf("%s\n", out.dump(2).c_str());
+  } else if (upgraded == 0) {
+    std::printf("%s: all %zu templates already in template format %u\n", o.gallery.c_str(), total,
+                kTemplateFormatVersion);
+  } else {
+    std::printf("%s: %zu of %zu templates rewritten in template format %u\n", o.gallery.c_str(),
+                upgraded, total, kTemplateFormatVersion);
+  }
+  return 0;
+}
+
 // The zero set of each of the subject's templates as a mesh, and its registered scan beside it
 // (OUT with "_scan" before the extension), so the two can be rendered side by side. With several
 // templates each file also carries the template id: OUT_ID.ext and OUT_ID_scan.ext.
@@ -201,7 +220,7 @@ int run_export(const GalleryOptions& o) {
   for (const GalleryStore::Loaded& t : mine) {
     const std::string id = mine.size() > 1 ? "_" + std::to_string(t.row.id) : "";
     const std::filesystem::path mesh_out = named(id), scan_out = named(id + "_scan");
-    const Scan mesh = template_mesh(t.tmpl.grid, o.valid_only);
+    const Scan mesh = template_mesh(t.tmpl.grid);
     write_scan(mesh, mesh_out);
     write_scan(store.load_scan(t.row.id), scan_out);
     files.push_back({{"id", t.row.id},
@@ -254,11 +273,15 @@ void add_gallery_command(CLI::App& app, const GlobalOptions& global, Handler& ha
   restore->add_option("--from", options->from, "The backup file")->required();
   restore->callback([&handler, options] { handler = [options] { return run_restore(*options); }; });
 
+  auto* upgrade = cmd->add_subcommand(
+      "upgrade", "Rewrite templates of an older template format in the current one (exactly)");
+  add_common(upgrade, *options, SubjectOption::kNone);
+  upgrade->callback([&handler, options] { handler = [options] { return run_upgrade(*options); }; });
+
   auto* exp =
       cmd->add_subcommand("export", "Write each of a subject's template surfaces as a mesh");
   add_common(exp, *options, SubjectOption::kRequired);
   exp->add_option("--out", options->out, "Mesh file (.ply or .wrl)")->required();
-  exp->add_flag("--valid-only", options->valid_only, "Leave out voxels without input samples");
   exp->callback([&handler, options] { handler = [options] { return run_export(*options); }; });
 
   add_gallery_cohort_command(cmd, "cohort", global, handler);

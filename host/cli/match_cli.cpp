@@ -1,5 +1,9 @@
 #include "cli/match_cli.hpp"
 
+#include <cstdio>
+
+#include "bake/template.hpp"
+
 #include "match/matchers.hpp"
 #include "mpuface/error.hpp"
 #include "mpuface/scan_io.hpp"
@@ -75,7 +79,18 @@ CliProbe load_probe(const std::string& path, const ScanReadOptions& read) {
 
 LoadedGallery open_gallery(const std::string& path, const std::string& matcher) {
   const GalleryStore store = GalleryStore::open(path, false);
+  note_older_templates(store);
   return load_gallery(store, matcher_needs_scans(matcher));
+}
+
+void note_older_templates(const GalleryStore& store) {
+  const std::size_t older = store.older_templates();
+  if (older == 0) return;
+  std::fprintf(stderr,
+               "note: %s: %zu templates are in an older template format; they are converted "
+               "(exactly) every time the gallery is opened. `mpuface gallery upgrade --gallery "
+               "%s` stores them in format %u once.\n",
+               store.path().c_str(), older, store.path().c_str(), kTemplateFormatVersion);
 }
 
 std::optional<GalleryCalibration> gallery_calibration(const std::string& path,

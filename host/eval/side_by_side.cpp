@@ -67,6 +67,8 @@ std::vector<MatchResult> time_matcher(const MatcherFactory& factory, MatcherRow&
                                        "(attach_raw_captures, side_by_side.hpp)");
   }
   keep->prepare(gallery);
+  row.gallery_kb = static_cast<double>(keep->gallery_bytes()) / 1024.0 /
+                   static_cast<double>(std::max<std::size_t>(1, gallery.size()));
   IcpSettings icp = s.icp;
   icp.normal = row.normal;
   // One warm-up pair outside the timing: lazy set-up (an OpenCL program build, first-touch page
@@ -259,6 +261,9 @@ SideBySideReport run_side_by_side(const BenchGallery& gallery,
   run_rows(rep, s, factory, gallery, items, used, pairs, progress);
   fill_ratios(rep, kdtree_reference(rep, s, items, used, pairs, progress));
   rep.device = report_device(rep, s);
+  for (const MatcherRow& row : rep.rows) {
+    if (row.matcher == "adaptive") rep.device_kb = row.gallery_kb;
+  }
   rep.peak_rss_mb = peak_rss_mb();
   return rep;
 }

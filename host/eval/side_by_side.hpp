@@ -139,6 +139,7 @@ struct MatcherRow {
   std::size_t pairs = 0;
   double prepare_ms = 0, wall_ms = 0;       // prepare() plus one warm-up pair; the timed batch
   double cpu_ms = 0, cpu_ms_per_match = 0;  // process CPU time of the batch (all threads)
+  double gallery_kb = 0;  // Matcher::gallery_bytes() a gallery item after prepare (KiB)
   double ms_per_match = 0, matches_per_s = 0, ratio_vs_kdtree = 0;  // wall clock
   double cpu_ratio_vs_kdtree = 0;  // the same by CPU time (steadier on a shared machine)
   double mean_iterations = 0, converged_fraction = 0, mean_inlier_fraction = 0;
@@ -167,7 +168,8 @@ struct SideBySideReport {
   bool gallery_from_cache = false;
   double enroll_seconds = 0;
   std::size_t gallery_rejected = 0;  // gallery scans enrollment refused (their probes left out)
-  double template_kb = 0;            // mean payload of the distinct templates (KiB)
+  double template_kb = 0;            // mean stored size of the distinct templates (KiB)
+  double device_kb = 0;              // adaptive's device buffers a gallery item (KiB; 0: not run)
   double probe_prep_ms = 0;          // mean prepare_probe time
   BasinSettings basin;               // what the basin study (when run) used
 };

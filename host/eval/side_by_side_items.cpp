@@ -49,7 +49,9 @@ void describe_gallery(SideBySideReport& rep, const BenchGallery& gallery, const 
   rep.gallery_from_cache = gallery.from_cache;
   rep.enroll_seconds = gallery.enroll_seconds;
   rep.gallery_rejected = gallery.rejected.size();
-  for (const Template& t : gallery.templates) rep.template_kb += t.grid.payload_bytes() / 1024.0;
+  for (const Template& t : gallery.templates) {
+    rep.template_kb += static_cast<double>(serialize_template(t).size()) / 1024.0;
+  }
   rep.template_kb /= static_cast<double>(gallery.templates.size());
 }
 

@@ -107,7 +107,8 @@ std::string bench_json(const SideBySideReport& r) {
         {"from_cache", r.gallery_from_cache},
         {"enroll_seconds", r.enroll_seconds},
         {"rejected", r.gallery_rejected},
-        {"template_kb", r.template_kb}}},
+        {"template_kb", r.template_kb},
+        {"device_kb", r.device_kb}}},
       {"kdtree_reference",
        {{"listed", r.kdtree_listed},
         {"pairs", r.kdtree_reference_pairs},
@@ -123,12 +124,13 @@ std::string bench_json(const SideBySideReport& r) {
 std::string bench_table(const SideBySideReport& r) {
   std::string t = format(
       "side by side: %zu probes (%zu failed preparation) x %zu gallery items (%zu distinct "
-      "subjects%s, %.0f KiB a template), %.0f probe points (mean; %zu-%zu), max %d iterations, "
+      "subjects%s, %.0f KiB a template stored, %.0f KiB on the device), %.0f probe points (mean; "
+      "%zu-%zu), max %d iterations, "
       "%d threads, %s\n",
       r.probes, r.probe_failures, r.gallery_items, r.distinct_subjects,
       r.repeated_gallery ? ", the rest repeated copies; rank-1 over the distinct ones" : "",
-      r.template_kb, r.probe_points, r.probe_points_min, r.probe_points_max, r.iterations,
-      r.threads, r.device.c_str());
+      r.template_kb, r.device_kb, r.probe_points, r.probe_points_min, r.probe_points_max,
+      r.iterations, r.threads, r.device.c_str());
   if (!r.kdtree_listed) {
     t += format(
         "kdtree reference: not listed, timed on %zu pairs of the run: %.3f ms/match (CPU %.2f)\n",

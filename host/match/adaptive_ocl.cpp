@@ -23,6 +23,7 @@ class AdaptiveOclMatcher final : public Matcher {
       : runtime_(cl::select_device(options.device)), kernel_(runtime_, tuning) {}
 
   std::string name() const override { return "adaptive"; }
+  std::size_t gallery_bytes() const override { return arena_.bytes(); }
   std::string device() const override {
     return runtime_.device().platform + ": " + runtime_.device().name;
   }

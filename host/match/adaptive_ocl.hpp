@@ -28,21 +28,23 @@ struct OclIcpTuning {
   int blocks = 0;
 };
 
-// Writes the aproned bricks of one grid (template_apron.h) to out[0 .. brick_count() *
-// MPU_APRON_STRIDE): MPU_APRON_INVALID where the 8^3 sampler would find an invalid voxel or an
-// empty brick. Throws Error(kParse) naming `item` for a valid voxel whose code is
-// MPU_APRON_INVALID (bake never writes it).
-void write_apron_bricks(const TemplateGrid& grid, std::size_t item, std::int8_t* out);
+// The device id of each of a grid's bricks (-1: no cell based in it has 8 valid corners, so it
+// is left out) and their count.
+std::vector<std::int32_t> apron_brick_ids(const TemplateGrid& grid, std::int32_t& count);
+// Writes the aproned bricks of one grid (template_apron.h) to out[apron_id * MPU_APRON_STRIDE]:
+// the brick's codes and its +x, +y, +z neighbours' first layer, and MPU_APRON_INVALID where a
+// neighbour is empty or beyond the grid.
+void write_apron_bricks(const TemplateGrid& grid, const std::vector<std::int32_t>& apron_id,
+                        std::int8_t* out);
 
 // Every template of a gallery packed with pack_arena and uploaded once (read-only buffers): the
 // headers, 1 / voxel_mm, the brick index and the aproned bricks the ICP kernel samples, and
-// with `mirror` also the 8^3 codes and validity masks (for the mirror sampler's oracle test).
+// with `mirror` also the plain 4^3 codes (for the mirror sampler's oracle test).
 class OclTemplateArena {
  public:
   OclTemplateArena() = default;
-  // Throws Error(kUsage) for a null or inconsistent grid, Error(kParse) for a grid holding the
-  // code MPU_APRON_INVALID in a valid voxel, Error(kOpenCl) for a failed upload (with the bytes
-  // asked and what the device allows in one buffer).
+  // Throws Error(kUsage) for a null or inconsistent grid, Error(kOpenCl) for a failed upload
+  // (with the bytes asked and what the device allows in one buffer).
   OclTemplateArena(cl::Runtime& runtime, const std::vector<const TemplateGrid*>& grids,
                    bool mirror = false);
 
@@ -50,17 +52,17 @@ class OclTemplateArena {
   std::size_t bytes() const { return bytes_; }  // device bytes of all buffers
   // Kernel arguments first .. first + 3: headers, 1 / voxel_mm, brick index, aproned bricks.
   void set_apron_args(::cl::Kernel& kernel, cl_uint first) const;
-  // Kernel arguments first .. first + 4: headers, 1 / voxel_mm, brick index, codes, validity.
+  // Kernel arguments first .. first + 3: headers, 1 / voxel_mm, brick index, codes.
   void set_mirror_args(::cl::Kernel& kernel, cl_uint first) const;
 
  private:
-  ::cl::Buffer headers_, inv_h_, index_, apron_, codes_, valid_;
+  ::cl::Buffer headers_, inv_h_, index_, apron_, mirror_headers_, mirror_index_, codes_;
   std::size_t count_ = 0, bytes_ = 0;
   bool mirror_ = false;
 };
 
 enum class OclSamplerKind {
-  kMirror,  // sample_points: template_sample.h on the 8^3 bricks (needs a `mirror` arena)
+  kMirror,  // sample_points: template_sample.h on the plain bricks (needs a `mirror` arena)
   kApron,   // sample_points_apron: the ICP kernel's one-point sampler
   kLanes,   // sample_points_lanes: the ICP kernel's 8-lane sampler
 };

@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "bake/arena.hpp"
 #include "cl/cl_error.hpp"
@@ -46,11 +47,32 @@ OclTemplateArena::OclTemplateArena(cl::Runtime& runtime,
   // an ulp or two (OpenCL allows 2.5 ulp), the sampler's grid coordinates must not be.
   std::vector<float> inv_h(grids.size());
   for (std::size_t i = 0; i < grids.size(); ++i) inv_h[i] = 1.0f / grids[i]->voxel_mm;
-  // Aproned bricks in arena order (template i's bricks start at its header's brick_offset),
-  // plus one brick of padding so that a masked-out lane may read brick 0 of any template. They
-  // are written straight into the mapped device buffer (no host copy of the whole gallery; on
-  // PoCL the map is the buffer itself).
-  const std::size_t bricks = arena.codes.size() / MPU_BRICK_VOXELS;
+  // The device keeps only the bricks some sample can read (apron_brick_ids): its own brick ids,
+  // index and brick offsets. The mirror sampler (tests) reads the arena as packed.
+  const auto n = static_cast<std::ptrdiff_t>(grids.size());
+  std::vector<std::vector<std::int32_t>> ids(grids.size());
+  std::vector<std::int32_t> kept(grids.size(), 0);
+#pragma omp parallel for schedule(dynamic, 16)
+  for (std::ptrdiff_t i = 0; i < n; ++i) {
+    const auto item = static_cast<std::size_t>(i);
+    ids[item] = apron_brick_ids(*grids[item], kept[item]);
+  }
+  std::vector<ArenaHeader> headers = arena.headers;
+  std::vector<std::int32_t> index = arena.brick_index;
+  std::size_t bricks = 0;
+  for (std::size_t i = 0; i < grids.size(); ++i) {
+    headers[i].brick_offset = static_cast<std::uint32_t>(bricks);
+    bricks += static_cast<std::size_t>(kept[i]);
+    const std::size_t cells = grids[i]->brick_index.size();
+    for (std::size_t c = 0; c < cells; ++c) {
+      std::int32_t& id = index[arena.headers[i].index_offset + c];
+      if (id >= 0) id = ids[i][static_cast<std::size_t>(id)];
+    }
+  }
+  // Aproned bricks in device order (template i's bricks start at its device header's
+  // brick_offset), plus one brick of padding so that a masked-out lane may read brick 0 of any
+  // template. They are written straight into the mapped device buffer (no host copy of the whole
+  // gallery; on PoCL the map is the buffer itself).
   const std::size_t apron_bytes = (bricks + 1) * MPU_APRON_STRIDE;
   const std::string& device = runtime.device().name;
   if (apron_bytes > runtime.device().max_alloc_bytes) {
@@ -66,32 +88,26 @@ OclTemplateArena::OclTemplateArena(cl::Runtime& runtime,
   cl::check(err, "clEnqueueMapBuffer(aproned bricks)", device);
   std::fill(apron + bricks * MPU_APRON_STRIDE, apron + apron_bytes,
             static_cast<std::int8_t>(MPU_APRON_INVALID));
-  std::string error;
-  const auto n = static_cast<std::ptrdiff_t>(grids.size());
 #pragma omp parallel for schedule(dynamic, 16)
   for (std::ptrdiff_t i = 0; i < n; ++i) {
     const auto item = static_cast<std::size_t>(i);
-    try {
-      write_apron_bricks(*grids[item], item,
-                         apron + std::size_t{arena.headers[item].brick_offset} * MPU_APRON_STRIDE);
-    } catch (const Error& e) {
-#pragma omp critical(mpuface_apron_error)
-      if (error.empty()) error = e.what();
-    }
+    write_apron_bricks(*grids[item], ids[item],
+                       apron + std::size_t{headers[item].brick_offset} * MPU_APRON_STRIDE);
   }
   cl::check(runtime.queue().enqueueUnmapMemObject(apron_, apron),
             "clEnqueueUnmapMemObject(aproned bricks)", device);
   cl::check(runtime.queue().finish(), "clFinish(aproned bricks)", device);
-  if (!error.empty()) throw Error(ErrorKind::kParse, error);
-  headers_ = upload(runtime, arena.headers, "template headers");
+  headers_ = upload(runtime, headers, "template headers");
   inv_h_ = upload(runtime, inv_h, "template voxel sizes");
-  index_ = upload(runtime, arena.brick_index, "brick index");
-  bytes_ = arena.headers.size() * sizeof(ArenaHeader) + inv_h.size() * sizeof(float) +
-           arena.brick_index.size() * sizeof(std::int32_t) + apron_bytes;
+  index_ = upload(runtime, index, "brick index");
+  bytes_ = headers.size() * sizeof(ArenaHeader) + inv_h.size() * sizeof(float) +
+           index.size() * sizeof(std::int32_t) + apron_bytes;
   if (mirror) {
+    mirror_headers_ = upload(runtime, arena.headers, "template headers (mirror)");
+    mirror_index_ = upload(runtime, arena.brick_index, "brick index (mirror)");
     codes_ = upload(runtime, arena.codes, "brick codes");
-    valid_ = upload(runtime, arena.valid, "brick validity");
-    bytes_ += arena.codes.size() + arena.valid.size();
+    bytes_ += arena.headers.size() * sizeof(ArenaHeader) +
+              arena.brick_index.size() * sizeof(std::int32_t) + arena.codes.size();
   }
   count_ = grids.size();
 }
@@ -107,11 +123,10 @@ void OclTemplateArena::set_mirror_args(::cl::Kernel& kernel, cl_uint first) cons
   if (!mirror_) {
     throw Error(ErrorKind::kInternal, "adaptive: arena uploaded without the mirror bricks");
   }
-  kernel.setArg(first + 0, headers_);
+  kernel.setArg(first + 0, mirror_headers_);
   kernel.setArg(first + 1, inv_h_);
-  kernel.setArg(first + 2, index_);
+  kernel.setArg(first + 2, mirror_index_);
   kernel.setArg(first + 3, codes_);
-  kernel.setArg(first + 4, valid_);
 }
 
 namespace {
@@ -166,7 +181,6 @@ void OclSampler::run(const OclTemplateArena& arena, std::size_t item) {
   cl_uint a = 4;
   if (kind_ == OclSamplerKind::kMirror) {
     arena.set_mirror_args(kernel_, 0);
-    a = 5;
   } else {
     arena.set_apron_args(kernel_, 0);
   }

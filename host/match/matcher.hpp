@@ -39,6 +39,9 @@ class Matcher {
   // Where it runs, for reports and the service's metrics: the OpenCL platform and device for
   // "adaptive", "host CPU (OpenMP)" for the others.
   virtual std::string device() const { return "host CPU (OpenMP)"; }
+  // Bytes of the gallery as the matcher holds it after prepare(): the device buffers of the
+  // OpenCL matcher; 0 where the matcher reads the templates in place.
+  virtual std::size_t gallery_bytes() const { return 0; }
   // Builds per-item acceleration structures (kd-tree, BVH); called once per gallery item.
   virtual void prepare(const std::vector<GalleryItem>& gallery) = 0;
   // One (probe, gallery item) pair from `initial`.

@@ -65,9 +65,9 @@ TEST(BakeSphere, DefaultValidityCoversTheSurface) {
 TEST(BakeSphere, ClampedOutsideTheBand) {
   const TemplateGrid& g = sphere_grid();
   int clamped = 0, inside = 0;
-  for (int z = 0; z < 8 * g.bricks[2]; ++z) {
-    for (int y = 0; y < 8 * g.bricks[1]; ++y) {
-      for (int x = 0; x < 8 * g.bricks[0]; ++x) {
+  for (int z = 0; z < MPU_BRICK_DIM * g.bricks[2]; ++z) {
+    for (int y = 0; y < MPU_BRICK_DIM * g.bricks[1]; ++y) {
+      for (int x = 0; x < MPU_BRICK_DIM * g.bricks[0]; ++x) {
         const int code = code_at(g, x, y, z);
         if (code == 1000) continue;
         const Eigen::Vector3f pos = g.origin + g.voxel_mm * Eigen::Vector3f(x, y, z);
@@ -115,11 +115,10 @@ TEST(BakeSphere, SparseBricksAndBytesReported) {
   const std::size_t dense = g.brick_index.size();
   ASSERT_EQ(dense, std::size_t(g.bricks[0]) * g.bricks[1] * g.bricks[2]);
   EXPECT_EQ(g.codes.size(), g.brick_count() * MPU_BRICK_VOXELS);
-  EXPECT_EQ(g.valid.size(), g.brick_count() * MPU_BRICK_MASK_BYTES);
-  EXPECT_EQ(g.payload_bytes(), dense * 4 + g.brick_count() * (MPU_BRICK_VOXELS + 64));
+  EXPECT_EQ(g.payload_bytes(), dense * 4 + g.brick_count() * MPU_BRICK_VOXELS);
   EXPECT_LT(g.brick_count(), dense / 2);
   // The centre is 50 mm from the surface: no brick there.
-  const Eigen::Vector3i c = ((-g.origin) / (8 * g.voxel_mm)).cast<int>();
+  const Eigen::Vector3i c = ((-g.origin) / (MPU_BRICK_DIM * g.voxel_mm)).cast<int>();
   EXPECT_EQ(g.brick_index[c.x() + g.bricks[0] * (c.y() + g.bricks[1] * c.z())], MPU_EMPTY_BRICK);
   std::printf("sphere R=50 h=1: %zu of %zu bricks, %zu bytes\n", g.brick_count(), dense,
               g.payload_bytes());
@@ -138,9 +137,7 @@ TEST(BakeSphere, DeterministicAcrossThreadCounts) {
   omp_set_num_threads(threads);
   EXPECT_EQ(a.brick_index, b.brick_index);
   EXPECT_EQ(a.codes, b.codes);
-  EXPECT_EQ(a.valid, b.valid);
   EXPECT_EQ(b.codes, c.codes);
-  EXPECT_EQ(b.valid, c.valid);
 }
 
 TEST(BakeEdge, OneSamplePlaneAndBadInput) {
@@ -179,6 +176,7 @@ TEST(BakeNewton, ProjectionAndFirstOrderFallback) {
   sq.squared = true;  // f / |grad f| = (r^2 - R^2) / (2 r), Newton gives r - R
   const auto samples = sphere_samples(50);
   BakeSettings s;
+  s.validity_radius_mm = 6;  // valid (so stored) 3 mm off the surface
   const TemplateGrid newton = bake(sq, samples, s);
   s.newton_steps = 0;
   const TemplateGrid first = bake(sq, samples, s);
@@ -194,6 +192,71 @@ TEST(BakeNewton, ProjectionAndFirstOrderFallback) {
   const TemplateGrid pg = bake(partial, samples);
   EXPECT_FALSE(sample(pg, Eigen::Vector3f(50, 0, 0)).valid);
   EXPECT_TRUE(sample(pg, Eigen::Vector3f(-50.2f, 0, 0)).valid);
+}
+
+// Pruning keeps every sample: the pruned and the unpruned grid of the same bake give the same
+// value, gradient and validity everywhere, while the pruned one keeps only voxels that some
+// all-valid cell reads, and no brick without one.
+TEST(BakePrune, SamplesUnchangedAndOnlyReadVoxelsKept) {
+  const auto samples = sphere_samples(50);
+  BakeSettings s;
+  s.validity_radius_mm = 2.5f;
+  s.voxel_mm = 1.5f;
+  const TemplateGrid pruned = bake(Sphere{}, samples, s);
+  s.prune = false;
+  const TemplateGrid full = bake(Sphere{}, samples, s);
+  ASSERT_EQ(pruned.bricks, full.bricks);
+  EXPECT_LT(pruned.brick_count(), full.brick_count());
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> off(-5.0f, 5.0f);
+  int valid = 0;
+  for (int i = 0; i < 20000; ++i) {
+    const Eigen::Vector3f dir = random_dir(rng);
+    const Eigen::Vector3f p = dir * (50 + off(rng));
+    const TemplateSample a = sample(pruned, p), b = sample(full, p);
+    ASSERT_EQ(a.valid, b.valid) << p.transpose();
+    if (!a.valid) continue;
+    ++valid;
+    ASSERT_EQ(a.value, b.value);
+    ASSERT_EQ(a.gradient, b.gradient);
+  }
+  EXPECT_GT(valid, 5000);
+  // Every valid voxel of the pruned grid is a corner of a cell with 8 valid corners.
+  constexpr int kD = MPU_BRICK_DIM;
+  const int nx = kD * pruned.bricks[0], ny = kD * pruned.bricks[1], nz = kD * pruned.bricks[2];
+  auto ok = [&](int x, int y, int z) {
+    return x >= 0 && y >= 0 && z >= 0 && x < nx && y < ny && z < nz &&
+           code_at(pruned, x, y, z) != 1000;
+  };
+  std::size_t kept = 0;
+  for (int z = 0; z < nz; ++z) {
+    for (int y = 0; y < ny; ++y) {
+      for (int x = 0; x < nx; ++x) {
+        if (!ok(x, y, z)) continue;
+        ++kept;
+        bool read = false;
+        for (int c = 0; c < 8 && !read; ++c) {  // the 8 cells with (x, y, z) as a corner
+          const int x0 = x - (c & 1), y0 = y - ((c >> 1) & 1), z0 = z - (c >> 2);
+          bool all = true;
+          for (int k = 0; k < 8 && all; ++k)
+            all = ok(x0 + (k & 1), y0 + ((k >> 1) & 1), z0 + (k >> 2));
+          read = all;
+        }
+        ASSERT_TRUE(read) << x << " " << y << " " << z;
+      }
+    }
+  }
+  EXPECT_GT(kept, 0u);
+  for (std::size_t b = 0; b < pruned.brick_count(); ++b) {
+    bool any = false;
+    for (int v = 0; v < MPU_BRICK_VOXELS; ++v) {
+      any = any || pruned.codes[b * MPU_BRICK_VOXELS + v] != MPU_CODE_INVALID;
+    }
+    EXPECT_TRUE(any) << "brick " << b << " has no valid voxel";
+  }
+  std::printf("sphere R=50 h=1.5: %zu bricks pruned to %zu (%zu -> %zu payload bytes)\n",
+              full.brick_count(), pruned.brick_count(), full.payload_bytes(),
+              pruned.payload_bytes());
 }
 
 }  // namespace

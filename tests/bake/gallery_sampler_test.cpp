@@ -22,15 +22,16 @@ using testing::sphere_samples;
 TEST(BakeLayout, SharedConstantsUsedConsistently) {
   static_assert(MPU_BRICK_DIM == 1 << MPU_BRICK_LOG2);
   static_assert(MPU_BRICK_VOXELS == MPU_BRICK_DIM * MPU_BRICK_DIM * MPU_BRICK_DIM);
-  static_assert(MPU_BRICK_MASK_BYTES * 8 == MPU_BRICK_VOXELS);
+  static_assert(MPU_CODE_INVALID < -MPU_CODE_MAX);
   const TemplateGrid& g = sphere_grid();
   EXPECT_FLOAT_EQ(g.scale_mm, g.band_mm / MPU_CODE_MAX);
   // Every grid sample of an allocated brick: the code is the distance at origin + g h (x fastest
   // within the brick), and the sampler returns exactly that code at the grid point.
   int checked = 0;
-  for (int z = 8; z < 8 * g.bricks[2] - 8; z += 3) {
-    for (int y = 8; y < 8 * g.bricks[1] - 8; y += 5) {
-      for (int x = 8; x < 8 * g.bricks[0] - 8; x += 1) {
+  constexpr int kD = MPU_BRICK_DIM;
+  for (int z = kD; z < kD * g.bricks[2] - kD; z += 3) {
+    for (int y = kD; y < kD * g.bricks[1] - kD; y += 5) {
+      for (int x = kD; x < kD * g.bricks[0] - kD; x += 1) {
         const int code = code_at(g, x, y, z);
         if (code == 1000) continue;
         const Eigen::Vector3f pos = g.origin + g.voxel_mm * Eigen::Vector3f(x, y, z);
@@ -83,13 +84,14 @@ TemplateSample arena_sample(const TemplateArena& a, int t, const Eigen::Vector3f
   int ok = 1;
   for (int corner = 0; corner < 8; ++corner) {
     const int x = gi[0] + (corner & 1), y = gi[1] + ((corner >> 1) & 1), z = gi[2] + (corner >> 2);
-    const int local = a.brick_index[h.index_offset + (x >> 3) +
-                                    h.bricks[0] * ((y >> 3) + h.bricks[1] * (z >> 3))];
+    constexpr int kL = MPU_BRICK_LOG2, kM = MPU_BRICK_DIM - 1, kD = MPU_BRICK_DIM;
+    const int local = a.brick_index[h.index_offset + (x >> kL) +
+                                    h.bricks[0] * ((y >> kL) + h.bricks[1] * (z >> kL))];
     if (local < 0) return out;
     const int brick = local + (int)h.brick_offset;
-    const int v = (x & 7) + 8 * ((y & 7) + 8 * (z & 7));
+    const int v = (x & kM) + kD * ((y & kM) + kD * (z & kM));
     c[corner] = (float)a.codes[brick * MPU_BRICK_VOXELS + v];
-    ok &= (a.valid[brick * MPU_BRICK_MASK_BYTES + (v >> 3)] >> (v & 7)) & 1;
+    ok &= a.codes[brick * MPU_BRICK_VOXELS + v] != MPU_CODE_INVALID;
   }
   const float x00 = c[0] + w[0] * (c[1] - c[0]), x10 = c[2] + w[0] * (c[3] - c[2]);
   const float x01 = c[4] + w[0] * (c[5] - c[4]), x11 = c[6] + w[0] * (c[7] - c[6]);
@@ -115,7 +117,8 @@ TEST(Arena, SamplingThroughTheArenaEqualsTheGrid) {
   ASSERT_EQ(arena.headers.size(), 3u);
   EXPECT_EQ(arena.headers[1].index_offset, a.brick_index.size());
   EXPECT_EQ(arena.headers[2].brick_offset, a.brick_count() + b.brick_count());
-  EXPECT_EQ(arena.codes.size(), (a.brick_count() + b.brick_count() + c.brick_count()) * 512);
+  EXPECT_EQ(arena.codes.size(),
+            (a.brick_count() + b.brick_count() + c.brick_count()) * MPU_BRICK_VOXELS);
   EXPECT_EQ(arena.bytes(),
             3 * sizeof(ArenaHeader) + a.payload_bytes() + b.payload_bytes() + c.payload_bytes());
   const TemplateArena again = pack_arena({&a, &b, &c});

@@ -22,13 +22,12 @@ Template small_template() {
   g.scale_mm = 6.0f / MPU_CODE_MAX;
   g.origin = Eigen::Vector3f(-12.0f, 8.25f, -1e-3f);
   g.bricks = {3, 2, 1};
-  g.brick_index = {-1, 1, -1, 0, -1, -1};
+  g.brick_index = {-1, 0, -1, 1, -1, -1};
   g.codes.resize(2 * MPU_BRICK_VOXELS);
   for (std::size_t i = 0; i < g.codes.size(); ++i) {
     g.codes[i] = static_cast<std::int8_t>(static_cast<int>(i * 37 % 255) - 127);
   }
-  g.valid.resize(2 * MPU_BRICK_MASK_BYTES);
-  for (std::size_t i = 0; i < g.valid.size(); ++i) g.valid[i] = static_cast<std::uint8_t>(i * 11);
+  g.codes[5] = static_cast<std::int8_t>(MPU_CODE_INVALID);
   t.meta.landmarks["nose_tip"] = {Eigen::Vector3f(0.5f, -1.25f, 30.0f), 0.9f};
   t.meta.landmarks["left_eye_inner"] = {Eigen::Vector3f(-15.0f, 30.0f, 10.0f), 0.0f};
   t.meta.canonical << 0, -1, 0, 10, 1, 0, 0, -2.5f, 0, 0, 1, 3, 0, 0, 0, 1;
@@ -78,7 +77,6 @@ TEST(TemplateFormat, RoundTripIsExact) {
   EXPECT_EQ(u.grid.bricks, t.grid.bricks);
   EXPECT_EQ(u.grid.brick_index, t.grid.brick_index);
   EXPECT_EQ(u.grid.codes, t.grid.codes);
-  EXPECT_EQ(u.grid.valid, t.grid.valid);
   ASSERT_EQ(u.meta.landmarks.size(), 2u);
   EXPECT_EQ(u.meta.landmarks.at("nose_tip").position, t.meta.landmarks.at("nose_tip").position);
   EXPECT_EQ(u.meta.landmarks.at("nose_tip").confidence, 0.9f);
@@ -105,7 +103,7 @@ TEST(TemplateFormat, LittleEndianLayout) {
   const std::string s = serialize_template(small_template());
   EXPECT_EQ(s.substr(0, 4), "MPUT");
   EXPECT_EQ(get_u32(s, 4), kTemplateFormatVersion);
-  EXPECT_EQ(std::string(s.data() + 4, 4), std::string("\x01\x00\x00\x00", 4));
+  EXPECT_EQ(std::string(s.data() + 4, 4), std::string("\x02\x00\x00\x00", 4));
   EXPECT_EQ(get_u32(s, 8), s.size() - kHeader);
   EXPECT_EQ(get_u32(s, 12), 0u);
   EXPECT_EQ(get_u32(s, 16), crc32(std::string_view(s).substr(kHeader)));
@@ -113,8 +111,13 @@ TEST(TemplateFormat, LittleEndianLayout) {
   const std::uint32_t bits = get_u32(s, kHeader);
   std::memcpy(&voxel, &bits, 4);
   EXPECT_EQ(voxel, 1.5f);
-  EXPECT_EQ(get_u32(s, kHeader + 24), 3u);           // bricks[0]
-  EXPECT_EQ(get_u32(s, kHeader + 36), 0xFFFFFFFFu);  // brick_index[0] = -1
+  EXPECT_EQ(get_u32(s, kHeader + 24), 3u);  // bricks[0]
+  EXPECT_EQ(get_u32(s, kHeader + 36), 2u);  // brick count
+  EXPECT_EQ(get_u32(s, kHeader + 40), 1u);  // brick 0 at cell 1
+  EXPECT_EQ(get_u32(s, kHeader + 44), 3u);  // brick 1 at cell 3
+  EXPECT_EQ(template_format_version(s), kTemplateFormatVersion);
+  EXPECT_EQ(template_format_version("MPUT"), 0u);
+  EXPECT_EQ(template_format_version("XPUT\x01\x00\x00\x00"), 0u);
 }
 
 struct Corruption {
@@ -124,17 +127,17 @@ struct Corruption {
 };
 
 TEST(TemplateFormat, CorruptInputsGiveParseErrors) {
-  constexpr std::size_t kBricks = kHeader + 24, kIndex = kHeader + 36;
-  constexpr std::size_t kCount = kIndex + 6 * 4;
+  constexpr std::size_t kBricks = kHeader + 24, kCount = kHeader + 36, kCells = kCount + 4;
   const std::vector<Corruption> table = {
       {"empty", [](std::string& s) { s.clear(); }, "truncated: header"},
       {"short header", [](std::string& s) { s.resize(12); }, "truncated: header"},
       {"magic", [](std::string& s) { s[0] = 'X'; }, "bad magic"},
-      {"version", [](std::string& s) { put_u32(s, 4, 2); },
-       "unsupported template format version 2 (expected 1)"},
+      {"newer version", [](std::string& s) { put_u32(s, 4, 3); },
+       "template format version 3 unsupported (this build reads versions 1 to 2)"},
+      {"version 0", [](std::string& s) { put_u32(s, 4, 0); }, "version 0 unsupported"},
       {"truncated payload", [](std::string& s) { s.pop_back(); }, "truncated: payload of"},
       {"trailing bytes", [](std::string& s) { s += "xx"; }, "2 trailing bytes"},
-      {"flipped byte", [](std::string& s) { s[kIndex + 100] ^= 0x10; }, "CRC mismatch"},
+      {"flipped byte", [](std::string& s) { s[kCells + 100] ^= 0x10; }, "CRC mismatch"},
       {"bad crc", [](std::string& s) { put_u32(s, 16, get_u32(s, 16) + 1); }, "CRC mismatch"},
       {"voxel size",
        [](std::string& s) {
@@ -150,37 +153,33 @@ TEST(TemplateFormat, CorruptInputsGiveParseErrors) {
        "brick count -1 out of range"},
       {"huge index",
        [](std::string& s) {
+         put_u32(s, kBricks, 60000);
          put_u32(s, kBricks + 4, 60000);
          reseal(s);
        },
-       "truncated: brick index needs"},
-      {"index entry >= count",
+       "cells too large"},
+      {"more bricks than cells",
        [](std::string& s) {
-         put_u32(s, kIndex + 4, 2);
+         put_u32(s, kCount, 7);
          reseal(s);
        },
-       "brick index entry 2 out of range (brick count 2)"},
-      {"index entry < -1",
+       "brick count 7 out of range (6 cells)"},
+      {"cell out of order",
        [](std::string& s) {
-         put_u32(s, kIndex, 0xFFFFFFFE);
+         put_u32(s, kCells + 4, 1);
          reseal(s);
        },
-       "brick index entry -2 out of range"},
-      {"brick twice",
+       "brick 1 at cell 1 out of order"},
+      {"cell beyond the index",
        [](std::string& s) {
-         put_u32(s, kIndex + 4, 0);
+         put_u32(s, kCells + 4, 6);
          reseal(s);
        },
-       "brick 0 indexed twice"},
-      {"unreferenced brick",
-       [](std::string& s) {
-         put_u32(s, kIndex + 4, 0xFFFFFFFF);
-         reseal(s);
-       },
-       "references 1 of 2 bricks"},
+       "brick 1 at cell 6 beyond the index (6 cells)"},
       {"huge brick count",
        [](std::string& s) {
-         put_u32(s, kCount, 4000000);
+         put_u32(s, kBricks, 60000);
+         put_u32(s, kCount, 100000);
          reseal(s);
        },
        "truncated: bricks needs"},
@@ -189,7 +188,7 @@ TEST(TemplateFormat, CorruptInputsGiveParseErrors) {
          put_u32(s, kCount, 0xFFFFFFF0u);
          reseal(s);
        },
-       "too large"},
+       "out of range"},
       {"cut meta",
        [](std::string& s) {
          s.resize(s.size() - 5);
@@ -198,7 +197,7 @@ TEST(TemplateFormat, CorruptInputsGiveParseErrors) {
        "truncated: source name"},
       {"landmark count",
        [](std::string& s) {
-         put_u32(s, kCount + 4 + 2 * 576, 0x7FFFFFFF);
+         put_u32(s, kCells + 2 * 4 + 2 * MPU_BRICK_VOXELS, 0x7FFFFFFF);
          reseal(s);
        },
        "truncated: landmarks"},

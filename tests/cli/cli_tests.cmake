@@ -188,6 +188,12 @@ set_tests_properties(cli.gallery_backup_exists cli.gallery_restore PROPERTIES
                      FIXTURES_REQUIRED "enroll_gallery;enroll_backup")
 set_tests_properties(cli.gallery_restore_not_a_gallery PROPERTIES DEPENDS cli.gallery_restore
                      FIXTURES_REQUIRED "enroll_gallery;enroll_backup")
+# Templates of the current format are left as they are (older ones: tests/store).
+mpuface_cli_test(gallery_upgrade_current 0
+                 "g_backup.db: all 2 templates already in template format [0-9]+"
+                 ARGS gallery upgrade --gallery ${MPUFACE_ENR}/g_backup.db)
+set_tests_properties(cli.gallery_upgrade_current PROPERTIES DEPENDS cli.gallery_restore_not_a_gallery
+                     FIXTURES_REQUIRED "enroll_gallery;enroll_backup")
 mpuface_cli_test(enroll_export 0 "template 1 of 'cara1' as [0-9]+ vertices"
                  ARGS gallery export --gallery ${MPUFACE_ENR}/g.db --subject cara1
                       --out ${MPUFACE_ENR}/cara1_template.ply)
@@ -405,6 +411,9 @@ mpuface_schema_test(schema_gallery_restore cli-gallery-restore 0
     gallery restore --gallery ${MPUFACE_IDN}/schema_restored.db
     --from ${MPUFACE_IDN}/schema_backup.db --json)
 set_tests_properties(cli.schema_gallery_restore PROPERTIES DEPENDS cli.schema_gallery_backup)
+mpuface_schema_test(schema_gallery_upgrade cli-gallery-upgrade 0
+    gallery upgrade --gallery ${MPUFACE_IDN}/schema_restored.db --json)
+set_tests_properties(cli.schema_gallery_upgrade PROPERTIES DEPENDS cli.schema_gallery_restore)
 mpuface_schema_test(schema_gallery_export cli-gallery-export 0
     gallery export --gallery ${MPUFACE_IDN_DB} --subject cara1
     --out ${MPUFACE_IDN}/schema_export.ply --json)
@@ -472,7 +481,7 @@ set(MPUFACE_IDN_TESTS ${MPUFACE_IDN_TESTS} cli.schema_identify cli.schema_verify
                       cli.schema_gallery_remove cli.schema_gallery_list
                       cli.schema_gallery_list_subject cli.schema_gallery_check
                       cli.schema_gallery_export cli.schema_gallery_backup
-                      cli.schema_gallery_restore)
+                      cli.schema_gallery_restore cli.schema_gallery_upgrade)
 mpuface_schema_test(schema_devices cli-devices 0 devices --json)
 mpuface_schema_test(schema_convert cli-convert 0
     convert ${MPUFACE_SAMPLE} ${MPUFACE_CLI_TMP}/schema_convert.ply --json)

@@ -71,9 +71,13 @@ inline const TemplateGrid& sphere_grid() {  // R = 50, h = 1, a validity radius 
   return grid;
 }
 
+// The code of grid sample (x, y, z); 1000 where its brick is empty or the voxel invalid.
 inline int code_at(const TemplateGrid& g, int x, int y, int z) {
-  const int b = g.brick_index[(x >> 3) + g.bricks[0] * ((y >> 3) + g.bricks[1] * (z >> 3))];
-  return b < 0 ? 1000 : g.codes[b * MPU_BRICK_VOXELS + (x & 7) + 8 * ((y & 7) + 8 * (z & 7))];
+  constexpr int kL = MPU_BRICK_LOG2, kM = MPU_BRICK_DIM - 1, kD = MPU_BRICK_DIM;
+  const int b = g.brick_index[(x >> kL) + g.bricks[0] * ((y >> kL) + g.bricks[1] * (z >> kL))];
+  const int code =
+      b < 0 ? 1000 : g.codes[b * MPU_BRICK_VOXELS + (x & kM) + kD * ((y & kM) + kD * (z & kM))];
+  return code == MPU_CODE_INVALID ? 1000 : code;
 }
 
 }  // namespace mpuface::testing

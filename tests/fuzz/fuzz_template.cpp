@@ -14,8 +14,14 @@ namespace {
 void try_parse(std::string_view bytes) {
   try {
     const mpuface::Template t = mpuface::deserialize_template(bytes, "fuzz.mpt");
-    // What parses must serialise back to the same bytes.
-    if (mpuface::serialize_template(t) != bytes) __builtin_trap();
+    // What parses must serialise back to the same bytes; an older version's conversion, to
+    // bytes that read back as themselves.
+    const std::string now = mpuface::serialize_template(t);
+    if (mpuface::template_format_version(bytes) == mpuface::kTemplateFormatVersion) {
+      if (now != bytes) __builtin_trap();
+    } else if (mpuface::serialize_template(mpuface::deserialize_template(now, "fuzz.mpt")) != now) {
+      __builtin_trap();
+    }
   } catch (const mpuface::Error&) {
   }
 }

@@ -33,15 +33,17 @@ std::vector<Eigen::Vector3f> sampler_points(const TemplateGrid& g, const Scan& s
     const Eigen::Vector3f u(box(rng), box(rng), box(rng));
     points.push_back(g.origin + u.cwiseProduct(dim.cast<float>()) * g.voxel_mm);
   }
-  std::vector<Eigen::Vector3f> invalid;  // grid coordinates of the clear validity bits
+  std::vector<Eigen::Vector3f> invalid;  // grid coordinates of the invalid voxels
   for (int bz = 0; bz < g.bricks[2]; ++bz) {
     for (int by = 0; by < g.bricks[1]; ++by) {
       for (int bx = 0; bx < g.bricks[0]; ++bx) {
         const int id = g.brick_index[bx + g.bricks[0] * (by + g.bricks[1] * bz)];
         if (id < 0) continue;
         for (int v = 0; v < MPU_BRICK_VOXELS; ++v) {
-          if ((g.valid[id * MPU_BRICK_MASK_BYTES + (v >> 3)] >> (v & 7)) & 1) continue;
-          invalid.emplace_back(bx * 8 + (v & 7), by * 8 + ((v >> 3) & 7), bz * 8 + (v >> 6));
+          if (g.codes[id * MPU_BRICK_VOXELS + v] != MPU_CODE_INVALID) continue;
+          constexpr int kD = MPU_BRICK_DIM, kM = MPU_BRICK_DIM - 1, kL = MPU_BRICK_LOG2;
+          invalid.emplace_back(bx * kD + (v & kM), by * kD + ((v >> kL) & kM),
+                               bz * kD + (v >> (2 * kL)));
         }
       }
     }

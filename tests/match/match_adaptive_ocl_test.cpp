@@ -179,19 +179,6 @@ TEST(MatchAdaptiveOcl, EdgeCases) {
             lone->prepare({GalleryItem{nullptr, nullptr}});
           },
           ErrorKind::kUsage, "gallery item 0 has no template");
-      // A valid voxel holding the code the device layout keeps for "invalid" (never baked).
-      Template bad = enrolled()[0].tmpl;
-      for (std::size_t v = 0; v < bad.grid.codes.size(); ++v) {
-        if ((bad.grid.valid[v >> 3] >> (v & 7)) & 1) {
-          bad.grid.codes[v] = static_cast<std::int8_t>(MPU_APRON_INVALID);
-          break;
-        }
-      }
-      expect_error(
-          [&] {
-            lone->prepare({GalleryItem{&bad, nullptr}});
-          },
-          ErrorKind::kParse, "template 0 has the code -128");
       Scan bare = probe;
       bare.normals.clear();
       IcpSettings by_probe;

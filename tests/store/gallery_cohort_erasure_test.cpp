@@ -31,7 +31,6 @@ Template one_brick(int seed) {
   t.grid.bricks = {1, 1, 1};
   t.grid.brick_index = {0};
   t.grid.codes.assign(MPU_BRICK_VOXELS, static_cast<std::int8_t>(seed));
-  t.grid.valid.assign(MPU_BRICK_MASK_BYTES, 0xff);
   t.meta.source_name = "scan" + std::to_string(seed) + ".ply";
   t.meta.source_hash = static_cast<std::uint64_t>(seed);
   return t;

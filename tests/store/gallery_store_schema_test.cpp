@@ -66,7 +66,6 @@ Template small_template(const std::string& source) {
   g.bricks = {1, 1, 1};
   g.brick_index = {0};
   g.codes.assign(MPU_BRICK_VOXELS, 3);
-  g.valid.assign(MPU_BRICK_MASK_BYTES, 0xff);
   t.meta.source_name = source;
   return t;
 }

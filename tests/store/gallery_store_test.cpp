@@ -10,6 +10,7 @@
 #include "mpuface/scan_io.hpp"
 #include "store/gallery_store.hpp"
 #include "store/sqlite_db.hpp"
+#include "template_v1.hpp"
 #include "test_util.hpp"
 
 namespace mpuface {
@@ -28,9 +29,7 @@ Template make_template(int seed, const std::string& source) {
   g.bricks = {2, 2, 1};
   g.brick_index = {0, MPU_EMPTY_BRICK, 1, MPU_EMPTY_BRICK};
   g.codes.resize(2 * MPU_BRICK_VOXELS);
-  g.valid.resize(2 * MPU_BRICK_MASK_BYTES);
   for (std::size_t i = 0; i < g.codes.size(); ++i) g.codes[i] = std::int8_t(i * 7 % 255 - 127);
-  for (std::size_t i = 0; i < g.valid.size(); ++i) g.valid[i] = std::uint8_t(i * 31 + seed);
   t.meta.landmarks["nose_tip"] = {Eigen::Vector3f(0.5f, 1.25f, 30.0f + seed), 0.9f};
   t.meta.landmarks["eye_inner_left"] = {Eigen::Vector3f(-15.0f, 32.0f, 5.0f), 0.0f};
   t.meta.canonical(0, 3) = 12.5f;
@@ -59,7 +58,6 @@ void expect_same(const Template& a, const Template& b) {
   EXPECT_EQ(a.grid.bricks, b.grid.bricks);
   EXPECT_EQ(a.grid.brick_index, b.grid.brick_index);
   EXPECT_EQ(a.grid.codes, b.grid.codes);
-  EXPECT_EQ(a.grid.valid, b.grid.valid);
   ASSERT_EQ(a.meta.landmarks.size(), b.meta.landmarks.size());
   for (const auto& [name, lm] : a.meta.landmarks) {
     ASSERT_TRUE(b.meta.landmarks.count(name)) << name;
@@ -241,6 +239,55 @@ TEST(GalleryStore, CheckFindsCorruptBlobs) {
   EXPECT_NE(all.find("scan of template 3 (cara2): checksum mismatch"), std::string::npos) << all;
   EXPECT_EQ(all.find("template 1 "), std::string::npos) << all;
   expect_error([&] { (void)store.load_templates(); }, ErrorKind::kParse, "template 2");
+}
+
+// A gallery written by an older build holds templates of format version 1: they load as they
+// were (converted exactly), older_templates() counts them, and upgrade_templates() rewrites them
+// in the current format, the checksums with them.
+TEST(GalleryStore, OlderTemplatesLoadAndUpgrade) {
+  Fixture f(temp_dir(""));
+  {
+    sqlite::Database raw(f.file, false);
+    for (const std::int64_t id : {f.ids[0], f.ids[2]}) {
+      const std::size_t i = id == f.ids[0] ? 0 : 2;
+      const std::string v1 = testing::serialize_template_v1(f.templates[i]);
+      raw.prepare("UPDATE templates SET blob = ?1, checksum = ?2 WHERE id = ?3")
+          .bind_blob(1, v1)
+          .bind(2, std::int64_t{crc32(v1)})
+          .bind(3, id)
+          .run();
+    }
+  }
+  GalleryStore store = GalleryStore::open(f.file, false);
+  EXPECT_EQ(store.older_templates(), 2u);
+  EXPECT_TRUE(store.check().ok());
+  auto loaded = store.load_templates();
+  ASSERT_EQ(loaded.size(), 3u);
+  for (std::size_t i = 0; i < 3; ++i) {
+    SCOPED_TRACE(i);
+    EXPECT_EQ(loaded[i].tmpl.meta.source_name, f.templates[i].meta.source_name);
+    EXPECT_EQ(loaded[i].tmpl.grid.voxel_mm, f.templates[i].grid.voxel_mm);
+  }
+  EXPECT_EQ(store.upgrade_templates(), 2u);
+  EXPECT_EQ(store.older_templates(), 0u);
+  EXPECT_EQ(store.upgrade_templates(), 0u);
+  EXPECT_TRUE(store.check().ok());
+  const auto after = store.load_templates();
+  for (std::size_t i = 0; i < 3; ++i) {
+    EXPECT_EQ(after[i].tmpl.grid.codes, loaded[i].tmpl.grid.codes) << i;
+    EXPECT_EQ(after[i].tmpl.grid.brick_index, loaded[i].tmpl.grid.brick_index) << i;
+  }
+  {  // a corrupt older template stops the upgrade before anything is written
+    sqlite::Database raw(f.file, false);
+    const std::string v1 = testing::serialize_template_v1(f.templates[1]);
+    raw.prepare("UPDATE templates SET blob = ?1, checksum = ?2 WHERE id = ?3")
+        .bind_blob(1, v1)
+        .bind(2, std::int64_t{crc32(v1) ^ 1u})
+        .bind(3, f.ids[1])
+        .run();
+  }
+  expect_error([&] { store.upgrade_templates(); }, ErrorKind::kParse, "checksum mismatch");
+  EXPECT_EQ(store.older_templates(), 1u);
 }
 
 TEST(GalleryStore, RefusesMissingFilesAndFilesThatAreNotGalleries) {
