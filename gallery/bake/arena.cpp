@@ -9,7 +9,7 @@
 
 namespace mpuface {
 
-TemplateArena pack_arena(const std::vector<const TemplateGrid*>& grids) {
+TemplateArena pack_arena(const std::vector<const TemplateGrid*>& grids, bool with_codes) {
   TemplateArena arena;
   std::size_t index_total = 0, brick_total = 0;
   for (std::size_t i = 0; i < grids.size(); ++i) {
@@ -34,7 +34,8 @@ TemplateArena pack_arena(const std::vector<const TemplateGrid*>& grids) {
 
   arena.headers.reserve(grids.size());
   arena.brick_index.reserve(index_total);
-  arena.codes.reserve(brick_total * MPU_BRICK_VOXELS);
+  if (with_codes) arena.codes.reserve(brick_total * MPU_BRICK_VOXELS);
+  std::size_t bricks = 0;
   for (const TemplateGrid* g : grids) {
     ArenaHeader h{};
     for (int a = 0; a < 3; ++a) {
@@ -45,11 +46,12 @@ TemplateArena pack_arena(const std::vector<const TemplateGrid*>& grids) {
     h.scale_mm = g->scale_mm;
     h.band_mm = g->band_mm;
     h.index_offset = static_cast<std::uint32_t>(arena.brick_index.size());
-    h.brick_offset = static_cast<std::uint32_t>(arena.codes.size() / MPU_BRICK_VOXELS);
+    h.brick_offset = static_cast<std::uint32_t>(bricks);
+    bricks += g->brick_count();
     h.reserved = 0;
     arena.headers.push_back(h);
     arena.brick_index.insert(arena.brick_index.end(), g->brick_index.begin(), g->brick_index.end());
-    arena.codes.insert(arena.codes.end(), g->codes.begin(), g->codes.end());
+    if (with_codes) arena.codes.insert(arena.codes.end(), g->codes.begin(), g->codes.end());
   }
   return arena;
 }

@@ -30,6 +30,8 @@ struct TemplateArena {
   }
 };
 
-TemplateArena pack_arena(const std::vector<const TemplateGrid*>& grids);
+// with_codes false leaves `codes` empty (the headers' brick offsets still count every brick):
+// the OpenCL arena writes its own brick copy and needs only the headers and the index.
+TemplateArena pack_arena(const std::vector<const TemplateGrid*>& grids, bool with_codes = true);
 
 }  // namespace mpuface

@@ -42,7 +42,8 @@ template <class T>
 OclTemplateArena::OclTemplateArena(cl::Runtime& runtime,
                                    const std::vector<const TemplateGrid*>& grids, bool mirror)
     : mirror_(mirror) {
-  TemplateArena arena = pack_arena(grids);  // checks the grids (null, inconsistent sizes)
+  // Checks the grids (null, inconsistent sizes); the codes are copied only for the mirror.
+  TemplateArena arena = pack_arena(grids, mirror);
   // 1 / voxel_mm exactly as sampler.cpp computes it: a device's float division may be off by
   // an ulp or two (OpenCL allows 2.5 ulp), the sampler's grid coordinates must not be.
   std::vector<float> inv_h(grids.size());
@@ -58,7 +59,7 @@ OclTemplateArena::OclTemplateArena(cl::Runtime& runtime,
     ids[item] = apron_brick_ids(*grids[item], kept[item]);
   }
   std::vector<ArenaHeader> headers = arena.headers;
-  std::vector<std::int32_t> index = arena.brick_index;
+  std::vector<std::int32_t> index = mirror ? arena.brick_index : std::move(arena.brick_index);
   std::size_t bricks = 0;
   for (std::size_t i = 0; i < grids.size(); ++i) {
     headers[i].brick_offset = static_cast<std::uint32_t>(bricks);

@@ -124,6 +124,10 @@ TEST(Arena, SamplingThroughTheArenaEqualsTheGrid) {
   const TemplateArena again = pack_arena({&a, &b, &c});
   EXPECT_EQ(again.codes, arena.codes);
   EXPECT_EQ(again.brick_index, arena.brick_index);
+  const TemplateArena no_codes = pack_arena({&a, &b, &c}, false);  // the same but the codes
+  EXPECT_TRUE(no_codes.codes.empty());
+  EXPECT_EQ(no_codes.brick_index, arena.brick_index);
+  EXPECT_EQ(no_codes.headers[2].brick_offset, arena.headers[2].brick_offset);
   const TemplateGrid* grids[3] = {&a, &b, &c};
   const float radii[3] = {30, 20, 50};
   std::mt19937 rng(6);
