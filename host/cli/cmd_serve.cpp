@@ -11,10 +11,12 @@
 
 #include <spdlog/spdlog.h>
 
+#include "bake/template.hpp"
 #include "cli/commands.hpp"
 #include "mpuface/engine.hpp"
 #include "mpuface/error.hpp"
 #include "service/service.hpp"
+#include "store/gallery_store.hpp"
 
 namespace mpuface::cli {
 
@@ -149,6 +151,13 @@ int run_serve(const ServeOptions& o, const GlobalOptions& global) {
   std::unique_ptr<Engine> engine;
   const Status opened = Engine::open(o.gallery, es, engine);
   if (!opened.ok()) throw_status(opened);
+  if (const std::size_t older = GalleryStore::open(o.gallery, false).older_templates()) {
+    spdlog::warn(
+        "{}: {} templates are in an older template format; they are converted (exactly) every "
+        "time the gallery is loaded. `mpuface gallery upgrade --gallery {}` stores them in "
+        "format {} once.",
+        o.gallery, older, o.gallery, kTemplateFormatVersion);
+  }
 
   service::Service service(*engine, ss);
   const int bound = service.start(host, port);
