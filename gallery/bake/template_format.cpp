@@ -162,6 +162,12 @@ std::uint64_t read_grid_header(Reader& r, TemplateGrid& g) {
     }
     cells *= static_cast<std::uint64_t>(g.bricks[i]);
   }
+  // An empty grid is {0, 0, 0}: a zero count beside others would leave loops over nothing
+  // running over the other two axes.
+  if (cells == 0 && (g.bricks[0] != 0 || g.bricks[1] != 0 || g.bricks[2] != 0)) {
+    r.fail("brick counts " + std::to_string(g.bricks[0]) + " x " + std::to_string(g.bricks[1]) +
+           " x " + std::to_string(g.bricks[2]) + ": all zero or none");
+  }
   return cells;
 }
 
@@ -198,8 +204,19 @@ void read_grid(Reader& r, TemplateGrid& g) {
 void read_grid_v1(Reader& r, TemplateGrid& g) {
   constexpr int kOld = 8, kOldVoxels = 512, kOldMask = 64, kSplit = kOld / MPU_BRICK_DIM;
   const std::uint64_t cells = read_grid_header(r, g);
+  // Converted, it must still be a template this build reads (and `gallery upgrade` writes).
+  // Builds before version 2 allowed 8x larger boxes; such a template is refused here by name.
+  for (int a = 0; a < 3; ++a) {
+    if (static_cast<std::uint64_t>(g.bricks[a]) * kSplit > kMaxBricksPerAxis) {
+      r.fail("version 1 brick count " + std::to_string(g.bricks[a]) +
+             " too large to convert; enroll the scan again");
+    }
+  }
   if (cells > kMaxTemplateIndexCells / (kSplit * kSplit * kSplit)) {
-    r.fail("brick index of " + std::to_string(cells) + " cells too large");
+    r.fail("version 1 brick index of " + std::to_string(cells) +
+           " cells too large to convert (at most " +
+           std::to_string(kMaxTemplateIndexCells / (kSplit * kSplit * kSplit)) +
+           "); enroll the scan again");
   }
   r.need(cells * 4, "brick index");  // checked before allocating
   std::vector<std::int32_t> index(static_cast<std::size_t>(cells));

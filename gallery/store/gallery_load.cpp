@@ -15,6 +15,7 @@ LoadedGallery load_gallery(const GalleryStore& store, bool with_scans) {
     g.template_ids.push_back(l.row.id);
     g.sources.push_back(l.row.source_name);
     g.templates.push_back(std::move(l.tmpl));
+    if (l.format_version < kTemplateFormatVersion) ++g.older_templates;
   }
   // Score normalisation: every template's statistics, or none (a template without them, enrolled
   // before the cohort was built, keeps its raw score: CohortStats::members 0).

@@ -367,7 +367,7 @@ std::vector<GalleryStore::Loaded> GalleryStore::load_templates() const {
     const std::string name = impl_->path.string() + ": template " + std::to_string(row.id);
     if (crc32(blob) != row.checksum) throw_parse(name, "checksum mismatch");
     Template tmpl = deserialize_template(blob, name);
-    out.push_back({std::move(row), std::move(tmpl)});
+    out.push_back({std::move(row), std::move(tmpl), template_format_version(blob)});
   }
   return out;
 }

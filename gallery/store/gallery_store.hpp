@@ -151,6 +151,7 @@ class GalleryStore {
   struct Loaded {
     TemplateRow row;
     Template tmpl;
+    std::uint32_t format_version = 0;  // of the stored blob (older ones are converted)
   };
   std::vector<Loaded> load_templates() const;      // in template id order
   Scan load_scan(std::int64_t template_id) const;  // the registered scan of a template

@@ -13,30 +13,31 @@
 namespace mpuface {
 namespace {
 
-// The current version as the blob stores it (little-endian u32), for SQL to compare with.
-std::string current_version_bytes() {
-  std::string v(4, '\0');
-  for (int i = 0; i < 4; ++i)
-    v[static_cast<std::size_t>(i)] = static_cast<char>(kTemplateFormatVersion >> (8 * i));
-  return v;
+// The ids of the templates whose blob is a template of a version below the current one (its
+// first 8 bytes decide: a newer or unknown blob is not "older", it is left to the checks).
+std::vector<std::int64_t> older_ids(const sqlite::Database& db) {
+  std::vector<std::int64_t> ids;
+  auto st = db.prepare("SELECT id, substr(blob, 1, 8) FROM templates ORDER BY id");
+  while (st.step()) {
+    const std::uint32_t v = template_format_version(st.blob(1));
+    if (v >= kOldestTemplateFormatVersion && v < kTemplateFormatVersion) {
+      ids.push_back(st.integer(0));
+    }
+  }
+  return ids;
 }
 
 }  // namespace
 
 std::size_t GalleryStore::older_templates() const {
-  auto st = impl_->db.prepare("SELECT count(*) FROM templates WHERE substr(blob, 5, 4) != ?1");
-  st.bind_blob(1, current_version_bytes());
-  return st.step() ? static_cast<std::size_t>(st.integer(0)) : 0;
+  return older_ids(impl_->db).size();
 }
 
 std::size_t GalleryStore::upgrade_templates() {
   const sqlite::Database& db = impl_->db;
   sqlite::Transaction tx(db);
   // The ids first: rows are not rewritten under a statement that is stepping over them.
-  std::vector<std::int64_t> ids;
-  auto older = db.prepare("SELECT id FROM templates WHERE substr(blob, 5, 4) != ?1 ORDER BY id");
-  older.bind_blob(1, current_version_bytes());
-  while (older.step()) ids.push_back(older.integer(0));
+  const std::vector<std::int64_t> ids = older_ids(db);
   auto read = db.prepare("SELECT blob, checksum FROM templates WHERE id = ?1");
   auto update = db.prepare("UPDATE templates SET blob = ?2, checksum = ?3 WHERE id = ?1");
   for (const std::int64_t id : ids) {
@@ -47,8 +48,13 @@ std::size_t GalleryStore::upgrade_templates() {
     if (crc32(blob) != static_cast<std::uint32_t>(read.integer(1))) {
       throw_parse(name, "checksum mismatch (nothing was upgraded)");
     }
-    const std::string now = serialize_template(deserialize_template(blob, name));
+    const Template t = deserialize_template(blob, name);
     read.reset();
+    const std::string now = serialize_template(t);
+    // What is written must read back as itself, or nothing is.
+    if (serialize_template(deserialize_template(now, name + " (rewritten)")) != now) {
+      throw Error(ErrorKind::kInternal, name + ": the rewritten template does not read back");
+    }
     update.bind(1, id).bind_blob(2, now).bind(3, std::int64_t{crc32(now)});
     update.run();
     update.reset();

@@ -79,12 +79,12 @@ CliProbe load_probe(const std::string& path, const ScanReadOptions& read) {
 
 LoadedGallery open_gallery(const std::string& path, const std::string& matcher) {
   const GalleryStore store = GalleryStore::open(path, false);
-  note_older_templates(store);
-  return load_gallery(store, matcher_needs_scans(matcher));
+  LoadedGallery g = load_gallery(store, matcher_needs_scans(matcher));
+  note_older_templates(store, g.older_templates);
+  return g;
 }
 
-void note_older_templates(const GalleryStore& store) {
-  const std::size_t older = store.older_templates();
+void note_older_templates(const GalleryStore& store, std::size_t older) {
   if (older == 0) return;
   std::fprintf(stderr,
                "note: %s: %zu templates are in an older template format; they are converted "

@@ -66,9 +66,9 @@ inline nlohmann::json quality_json(const CliProbe& probe) {
 // The gallery for a matcher: templates, and the registered scans when the matcher needs them.
 // Error(kIo) for a missing file, Error(kUsage) for a file that is not a gallery (GalleryStore).
 LoadedGallery open_gallery(const std::string& path, const std::string& matcher);
-// On stderr, when the gallery holds templates of an older template format: how many, and the
-// `gallery upgrade` that rewrites them.
-void note_older_templates(const GalleryStore& store);
+// On stderr, when the gallery holds `older` templates of an older template format: how many,
+// and the `gallery upgrade` that rewrites them.
+void note_older_templates(const GalleryStore& store, std::size_t older);
 
 // The gallery's calibrated decision thresholds (`mpuface calibrate`) where they were measured
 // with `matcher`'s family (the adaptive matcher and its CPU oracle are one); else nullopt, and

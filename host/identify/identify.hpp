@@ -26,6 +26,7 @@ struct LoadedGallery {
   std::vector<std::int64_t> template_ids;
   std::vector<std::string> sources;  // the enrolled scan's source name, item order
   std::string name;                  // where it came from (the store's path), for error messages
+  std::size_t older_templates = 0;   // stored in an older template format (converted on load)
   // Score normalisation (score_norm.hpp): each item's statistics against the cohort (empty: none
   // stored), the cohort's scale, and the matcher the statistics were measured with; they apply
   // only to that matcher's scores (its CPU oracle counts as the same).

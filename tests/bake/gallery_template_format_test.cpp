@@ -158,6 +158,12 @@ TEST(TemplateFormat, CorruptInputsGiveParseErrors) {
          reseal(s);
        },
        "cells too large"},
+      {"a zero count beside others",
+       [](std::string& s) {
+         put_u32(s, kBricks, 0);
+         reseal(s);
+       },
+       "brick counts 0 x 2 x 1: all zero or none"},
       {"more bricks than cells",
        [](std::string& s) {
          put_u32(s, kCount, 7);

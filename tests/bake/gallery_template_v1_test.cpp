@@ -97,6 +97,8 @@ TEST(TemplateFormatV1, MalformedOnesGiveParseErrors) {
       {"absurd brick count", kCount, 0xFFFFFFF0u, "too large"},
       {"brick count beyond the bytes", kCount, 100000, "truncated: bricks needs"},
       {"a valid -128", kCodes, 0x80808080u, "a valid voxel holds the code -128"},
+      {"too large to convert", 20 + 24, 40000, "version 1 brick count 40000 too large to convert"},
+      {"a zero count beside others", 20 + 28, 0, "all zero or none"},
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.what);

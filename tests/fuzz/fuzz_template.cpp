@@ -19,8 +19,15 @@ void try_parse(std::string_view bytes) {
     const std::string now = mpuface::serialize_template(t);
     if (mpuface::template_format_version(bytes) == mpuface::kTemplateFormatVersion) {
       if (now != bytes) __builtin_trap();
-    } else if (mpuface::serialize_template(mpuface::deserialize_template(now, "fuzz.mpt")) != now) {
-      __builtin_trap();
+    } else {
+      // Converted bytes must read back (a throw here is a bug, not a bad input) as themselves.
+      try {
+        if (mpuface::serialize_template(mpuface::deserialize_template(now, "fuzz.mpt")) != now) {
+          __builtin_trap();
+        }
+      } catch (const mpuface::Error&) {
+        __builtin_trap();
+      }
     }
   } catch (const mpuface::Error&) {
   }

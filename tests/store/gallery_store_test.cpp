@@ -288,6 +288,19 @@ TEST(GalleryStore, OlderTemplatesLoadAndUpgrade) {
   }
   expect_error([&] { store.upgrade_templates(); }, ErrorKind::kParse, "checksum mismatch");
   EXPECT_EQ(store.older_templates(), 1u);
+  {  // a blob of a newer version is not "older": the upgrade leaves it to the checks
+    sqlite::Database raw(f.file, false);
+    std::string newer = serialize_template(f.templates[1]);
+    newer[4] = 3;
+    raw.prepare("UPDATE templates SET blob = ?1, checksum = ?2 WHERE id = ?3")
+        .bind_blob(1, newer)
+        .bind(2, std::int64_t{crc32(newer)})
+        .bind(3, f.ids[1])
+        .run();
+  }
+  EXPECT_EQ(store.older_templates(), 0u);
+  EXPECT_EQ(store.upgrade_templates(), 0u);
+  EXPECT_FALSE(store.check().ok());
 }
 
 TEST(GalleryStore, RefusesMissingFilesAndFilesThatAreNotGalleries) {
