@@ -255,7 +255,7 @@ void BM_OclSamplePoints(benchmark::State& state) {
   state.counters["cpu_ns_per_sample"] = cpu * 1e9 / n;
   state.SetLabel(runtime.device().name);
 }
-// 0: the mirror sampler (8^3 bricks), 1: the ICP kernel's one-point sampler (aproned bricks),
+// 0: the mirror sampler (plain 4^3 bricks), 1: the ICP kernel's one-point sampler (aproned bricks),
 // 2: its 8-lane sampler.
 BENCHMARK(BM_OclSamplePoints)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
