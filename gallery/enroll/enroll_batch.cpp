@@ -104,7 +104,7 @@ EnrollBatchReport enroll_batch(GalleryStore& store, const std::vector<EnrollJob>
         t.id = store.enroll(jobs[i].subject, r.tmpl, r.registered, r.quality, first,
                             cohort.stats(r.tmpl, jobs[i].subject));
         t.job = jobs[i];
-        t.bytes = r.tmpl.grid.payload_bytes();
+        t.bytes = serialize_template(r.tmpl).size();
         t.bricks = r.tmpl.grid.brick_count();
         t.timings = r.timings;
         t.quality = r.quality;

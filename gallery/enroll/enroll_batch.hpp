@@ -22,7 +22,7 @@ struct EnrollJob {
 struct EnrolledTemplate {
   std::int64_t id = 0;
   EnrollJob job;
-  std::size_t bytes = 0, bricks = 0;
+  std::size_t bytes = 0, bricks = 0;  // bytes: the template as stored (serialize_template)
   EnrollTimings timings;
   AcquisitionQuality quality;  // of the scan, as stored with the template
 };
