@@ -24,8 +24,7 @@ __kernel void peak_mad(__global float* out, const int iterations) {
   out[get_global_id(0)] = ((s.s0 + s.s1) + (s.s2 + s.s3)) + ((s.s4 + s.s5) + (s.s6 + s.s7));
 }
 
-__kernel void stream_read(__global const float4* in, const uint per_group,
-                          __global float* out) {
+__kernel void stream_read(__global const float4* in, const uint per_group, __global float* out) {
   const uint width = get_local_size(0);
   const uint lid = get_local_id(0);
   __global const float4* block = in + (size_t)get_group_id(0) * per_group;

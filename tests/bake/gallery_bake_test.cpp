@@ -207,20 +207,7 @@ TEST(BakePrune, SamplesUnchangedAndOnlyReadVoxelsKept) {
   const TemplateGrid full = bake(Sphere{}, samples, s);
   ASSERT_EQ(pruned.bricks, full.bricks);
   EXPECT_LT(pruned.brick_count(), full.brick_count());
-  std::mt19937 rng(7);
-  std::uniform_real_distribution<float> off(-5.0f, 5.0f);
-  int valid = 0;
-  for (int i = 0; i < 20000; ++i) {
-    const Eigen::Vector3f dir = random_dir(rng);
-    const Eigen::Vector3f p = dir * (50 + off(rng));
-    const TemplateSample a = sample(pruned, p), b = sample(full, p);
-    ASSERT_EQ(a.valid, b.valid) << p.transpose();
-    if (!a.valid) continue;
-    ++valid;
-    ASSERT_EQ(a.value, b.value);
-    ASSERT_EQ(a.gradient, b.gradient);
-  }
-  EXPECT_GT(valid, 5000);
+  EXPECT_GT(testing::compare_sphere_samples(pruned, full, 7, 20000, 5.0f), 5000);
   // Every valid voxel of the pruned grid is a corner of a cell with 8 valid corners.
   constexpr int kD = MPU_BRICK_DIM;
   const int nx = kD * pruned.bricks[0], ny = kD * pruned.bricks[1], nz = kD * pruned.bricks[2];

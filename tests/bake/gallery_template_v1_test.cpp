@@ -3,8 +3,6 @@
 // ones give parse errors, never a crash.
 #include <gtest/gtest.h>
 
-#include <random>
-
 #include "bake/bake.hpp"
 #include "gallery_bake_shapes.hpp"
 #include "template_v1.hpp"
@@ -13,7 +11,6 @@
 namespace mpuface {
 namespace {
 
-using testing::random_dir;
 using testing::serialize_template_v1;
 using testing::Sphere;
 using testing::sphere_samples;
@@ -41,19 +38,7 @@ TEST(TemplateFormatV1, ReadExactlyAsTheCurrentLayout) {
   EXPECT_EQ(read.grid.voxel_mm, pruned.grid.voxel_mm);
   EXPECT_EQ(read.grid.origin, pruned.grid.origin);
   // The 8^3 bricks may pad the box by one 4^3 brick a side; the samples are the same everywhere.
-  std::mt19937 rng(3);
-  std::uniform_real_distribution<float> off(-6.0f, 6.0f);
-  int valid = 0;
-  for (int i = 0; i < 20000; ++i) {
-    const Eigen::Vector3f p = random_dir(rng) * (50 + off(rng));
-    const TemplateSample a = sample(read.grid, p), b = sample(pruned.grid, p);
-    ASSERT_EQ(a.valid, b.valid) << p.transpose();
-    if (!a.valid) continue;
-    ++valid;
-    ASSERT_EQ(a.value, b.value);
-    ASSERT_EQ(a.gradient, b.gradient);
-  }
-  EXPECT_GT(valid, 4000);
+  EXPECT_GT(testing::compare_sphere_samples(read.grid, pruned.grid, 3, 20000, 6.0f), 4000);
   EXPECT_EQ(read.grid.brick_count(), pruned.grid.brick_count());
   // Written back in the current version, it reads back unchanged.
   const std::string v2 = serialize_template(read);

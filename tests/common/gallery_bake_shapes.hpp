@@ -71,6 +71,28 @@ inline const TemplateGrid& sphere_grid() {  // R = 50, h = 1, a validity radius 
   return grid;
 }
 
+// Samples a and b at `count` random points within +-spread_mm of the R = 50 sphere (seeded):
+// the same validity everywhere, and bit-identical value and gradient where valid. Returns how
+// many were valid (gtest assertions report the first difference).
+inline int compare_sphere_samples(const TemplateGrid& a, const TemplateGrid& b, unsigned seed,
+                                  int count, float spread_mm) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> off(-spread_mm, spread_mm);
+  int valid = 0;
+  for (int i = 0; i < count; ++i) {
+    const Eigen::Vector3f p = random_dir(rng) * (50 + off(rng));
+    const TemplateSample sa = sample(a, p), sb = sample(b, p);
+    EXPECT_EQ(sa.valid, sb.valid) << p.transpose();
+    if (sa.valid != sb.valid) return valid;
+    if (!sa.valid) continue;
+    ++valid;
+    EXPECT_EQ(sa.value, sb.value) << p.transpose();
+    EXPECT_EQ(sa.gradient, sb.gradient) << p.transpose();
+    if (sa.value != sb.value || sa.gradient != sb.gradient) return valid;
+  }
+  return valid;
+}
+
 // The code of grid sample (x, y, z); 1000 where its brick is empty or the voxel invalid.
 inline int code_at(const TemplateGrid& g, int x, int y, int z) {
   constexpr int kL = MPU_BRICK_LOG2, kM = MPU_BRICK_DIM - 1, kD = MPU_BRICK_DIM;
