@@ -3,7 +3,6 @@
 #include <cstdio>
 
 #include "bake/template.hpp"
-
 #include "match/matchers.hpp"
 #include "mpuface/error.hpp"
 #include "mpuface/scan_io.hpp"
