@@ -2,16 +2,12 @@
 // the probe prepared like a gallery scan (canonical frame, upper face, 2 mm resampling) and
 // matched against every template in one batch (host/identify/identify.hpp), ranked by the score
 // normalised against the gallery's cohort where it has one (`mpuface gallery cohort`).
-#include <cmath>
 #include <cstdio>
-#include <limits>
-#include <optional>
 #include <set>
 
+#include "cli/identify_decision.hpp"
 #include "cli/match_cli.hpp"
 #include "core/format.hpp"
-#include "enroll/calibrate.hpp"
-#include "mpuface/defaults.hpp"
 #include "mpuface/error.hpp"
 
 namespace mpuface::cli {
@@ -31,27 +27,8 @@ struct IdentifyRun {
   std::size_t subjects = 0;
   double load_ms = 0, prepare_ms = 0, match_ms = 0, ms = 0, total_ms = 0, per_s = 0;
   bool normalised = false;  // ranked by the cohort-normalised score
-  // The open-set decision: the top candidate names a mate when `score` reaches the threshold:
-  // calibrated (`mpuface calibrate`), the top normalised score centred on the next candidates'
-  // (probe_norm.hpp); else the top normalised score against the uncalibrated default.
-  std::optional<GalleryCalibration> calibration;
-  double threshold = kDefaultVerifyThreshold;
-  double score = 0;
-  bool mate_found = false;
+  IdentifyDecision decision;
 };
-
-nlohmann::json decision_json(const IdentifyRun& run) {
-  const std::optional<GalleryCalibration>& c = run.calibration;
-  return {{"mate_found", run.mate_found},
-          {"subject", run.mate_found ? nlohmann::json(run.candidates.front().subject)
-                                     : nlohmann::json(nullptr)},
-          {"score", std::isfinite(run.score) ? nlohmann::json(run.score) : nlohmann::json(nullptr)},
-          {"threshold",
-           std::isfinite(run.threshold) ? nlohmann::json(run.threshold) : nlohmann::json(nullptr)},
-          {"calibrated", c.has_value()},
-          {"target_fpir", c ? nlohmann::json(c->target_fpir) : nlohmann::json(nullptr)},
-          {"calibrated_templates", c ? nlohmann::json(c->templates) : nlohmann::json(nullptr)}};
-}
 
 void print_identify_json(const IdentifyOptions& o, const IdentifyRun& run, const CliProbe& probe,
                          const Matcher& matcher, const IcpSettings& icp, std::size_t templates) {
@@ -83,19 +60,8 @@ void print_identify_json(const IdentifyOptions& o, const IdentifyRun& run, const
                         {"templates", templates},
                         {"subjects", run.subjects},
                         {"normalised", run.normalised},
-                        {"decision", decision_json(run)}};
-  for (const Candidate& c : run.candidates) {
-    out["candidates"].push_back({{"rank", c.rank},
-                                 {"subject", c.subject},
-                                 {"score", c.result.score},
-                                 {"normalised_score", c.normalised_score},
-                                 {"mse_mm2", c.result.mse_mm2},
-                                 {"mse", c.result.mse_mm2},
-                                 {"inlier_fraction", c.result.inlier_fraction},
-                                 {"template_id", c.template_id},
-                                 {"iterations", c.result.iterations},
-                                 {"converged", c.result.converged}});
-  }
+                        {"decision", decision_json(run.decision, run.candidates)}};
+  for (const Candidate& c : run.candidates) out["candidates"].push_back(candidate_json(c));
   std::printf("%s\n", out.dump(2).c_str());
 }
 
@@ -119,22 +85,21 @@ void print_identify_table(const IdentifyOptions& o, const IdentifyRun& run, cons
     if (run.normalised) {
       std::printf("ranked by the normalised score (Z-norm against the gallery's cohort)\n");
     }
-    std::string rule = run.calibration
-                           ? format("calibrated for FPIR %g on %zu templates",
-                                    run.calibration->target_fpir, run.calibration->templates)
-                           : std::string("uncalibrated default; run `mpuface calibrate`");
+    const IdentifyDecision& d = run.decision;
+    std::string rule = d.calibration ? format("calibrated for FPIR %g on %zu templates",
+                                              d.calibration->target_fpir, d.calibration->templates)
+                                     : std::string("uncalibrated default; run `mpuface calibrate`");
     // A gallery that has grown meets more impostors a search than the threshold was set for.
-    if (run.calibration && templates > 2 * run.calibration->templates) {
+    if (d.calibration && templates > 2 * d.calibration->templates) {
       rule += format("; the gallery has %zu now: run `mpuface calibrate` again", templates);
     }
-    const char* what = run.calibration ? "decision score" : "normalised score";
-    if (run.mate_found) {
+    const char* what = d.calibration ? "decision score" : "normalised score";
+    if (d.mate_found) {
       std::printf("decision: mate found, %s (%s %.4f >= %.4f, %s)\n",
-                  run.candidates.front().subject.c_str(), what, run.score, run.threshold,
-                  rule.c_str());
+                  run.candidates.front().subject.c_str(), what, d.score, d.threshold, rule.c_str());
     } else {
-      std::printf("decision: no mate in the gallery (top %s %.4f < %.4f, %s)\n", what, run.score,
-                  run.threshold, rule.c_str());
+      std::printf("decision: no mate in the gallery (top %s %.4f < %.4f, %s)\n", what, d.score,
+                  d.threshold, rule.c_str());
     }
   }
   std::printf(
@@ -170,24 +135,15 @@ int run_identify(const IdentifyOptions& o, const GlobalOptions& global) {
   run.total_ms = ms_since(t_total);
   run.per_s = run.match_ms > 0 ? 1000.0 * static_cast<double>(gallery.size()) / run.match_ms : 0;
   run.subjects = std::set<std::string>(gallery.subjects.begin(), gallery.subjects.end()).size();
-  run.calibration = gallery_calibration(o.gallery, matcher->name());
-  // Measured under another normalisation (--normalise, --normalise-weight): another scale.
-  if (run.calibration &&
-      !identify_calibration_applies(*run.calibration, o.norm, settings.probe_norm)) {
-    run.calibration.reset();
-  }
-  if (run.calibration) run.threshold = run.calibration->identify_threshold;
-  run.score = run.calibration          ? probe_normalised(run.candidates, settings.probe_norm)
-              : run.candidates.empty() ? std::numeric_limits<double>::quiet_NaN()
-                                       : run.candidates.front().normalised_score;
-  run.mate_found = std::isfinite(run.score) && run.score >= run.threshold;
+  run.decision = identify_decision(
+      run.candidates, decision_calibration(o.gallery, matcher->name(), settings), settings);
   if (o.top_k > 0 && run.candidates.size() > o.top_k) run.candidates.resize(o.top_k);
   if (o.match.json) {
     print_identify_json(o, run, probe, *matcher, icp, gallery.size());
   } else {
     print_identify_table(o, run, probe, *matcher, gallery.size());
   }
-  return run.mate_found ? 0 : kExitNoMate;
+  return run.decision.mate_found ? 0 : kExitNoMate;
 }
 
 }  // namespace

@@ -31,6 +31,7 @@ void add_gallery_cohort_command(CLI::App* parent, const std::string& name,
                                 const GlobalOptions& global, Handler& handler);
 void add_landmarks_command(CLI::App& app, const GlobalOptions& global, Handler& handler);
 void add_identify_command(CLI::App& app, const GlobalOptions& global, Handler& handler);
+void add_search_command(CLI::App& app, const GlobalOptions& global, Handler& handler);
 void add_verify_command(CLI::App& app, const GlobalOptions& global, Handler& handler);
 void add_match_command(CLI::App& app, const GlobalOptions& global, Handler& handler);
 void add_bench_command(CLI::App& app, const GlobalOptions& global, Handler& handler);

@@ -67,6 +67,7 @@ int main(int argc, char** argv) {
   cli::add_gallery_cohort_command(&app, "calibrate", global, handler);
   cli::add_landmarks_command(app, global, handler);
   cli::add_identify_command(app, global, handler);
+  cli::add_search_command(app, global, handler);
   cli::add_verify_command(app, global, handler);
   cli::add_match_command(app, global, handler);
   cli::add_bench_command(app, global, handler);

@@ -351,6 +351,12 @@ set_tests_properties(cli.match_aligned_ply cli.match_files_written
 mpuface_identify_test(match_json 0
     "\"converged\": true,.*\"histogram\": .[0-9, \n]+.,.*\"inlier_fraction\": ${MPUFACE_IDN_NUM},.*\"mse\": ${MPUFACE_IDN_NUM},.*\"pose\": ..*\"score\": ${MPUFACE_IDN_NUM},.*\"sd\": ${MPUFACE_IDN_NUM}"
     ARGS match ${MPUFACE_IDN}/cara2_frontal2.ply ${MPUFACE_IDN}/cara2_frontal1.ply --json)
+# search: batch identification over the manifest's probes, line by line equal to identify.
+add_test(NAME cli.search_equals_identify
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/search_test.py
+                 $<TARGET_FILE:mpuface_cli> ${MPUFACE_IDN_DB} ${MPUFACE_IDN}
+                 ${CMAKE_SOURCE_DIR}/docs/schemas ${MPUFACE_IDN}/search)
+set(MPUFACE_IDN_TESTS ${MPUFACE_IDN_TESTS} cli.search_equals_identify)
 # --weighting: the score's weighted parts and the weighting are reported (their values are
 # tested in tests/registration); an unknown name is a usage error.
 mpuface_identify_test(match_weighting_default 0
