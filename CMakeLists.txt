@@ -97,6 +97,17 @@ file(CREATE_LINK ${CMAKE_SOURCE_DIR}/host/cli ${CMAKE_BINARY_DIR}/include_roots/
 target_include_directories(mpuface_cli PRIVATE ${CMAKE_BINARY_DIR}/include_roots/cli)
 target_link_libraries(mpuface_cli PRIVATE mpuface_all CLI11::CLI11)
 target_compile_options(mpuface_cli PRIVATE ${MPUFACE_WARNINGS})
+# Sharded search across the ranks of an mpirun job (host/cli/mpi_ranks.cpp): Open MPI where it
+# is installed (scripts/setup installs it); without it, `search --shards` runs as one rank.
+find_package(MPI COMPONENTS CXX QUIET)
+if(MPI_CXX_FOUND)
+  target_link_libraries(mpuface_cli PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(mpuface_cli PRIVATE MPUFACE_HAVE_MPI=1)
+  set(MPUFACE_HAVE_MPI ON)
+else()
+  message(STATUS "mpuface: no MPI found: search --shards runs as one process")
+  set(MPUFACE_HAVE_MPI OFF)
+endif()
 
 # The tool that writes the reference face asset (host/face/reference_face.hpp).
 add_executable(mpuface_reference_face host/tools/make_reference_face.cpp)

@@ -120,9 +120,9 @@ mpuface_module(match DIR host/match DEPS bake cl embree registration
           matcher.cpp matcher_registry.cpp)
 mpuface_module(identify DIR host/identify DEPS match
   SOURCES decision_threshold.cpp identify.cpp identify_detail.cpp probe_norm.cpp score_norm.cpp
-          verify.cpp)
+          identify_sharded.cpp verify.cpp wire.cpp)
 mpuface_module(store DIR gallery/store DEPS identify
-  SOURCES gallery_calibration.cpp gallery_cohort.cpp gallery_load.cpp gallery_schema.cpp
+  SOURCES gallery_calibration.cpp gallery_cohort.cpp gallery_load.cpp gallery_schema.cpp gallery_shard.cpp
           gallery_store.cpp gallery_upgrade.cpp sqlite_db.cpp
   PUBLIC_LIBS SQLite::SQLite3)
 mpuface_module(enroll DIR gallery/enroll DEPS store face

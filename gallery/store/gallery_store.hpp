@@ -28,6 +28,10 @@ struct SubjectRow {
   std::size_t templates = 0;
 };
 
+struct ShardTag {
+  std::size_t part = 0, parts = 0;  // part of parts (gallery_shard.hpp)
+};
+
 struct TemplateRow {
   std::int64_t id = 0;
   std::int64_t subject_id = 0;
@@ -165,6 +169,15 @@ class GalleryStore {
   // step under the write lock. Open stores (a running server) see the restored contents at
   // their next read; matchers that loaded templates keep theirs until they reload.
   void restore_from(const std::filesystem::path& source);
+
+  // Sharding (gallery_shard.hpp): which part of a split this gallery is (nullopt: a whole
+  // gallery); keep_shard deletes every subject of the other parts and gives the shard its own
+  // block of new ids; absorb_shard copies another shard's rows in (refusing a subject or a
+  // template id that is here already); clear_shard_tag makes a merged gallery whole again.
+  std::optional<ShardTag> shard_tag() const;
+  void keep_shard(std::size_t part, std::size_t parts);
+  void absorb_shard(const std::filesystem::path& shard);
+  void clear_shard_tag();
 
   const std::filesystem::path& path() const;
   // SQLite's PRAGMA data_version: it changes when another connection (this process or another)

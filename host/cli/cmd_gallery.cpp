@@ -285,6 +285,7 @@ void add_gallery_command(CLI::App& app, const GlobalOptions& global, Handler& ha
   exp->callback([&handler, options] { handler = [options] { return run_export(*options); }; });
 
   add_gallery_cohort_command(cmd, "cohort", global, handler);
+  add_gallery_shard_commands(cmd, handler);
 }
 
 }  // namespace mpuface::cli

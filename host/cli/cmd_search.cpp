@@ -1,20 +1,28 @@
-// mpuface search --gallery G.db (--probes SCAN... | --manifest M.csv) --out results.jsonl [-k K]
-// [--batch B] [--json]: batch identification. The gallery is loaded and the matcher prepared
-// once; the probes are prepared in parallel, a batch at a time, and each batch is matched in one
-// identify_batch_frames (one OpenCL launch for "adaptive"). Every probe gets one JSON line in
-// the output: what `identify --json` reports for it (candidates, decision, quality), or the
-// error that stopped it. The lines go to OUT.partial, renamed to OUT once every probe is done.
+// mpuface search (--gallery G.db | --shards DIR) (--probes SCAN... | --manifest M.csv)
+// --out results.jsonl [-k K] [--batch B] [--json]: batch identification. The gallery is loaded
+// and the matcher prepared once; the probes are prepared in parallel, a batch at a time, and
+// each batch is matched in one identify_batch_frames (one OpenCL launch for "adaptive"). Every
+// probe gets one JSON line in the output: what `identify --json` reports for it (candidates,
+// decision, quality), or the error that stopped it. The lines go to OUT.partial, renamed to OUT
+// once every probe is done.
+// With --shards (the files of `gallery shard`), under `mpirun -np R`: rank r opens shards
+// r, r + R, ...; each batch's probes are prepared once, spread over the ranks, and sent to all;
+// every rank matches its shards and identify_batch_sharded merges the ranks' candidates into the
+// whole gallery's result; rank 0 writes the lines. An error on any rank ends the whole job.
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <set>
 
 #include "cli/identify_decision.hpp"
 #include "cli/match_cli.hpp"
+#include "cli/mpi_ranks.hpp"
 #include "cli/progress.hpp"
+#include "cli/search_probes.hpp"
+#include "match/matchers.hpp"
 #include "mpuface/manifest.hpp"
-#include "mpuface/scan_io.hpp"
 
 namespace mpuface::cli {
 
@@ -25,20 +33,12 @@ namespace {
 constexpr int kExitSomeProbesFailed = 12;
 
 struct SearchOptions {
-  std::string gallery, manifest, out;
+  std::string gallery, shards, manifest, out;
   std::vector<std::string> probes;
   std::size_t top_k = 10;
   std::size_t batch = 64;
   MatchCliOptions match;
   ScoreNormSettings norm;
-};
-
-struct SearchProbe {
-  std::string name;               // as given, or the manifest's path
-  std::filesystem::path path;     // the file read
-  std::string subject, category;  // from the manifest, else empty
-  std::optional<CliProbe> prepared;
-  std::string error, error_kind;  // why it was not searched
 };
 
 std::vector<SearchProbe> probe_list(const SearchOptions& o) {
@@ -83,43 +83,106 @@ nlohmann::json probe_line(const SearchProbe& p, const std::vector<Candidate>& ra
   }
   line["candidates"] = std::move(candidates);
   line["decision"] = decision_json(d, ranked);
-  line["quality"] = quality_json(*p.prepared);
-  line["probe_points"] = p.prepared->prepared.scan.points.size();
-  line["frames"] = p.prepared->prepared.frames().size();
-  line["timings_ms"] = {{"prepare", p.prepared->ms}};
+  line["quality"] = p.quality;
+  line["probe_points"] = p.probe_points;
+  line["frames"] = p.frames.size();
+  line["timings_ms"] = {{"prepare", p.prepare_ms}};
   return line;
 }
 
-// Reads and prepares probes [first, last) in parallel (a probe a thread; each preparation runs
-// on one core then): a probe that fails keeps its error.
+// Batch [first, last): every rank prepares its share, and the shares go to every rank.
 void prepare_batch(std::vector<SearchProbe>& probes, std::size_t first, std::size_t last,
-                   const ScanReadOptions& read) {
-  const auto n = static_cast<std::ptrdiff_t>(last - first);
-#pragma omp parallel for schedule(dynamic, 1)
-  for (std::ptrdiff_t i = 0; i < n; ++i) {
-    SearchProbe& p = probes[first + static_cast<std::size_t>(i)];
-    try {
-      p.prepared = load_probe(p.path.string(), read);
-    } catch (const Error& e) {
-      p.error = e.what();
-      p.error_kind = kind_name(e.kind());
-    }
+                   const ScanReadOptions& read, ShardExchange& x) {
+  const auto ranks = static_cast<std::size_t>(x.size()), me = static_cast<std::size_t>(x.rank());
+  prepare_probes(probes, first, last, me, ranks, read);
+  if (ranks == 1) return;
+  wire::Writer w;
+  for (std::size_t i = first + me; i < last; i += ranks) put_probe(w, probes[i]);
+  const std::vector<std::string> all = x.all_gather(w.take());
+  for (std::size_t r = 0; r < ranks; ++r) {
+    if (r == me) continue;
+    wire::Reader rd(all[r]);
+    for (std::size_t i = first + r; i < last; i += ranks) get_probe(rd, probes[i]);
   }
 }
+
+// Every rank's error, if any, at every rank: the first one is thrown everywhere, so that a shard
+// that fails to load stops the whole job with one message, before any result.
+void agree(ShardExchange& x, const std::string& kind_and_message) {
+  for (const std::string& e : x.all_gather(kind_and_message)) {
+    if (e.empty()) continue;
+    const std::size_t bar = e.find('|');
+    const std::string kind = e.substr(0, bar), message = e.substr(bar + 1);
+    throw Error(kind == kind_name(ErrorKind::kParse)   ? ErrorKind::kParse
+                : kind == kind_name(ErrorKind::kIo)    ? ErrorKind::kIo
+                : kind == kind_name(ErrorKind::kUsage) ? ErrorKind::kUsage
+                                                       : ErrorKind::kInternal,
+                message);
+  }
+}
+
+int search(const SearchOptions& o, const GlobalOptions& global, MpiRanks& ranks);
 
 int run_search(const SearchOptions& o, const GlobalOptions& global) {
   if (o.manifest.empty() == o.probes.empty()) {
     throw Error(ErrorKind::kUsage, "search: give the probes either as --probes or as --manifest");
   }
+  if (o.gallery.empty() == o.shards.empty()) {
+    throw Error(ErrorKind::kUsage, "search: give the gallery either as --gallery or as --shards");
+  }
+  MpiRanks ranks;
+  if (ranks.size() == 1) return search(o, global, ranks);
+  // Under mpirun an error on one rank would leave the others waiting: it ends the whole job.
+  try {
+    return search(o, global, ranks);
+  } catch (const Error& e) {
+    std::fprintf(stderr, "mpuface: rank %d of %d: %s: %s\n", ranks.rank(), ranks.size(),
+                 kind_name(e.kind()), e.what());
+    ranks.abort(exit_code(e.kind()));
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "mpuface: rank %d of %d: %s\n", ranks.rank(), ranks.size(), e.what());
+    ranks.abort(exit_code(ErrorKind::kInternal));
+  }
+}
+
+int search(const SearchOptions& o, const GlobalOptions& global, MpiRanks& ranks) {
   const Clock::time_point t_total = Clock::now();
+  ShardExchange& x = ranks.exchange();
+  const bool sharded = !o.shards.empty();
+  const bool writer = ranks.rank() == 0;
   std::vector<SearchProbe> probes = probe_list(o);
   const std::unique_ptr<Matcher> matcher = make_cli_matcher(o.match, global);
   Clock::time_point t0 = Clock::now();
-  const LoadedGallery gallery = open_gallery(o.gallery, o.match.matcher);
+  LoadedGallery gallery;
+  std::string gallery_name = o.gallery;
+  if (sharded) {
+    const std::vector<std::filesystem::path> files = shard_files(o.shards);
+    gallery_name = files.front().string();
+    std::string failure;
+    try {
+      gallery =
+          load_shards(files, ranks.rank(), ranks.size(), matcher_needs_scans(o.match.matcher));
+    } catch (const Error& e) {
+      failure = std::string(kind_name(e.kind())) + "|rank " + std::to_string(ranks.rank()) + ": " +
+                e.what();
+    }
+    agree(x, failure);
+    // Fault injection for the tests: MPUFACE_TEST_EXIT_RANK=r ends rank r here without a word,
+    // as a rank that crashes would; the job must end non-zero with no results file.
+    if (const char* r = std::getenv("MPUFACE_TEST_EXIT_RANK");
+        r && ranks.size() > 1 && std::atoi(r) == ranks.rank()) {
+      std::_Exit(9);
+    }
+  } else {
+    gallery = open_gallery(o.gallery, o.match.matcher);
+  }
   const double load_ms = ms_since(t0);
   const std::string partial = o.out + ".partial";
-  std::ofstream out(partial, std::ios::binary | std::ios::trunc);
-  if (!out) throw Error(ErrorKind::kIo, partial + ": cannot create the results file");
+  std::ofstream out;
+  if (writer) {
+    out.open(partial, std::ios::binary | std::ios::trunc);
+    if (!out) throw Error(ErrorKind::kIo, partial + ": cannot create the results file");
+  }
   t0 = Clock::now();
   matcher->prepare(gallery.items());
   const double setup_ms = ms_since(t0);
@@ -129,28 +192,46 @@ int run_search(const SearchOptions& o, const GlobalOptions& global) {
   settings.icp = icp_settings(o.match);
   settings.norm = o.norm;
   const std::optional<GalleryCalibration> calibration =
-      decision_calibration(o.gallery, matcher->name(), settings);
+      decision_calibration(gallery_name, matcher->name(), settings);
   const std::size_t batch = o.batch == 0 ? probes.size() : o.batch;
   const ScanReadOptions read = scan_read_options(o.match.read);
   double prepare_ms = 0, match_ms = 0;
   std::size_t failed = 0, mates = 0, matches = 0;
-  ProgressBar progress("search", probes.size());
+  std::optional<ProgressBar> progress;
+  if (writer) progress.emplace("search", probes.size());
+  // The whole gallery's templates and subjects (every rank's shards).
+  std::size_t templates = gallery.size();
+  std::set<std::string> subject_set(gallery.subjects.begin(), gallery.subjects.end());
+  if (sharded) {
+    wire::Writer w;
+    w.put<std::uint64_t>(gallery.size());
+    w.put<std::uint64_t>(subject_set.size());
+    for (const std::string& s : subject_set) w.put_string(s);
+    templates = 0;
+    for (const std::string& bytes : x.all_gather(w.take())) {
+      wire::Reader r(bytes);
+      templates += r.get<std::uint64_t>();
+      const auto n = r.get<std::uint64_t>();
+      for (std::uint64_t k = 0; k < n; ++k) subject_set.insert(r.get_string());
+    }
+  }
   for (std::size_t first = 0; first < probes.size(); first += batch) {
     const std::size_t last = std::min(probes.size(), first + batch);
     t0 = Clock::now();
-    prepare_batch(probes, first, last, read);
+    prepare_batch(probes, first, last, read, x);
     prepare_ms += ms_since(t0);
     std::vector<std::size_t> ok;
     std::vector<ProbeFrames> frames;
     for (std::size_t i = first; i < last; ++i) {
       if (!probes[i].prepared) continue;
       ok.push_back(i);
-      frames.push_back(probes[i].prepared->prepared.frames());
-      matches += frames.back().size() * gallery.size();
+      frames.push_back(probes[i].frame_ptrs());
+      matches += frames.back().size() * templates;
     }
     t0 = Clock::now();
     const std::vector<std::vector<Candidate>> ranked =
-        identify_batch_frames(*matcher, gallery, frames, settings);
+        sharded ? identify_batch_sharded(*matcher, gallery, frames, settings, x)
+                : identify_batch_frames(*matcher, gallery, frames, settings);
     match_ms += ms_since(t0);
     std::size_t next = 0;
     for (std::size_t i = first; i < last; ++i) {
@@ -160,16 +241,20 @@ int run_search(const SearchOptions& o, const GlobalOptions& global) {
       const IdentifyDecision d = identify_decision(r, calibration, settings);
       failed += searched ? 0 : 1;
       mates += searched && d.mate_found ? 1 : 0;
-      out << probe_line(probes[i], r, d, o.top_k)
-                 .dump(-1, ' ', false, nlohmann::json::error_handler_t::replace)
-          << '\n';
-      probes[i].prepared.reset();  // the batch's scans are not needed any more
+      if (writer) {
+        out << probe_line(probes[i], r, d, o.top_k)
+                   .dump(-1, ' ', false, nlohmann::json::error_handler_t::replace)
+            << '\n';
+      }
+      probes[i].frames.clear();  // the batch's scans are not needed any more
     }
+    if (!writer) continue;
     out.flush();
     if (!out) throw Error(ErrorKind::kIo, partial + ": write failed");
-    progress.update(last);
+    progress->update(last);
   }
-  progress.finish();
+  if (!writer) return failed > 0 ? kExitSomeProbesFailed : 0;
+  progress->finish();
   out.close();
   std::error_code ec;
   std::filesystem::rename(partial, o.out, ec);
@@ -177,8 +262,8 @@ int run_search(const SearchOptions& o, const GlobalOptions& global) {
 
   const double total_ms = ms_since(t_total);
   const std::size_t searched = probes.size() - failed;
-  const std::size_t subjects =
-      std::set<std::string>(gallery.subjects.begin(), gallery.subjects.end()).size();
+  const std::size_t subjects = subject_set.size();
+  const std::string source = sharded ? o.shards : o.gallery;
   const double matches_per_s = match_ms > 0 ? 1000.0 * static_cast<double>(matches) / match_ms : 0;
   const double probes_per_s = total_ms > 0 ? 1000.0 * static_cast<double>(searched) / total_ms : 0;
   if (o.match.json) {
@@ -205,8 +290,7 @@ int run_search(const SearchOptions& o, const GlobalOptions& global) {
     std::printf("%s\n", summary.dump(2).c_str());
   } else {
     std::printf("searched %zu of %zu probes against %zu templates of %zu subjects (%s) in %.1f s\n",
-                searched, probes.size(), gallery.size(), subjects, o.gallery.c_str(),
-                total_ms / 1000.0);
+                searched, probes.size(), templates, subjects, source.c_str(), total_ms / 1000.0);
     std::printf("mates found for %zu; %zu could not be searched (their lines hold the error)\n",
                 mates, failed);
     std::printf(
@@ -230,10 +314,14 @@ void add_search_command(CLI::App& app, const GlobalOptions& global, Handler& han
       "\"candidates\", \"decision\", \"quality\", ...} as `identify --json` reports them, or "
       "{\"probe\", \"error\"} for a probe that could not be read or prepared. --manifest takes "
       "every row whose role is not gallery (paths relative to the manifest).\n"
+      "Sharded: `mpirun -np R mpuface search --shards DIR ...` over the files of `gallery shard` "
+      "(rank r opens shards r, r + R, ...): the same results as one process over the merged "
+      "gallery; rank 0 writes OUT. Without mpirun, one process searches every shard.\n"
       "Exit status: 0 every probe searched, 12 some could not be (the others were; errors of "
       "the whole run keep their codes).");
   auto o = std::make_shared<SearchOptions>();
-  cmd->add_option("--gallery", o->gallery, "Gallery database")->required();
+  cmd->add_option("--gallery", o->gallery, "Gallery database");
+  cmd->add_option("--shards", o->shards, "A folder of the shards of one gallery (gallery shard)");
   cmd->add_option("--probes", o->probes, "Probe scan files")->expected(1, -1);
   cmd->add_option("--manifest", o->manifest, "A dataset manifest (manifest.csv): its probe rows");
   cmd->add_option("--out", o->out, "Results, one JSON line a probe (JSON Lines)")->required();

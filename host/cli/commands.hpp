@@ -27,6 +27,8 @@ void add_enroll_command(CLI::App& app, const GlobalOptions& global, Handler& han
 void add_gallery_command(CLI::App& app, const GlobalOptions& global, Handler& handler);
 // `gallery cohort`, a subcommand of `gallery` (cmd_gallery_cohort.cpp).
 // Registered twice: `gallery cohort` and the top-level `calibrate`.
+// gallery shard / gallery merge (cmd_gallery_shard.cpp), under the gallery command.
+void add_gallery_shard_commands(CLI::App* gallery, Handler& handler);
 void add_gallery_cohort_command(CLI::App* parent, const std::string& name,
                                 const GlobalOptions& global, Handler& handler);
 void add_landmarks_command(CLI::App& app, const GlobalOptions& global, Handler& handler);

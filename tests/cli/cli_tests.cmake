@@ -357,6 +357,17 @@ add_test(NAME cli.search_equals_identify
                  $<TARGET_FILE:mpuface_cli> ${MPUFACE_IDN_DB} ${MPUFACE_IDN}
                  ${CMAKE_SOURCE_DIR}/docs/schemas ${MPUFACE_IDN}/search)
 set(MPUFACE_IDN_TESTS ${MPUFACE_IDN_TESTS} cli.search_equals_identify)
+# search --shards under mpirun (Open MPI), equal to one process; skipped without mpirun.
+find_program(MPUFACE_MPIRUN mpirun)
+if(NOT MPUFACE_MPIRUN OR NOT MPUFACE_HAVE_MPI)
+  set(MPUFACE_MPIRUN /nonexistent/mpirun)
+endif()
+add_test(NAME cli.search_sharded_mpi
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/search_mpi_test.py
+                 $<TARGET_FILE:mpuface_cli> ${MPUFACE_MPIRUN} ${MPUFACE_IDN_DB} ${MPUFACE_IDN}
+                 ${MPUFACE_IDN}/search_mpi)
+set_tests_properties(cli.search_sharded_mpi PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
+set(MPUFACE_IDN_TESTS ${MPUFACE_IDN_TESTS} cli.search_sharded_mpi)
 # --weighting: the score's weighted parts and the weighting are reported (their values are
 # tested in tests/registration); an unknown name is a usage error.
 mpuface_identify_test(match_weighting_default 0
