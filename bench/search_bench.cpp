@@ -136,7 +136,8 @@ void BM_IdentifyBatch(benchmark::State& state) {
     }
     return ranked;
   };
-  run();  // warm-up: the program build and the first launch stay outside the timed loop
+  // Warm-up: the program build and the first launch stay outside the timed loop.
+  if (!frames.empty()) identify_batch_frames(*matcher, w.gallery, {frames.front()}, settings);
   for (auto _ : state) benchmark::DoNotOptimize(run());
   const double n = static_cast<double>(state.iterations());
   state.counters["matches_per_s"] =
@@ -149,6 +150,12 @@ void BM_IdentifyBatch(benchmark::State& state) {
   state.counters["prepare_s"] = w.prepare_s;
   state.SetLabel(w.label);
 }
-BENCHMARK(BM_IdentifyBatch)->Arg(64)->Arg(0)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_IdentifyBatch)
+    ->Arg(64)
+    ->Arg(0)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(1)
+    ->Repetitions(3);
 
 }  // namespace

@@ -188,7 +188,9 @@ int search(const SearchOptions& o, const GlobalOptions& global, MpiRanks& ranks)
   const double setup_ms = ms_since(t0);
 
   IdentifySettings settings;
-  settings.top_k = 0;  // every subject: the decision's score reads the next candidates
+  // Enough subjects for the decision's score, which reads the next candidates (probe_norm.hpp):
+  // the first ones are those of a search of every subject.
+  settings.top_k = o.top_k == 0 ? 0 : std::max(o.top_k, settings.probe_norm.others + 1);
   settings.icp = icp_settings(o.match);
   settings.norm = o.norm;
   const std::optional<GalleryCalibration> calibration =

@@ -176,6 +176,9 @@ std::vector<std::vector<Candidate>> identify_batch_sharded(const Matcher& matche
     std::vector<Candidate> mine = best[p].candidates(shard, norm);
     sort_global(mine);
     if (settings.per_subject) mine = per_subject(std::move(mine));
+    // The whole gallery's top k are among each rank's top k (a subject whose best candidate is
+    // in the top k has at most k - 1 subjects of its rank above it), so k a rank suffice.
+    if (settings.top_k > 0 && mine.size() > settings.top_k) mine.resize(settings.top_k);
     w.put<std::uint64_t>(mine.size());
     for (const Candidate& c : mine) wire::put_candidate(w, c);
   }

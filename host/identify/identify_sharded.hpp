@@ -7,7 +7,8 @@
 //      best `rerank` from the union (the whole gallery's best are among each shard's best), ties
 //      to the lower template id as the whole gallery's item order has them;
 //   2. each rank matches its share of those fully (without the cascade: its whole shard);
-//   3. each rank sends every subject's best candidate a probe; every rank ranks the union.
+//   3. each rank sends its best `top_k` subjects' best candidates a probe (every subject's with
+//      top_k = 0); every rank ranks the union.
 // Template ids must be unique across shards (gallery shard keeps them).
 #pragma once
 

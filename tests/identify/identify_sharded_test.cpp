@@ -212,27 +212,30 @@ TEST(IdentifySharded, ScriptedScoresEqualTheWholeGalleryAcrossRanksAndShardings)
   for (std::size_t p = 0; p < 3; ++p) probes.push_back({&scans[2 * p], &scans[2 * p + 1]});
   const auto make = [&] { return std::make_unique<ScriptedMatcher>(score); };
   for (const std::size_t rerank : {std::size_t{0}, std::size_t{4}, std::size_t{17}}) {
-    for (const bool per_subject : {true, false}) {
-      IdentifySettings settings;
-      settings.top_k = 0;
-      settings.rerank = rerank;
-      settings.screen_points = 20;
-      settings.per_subject = per_subject;
-      const std::string what = "rerank " + std::to_string(rerank) + (per_subject ? "" : ", all");
-      const Whole whole = make_gallery(9, 2, [](std::size_t, std::size_t) { return 0; });
-      ScriptedMatcher m(score);
-      m.prepare(whole.gallery.items());
-      const auto expect = identify_batch_frames(m, whole.gallery, probes, settings);
-      for (const std::size_t ranks : {1u, 2u, 3u, 4u}) {
-        // By subject, unevenly (rank 3 of 4 gets nothing), and one subject split across shards.
-        const Whole w = make_gallery(9, 2, [ranks](std::size_t s, std::size_t t) {
-          if (s == 4) return t % ranks;
-          return ranks == 4 ? (s * 5) % 3 : (s * 5) % ranks;
-        });
-        const auto got = run_ranks(w, ranks, probes, settings, make);
-        for (std::size_t r = 0; r < ranks; ++r) {
-          expect_same(got[r], expect,
-                      what + ", rank " + std::to_string(r) + " of " + std::to_string(ranks));
+    for (const std::size_t top_k : {std::size_t{0}, std::size_t{1}, std::size_t{3}}) {
+      for (const bool per_subject : {true, false}) {
+        IdentifySettings settings;
+        settings.top_k = top_k;
+        settings.rerank = rerank;
+        settings.screen_points = 20;
+        settings.per_subject = per_subject;
+        const std::string what = "rerank " + std::to_string(rerank) + ", top " +
+                                 std::to_string(top_k) + (per_subject ? "" : ", all templates");
+        const Whole whole = make_gallery(9, 2, [](std::size_t, std::size_t) { return 0; });
+        ScriptedMatcher m(score);
+        m.prepare(whole.gallery.items());
+        const auto expect = identify_batch_frames(m, whole.gallery, probes, settings);
+        for (const std::size_t ranks : {1u, 2u, 3u, 4u}) {
+          // By subject, unevenly (rank 3 of 4 gets nothing), and one subject split across shards.
+          const Whole w = make_gallery(9, 2, [ranks](std::size_t s, std::size_t t) {
+            if (s == 4) return t % ranks;
+            return ranks == 4 ? (s * 5) % 3 : (s * 5) % ranks;
+          });
+          const auto got = run_ranks(w, ranks, probes, settings, make);
+          for (std::size_t r = 0; r < ranks; ++r) {
+            expect_same(got[r], expect,
+                        what + ", rank " + std::to_string(r) + " of " + std::to_string(ranks));
+          }
         }
       }
     }
