@@ -1,4 +1,5 @@
-# libFuzzer targets, one per reader and one for the service's request bodies:
+# libFuzzer targets, one per reader, one for the service's request bodies and one for the
+# sharded search's messages:
 # tests/fuzz/fuzz_<name>.cpp. Configure a separate build with clang:
 #   cmake -S . -B build-fuzz -DMPUFACE_FUZZ=ON -DCMAKE_CXX_COMPILER=clang++
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
@@ -25,6 +26,12 @@ if(TARGET fuzz_template)
                                        ${CMAKE_SOURCE_DIR}/gallery/bake/template_prune.cpp)
   target_include_directories(fuzz_template PRIVATE ${CMAKE_SOURCE_DIR}/gallery
                                                    ${CMAKE_SOURCE_DIR}/kernels)
+endif()
+# The ranks' messages of a sharded search (host/identify/wire.cpp): header-only dependencies.
+if(TARGET fuzz_wire)
+  target_sources(fuzz_wire PRIVATE ${CMAKE_SOURCE_DIR}/host/identify/wire.cpp)
+  target_include_directories(fuzz_wire PRIVATE ${CMAKE_SOURCE_DIR}/gallery
+                                               ${CMAKE_SOURCE_DIR}/kernels)
 endif()
 # The service's request-body path (Content-Type, ?format=, sniffing, every reader, the JSON
 # errors): its sources compiled straight in, with nlohmann-json and spdlog (the 5xx log line).

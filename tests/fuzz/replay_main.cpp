@@ -15,7 +15,7 @@
 // clang-format off
 #define MPUFACE_FUZZ_TARGETS(X) \
   X(abs) X(bnt) X(depth_png) X(http_body) X(manifest) X(obj) X(off) X(pcd) X(ply) X(template) \
-  X(vrml) X(xyz)
+  X(vrml) X(wire) X(xyz)
 // clang-format on
 
 #define MPUFACE_DECLARE(name) \
