@@ -116,7 +116,7 @@ mpuface_module(bake DIR gallery/bake DEPS mpu
   PUBLIC_LIBS mpuface_kernel_headers)
 mpuface_module(match DIR host/match DEPS bake cl embree registration
   SOURCES adaptive_cpu.cpp adaptive_ocl.cpp adaptive_ocl_apron.cpp adaptive_ocl_batch.cpp
-          adaptive_ocl_device.cpp embree_matcher.cpp kdtree_centroid.cpp kdtree_matcher.cpp
+          adaptive_ocl_device.cpp adaptive_ocl_stream.cpp embree_matcher.cpp kdtree_centroid.cpp kdtree_matcher.cpp
           matcher.cpp matcher_registry.cpp)
 mpuface_module(identify DIR host/identify DEPS match
   SOURCES decision_threshold.cpp identify.cpp identify_detail.cpp probe_norm.cpp score_norm.cpp

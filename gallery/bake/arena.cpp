@@ -9,6 +9,32 @@
 
 namespace mpuface {
 
+ArenaHeader arena_header(const TemplateGrid& g, std::uint32_t index_offset,
+                         std::uint32_t brick_offset) {
+  ArenaHeader h{};
+  for (int a = 0; a < 3; ++a) {
+    h.origin[a] = g.origin[a];
+    h.bricks[a] = g.bricks[a];
+  }
+  h.voxel_mm = g.voxel_mm;
+  h.scale_mm = g.scale_mm;
+  h.band_mm = g.band_mm;
+  h.index_offset = index_offset;
+  h.brick_offset = brick_offset;
+  h.reserved = 0;
+  return h;
+}
+
+void check_arena_grid(const TemplateGrid& g, std::size_t item) {
+  const std::size_t cells = static_cast<std::size_t>(g.bricks[0]) *
+                            static_cast<std::size_t>(g.bricks[1]) *
+                            static_cast<std::size_t>(g.bricks[2]);
+  if (g.brick_index.size() != cells || g.codes.size() % MPU_BRICK_VOXELS != 0) {
+    throw Error(ErrorKind::kUsage,
+                "pack_arena: template " + std::to_string(item) + " has inconsistent sizes");
+  }
+}
+
 TemplateArena pack_arena(const std::vector<const TemplateGrid*>& grids, bool with_codes) {
   TemplateArena arena;
   std::size_t index_total = 0, brick_total = 0;
@@ -17,14 +43,8 @@ TemplateArena pack_arena(const std::vector<const TemplateGrid*>& grids, bool wit
     if (g == nullptr) {
       throw Error(ErrorKind::kUsage, "pack_arena: template " + std::to_string(i) + " is null");
     }
-    const std::size_t cells = static_cast<std::size_t>(g->bricks[0]) *
-                              static_cast<std::size_t>(g->bricks[1]) *
-                              static_cast<std::size_t>(g->bricks[2]);
-    if (g->brick_index.size() != cells || g->codes.size() % MPU_BRICK_VOXELS != 0) {
-      throw Error(ErrorKind::kUsage,
-                  "pack_arena: template " + std::to_string(i) + " has inconsistent sizes");
-    }
-    index_total += cells;
+    check_arena_grid(*g, i);
+    index_total += g->brick_index.size();
     brick_total += g->brick_count();
   }
   constexpr std::size_t kMax = std::numeric_limits<std::uint32_t>::max();
@@ -37,19 +57,9 @@ TemplateArena pack_arena(const std::vector<const TemplateGrid*>& grids, bool wit
   if (with_codes) arena.codes.reserve(brick_total * MPU_BRICK_VOXELS);
   std::size_t bricks = 0;
   for (const TemplateGrid* g : grids) {
-    ArenaHeader h{};
-    for (int a = 0; a < 3; ++a) {
-      h.origin[a] = g->origin[a];
-      h.bricks[a] = g->bricks[a];
-    }
-    h.voxel_mm = g->voxel_mm;
-    h.scale_mm = g->scale_mm;
-    h.band_mm = g->band_mm;
-    h.index_offset = static_cast<std::uint32_t>(arena.brick_index.size());
-    h.brick_offset = static_cast<std::uint32_t>(bricks);
+    arena.headers.push_back(arena_header(*g, static_cast<std::uint32_t>(arena.brick_index.size()),
+                                         static_cast<std::uint32_t>(bricks)));
     bricks += g->brick_count();
-    h.reserved = 0;
-    arena.headers.push_back(h);
     arena.brick_index.insert(arena.brick_index.end(), g->brick_index.begin(), g->brick_index.end());
     if (with_codes) arena.codes.insert(arena.codes.end(), g->codes.begin(), g->codes.end());
   }

@@ -30,6 +30,12 @@ struct TemplateArena {
   }
 };
 
+// Template `g`'s header with its offsets into the arena's index and bricks.
+ArenaHeader arena_header(const TemplateGrid& g, std::uint32_t index_offset,
+                         std::uint32_t brick_offset);
+// Error(kUsage) naming template `item` where its index and codes disagree with its brick grid.
+void check_arena_grid(const TemplateGrid& g, std::size_t item);
+
 // with_codes false leaves `codes` empty (the headers' brick offsets still count every brick):
 // the OpenCL arena writes its own brick copy and needs only the headers and the index.
 TemplateArena pack_arena(const std::vector<const TemplateGrid*>& grids, bool with_codes = true);

@@ -372,6 +372,20 @@ std::vector<GalleryStore::Loaded> GalleryStore::load_templates() const {
   return out;
 }
 
+Template GalleryStore::load_template(std::int64_t template_id,
+                                     std::uint32_t* format_version) const {
+  auto st = impl_->db.prepare("SELECT blob, checksum FROM templates WHERE id = ?1");
+  st.bind(1, template_id);
+  const std::string name = impl_->path.string() + ": template " + std::to_string(template_id);
+  if (!st.step()) throw Error(ErrorKind::kUsage, name + ": no such template");
+  const std::string_view blob = st.blob(0);
+  if (crc32(blob) != static_cast<std::uint32_t>(st.integer(1))) {
+    throw_parse(name, "checksum mismatch");
+  }
+  if (format_version) *format_version = template_format_version(blob);
+  return deserialize_template(blob, name);
+}
+
 Scan GalleryStore::load_scan(std::int64_t template_id) const {
   auto st = impl_->db.prepare("SELECT ply FROM scans WHERE template_id = ?1");
   st.bind(1, template_id);

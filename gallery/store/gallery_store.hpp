@@ -157,7 +157,10 @@ class GalleryStore {
     Template tmpl;
     std::uint32_t format_version = 0;  // of the stored blob (older ones are converted)
   };
-  std::vector<Loaded> load_templates() const;      // in template id order
+  std::vector<Loaded> load_templates() const;  // in template id order
+  // One template, checked (Error(kParse) for a checksum mismatch, kUsage for no such id); the
+  // stored format version in `format_version` where given.
+  Template load_template(std::int64_t template_id, std::uint32_t* format_version = nullptr) const;
   Scan load_scan(std::int64_t template_id) const;  // the registered scan of a template
 
   // A consistent copy of the gallery at `dest` (SQLite's online backup: safe while other

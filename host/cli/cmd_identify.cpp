@@ -113,25 +113,23 @@ int run_identify(const IdentifyOptions& o, const GlobalOptions& global) {
   const std::unique_ptr<Matcher> matcher = make_cli_matcher(o.match, global);
   const IcpSettings icp = icp_settings(o.match);
   IdentifyRun run;
-  Clock::time_point t0 = Clock::now();
-  const LoadedGallery gallery = open_gallery(o.gallery, o.match.matcher);
-  run.load_ms = ms_since(t0);
+  const PreparedGallery opened = open_prepared_gallery(o.gallery, *matcher, o.match.matcher);
+  const LoadedGallery& gallery = opened.gallery;
+  run.load_ms = opened.load_ms;
+  run.prepare_ms = opened.setup_ms;
 
   const Clock::time_point t_ident = Clock::now();
   const CliProbe probe = load_probe(o.scan, scan_read_options(o.match.read));
-  t0 = Clock::now();
-  matcher->prepare(gallery.items());
-  run.prepare_ms = ms_since(t0);
   IdentifySettings settings;
   settings.top_k = 0;  // every subject: the decision's score reads the next candidates
   settings.icp = icp;
   settings.norm = o.norm;
   run.normalised = o.norm.enabled && !gallery.norms.empty() &&
                    norms_apply(matcher->name(), gallery.norm_matcher);
-  t0 = Clock::now();
+  const Clock::time_point t0 = Clock::now();
   run.candidates = identify(*matcher, gallery, probe.prepared.frames(), settings);
   run.match_ms = ms_since(t0);
-  run.ms = ms_since(t_ident);
+  run.ms = ms_since(t_ident) + run.prepare_ms;  // the probe, the matcher's setup, the matching
   run.total_ms = ms_since(t_total);
   run.per_s = run.match_ms > 0 ? 1000.0 * static_cast<double>(gallery.size()) / run.match_ms : 0;
   run.subjects = std::set<std::string>(gallery.subjects.begin(), gallery.subjects.end()).size();

@@ -173,20 +173,24 @@ int search(const SearchOptions& o, const GlobalOptions& global, MpiRanks& ranks)
         r && ranks.size() > 1 && std::atoi(r) == ranks.rank()) {
       std::_Exit(9);
     }
-  } else {
-    gallery = open_gallery(o.gallery, o.match.matcher);
   }
-  const double load_ms = ms_since(t0);
+  double load_ms = ms_since(t0), setup_ms = 0;
+  if (sharded) {
+    t0 = Clock::now();
+    matcher->prepare(gallery.items());
+    setup_ms = ms_since(t0);
+  } else {
+    PreparedGallery opened = open_prepared_gallery(o.gallery, *matcher, o.match.matcher);
+    gallery = std::move(opened.gallery);
+    load_ms = opened.load_ms;
+    setup_ms = opened.setup_ms;
+  }
   const std::string partial = o.out + ".partial";
   std::ofstream out;
   if (writer) {
     out.open(partial, std::ios::binary | std::ios::trunc);
     if (!out) throw Error(ErrorKind::kIo, partial + ": cannot create the results file");
   }
-  t0 = Clock::now();
-  matcher->prepare(gallery.items());
-  const double setup_ms = ms_since(t0);
-
   IdentifySettings settings;
   // Enough subjects for the decision's score, which reads the next candidates (probe_norm.hpp):
   // the first ones are those of a search of every subject.
@@ -277,6 +281,7 @@ int search(const SearchOptions& o, const GlobalOptions& global, MpiRanks& ranks)
                                     {"templates", gallery.size()},
                                     {"subjects", subjects},
                                     {"matcher", matcher->name()},
+                                    {"device_bytes", matcher->gallery_bytes()},
                                     {"out", o.out},
                                     {"batch", batch},
                                     {"matches", matches},

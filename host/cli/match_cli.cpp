@@ -83,6 +83,28 @@ LoadedGallery open_gallery(const std::string& path, const std::string& matcher) 
   return g;
 }
 
+PreparedGallery open_prepared_gallery(const std::string& path, Matcher& matcher,
+                                      const std::string& matcher_name) {
+  PreparedGallery out;
+  Clock::time_point t0 = Clock::now();
+  const GalleryStore store = GalleryStore::open(path, false);
+  const bool scans = matcher_needs_scans(matcher_name);
+  const bool stream = matcher.streams_templates() && !scans;
+  out.gallery = stream ? load_gallery_index(store) : load_gallery(store, scans);
+  note_older_templates(store, out.gallery.older_templates);
+  out.load_ms = ms_since(t0);
+  t0 = Clock::now();
+  if (stream) {
+    const std::vector<std::int64_t>& ids = out.gallery.template_ids;
+    matcher.prepare_streamed(ids.size(),
+                             [&](std::size_t i) { return store.load_template(ids[i]); });
+  } else {
+    matcher.prepare(out.gallery.items());
+  }
+  out.setup_ms = ms_since(t0);
+  return out;
+}
+
 void note_older_templates(const GalleryStore& store, std::size_t older) {
   if (older == 0) return;
   std::fprintf(stderr,

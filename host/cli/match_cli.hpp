@@ -66,6 +66,16 @@ inline nlohmann::json quality_json(const CliProbe& probe) {
 // The gallery for a matcher: templates, and the registered scans when the matcher needs them.
 // Error(kIo) for a missing file, Error(kUsage) for a file that is not a gallery (GalleryStore).
 LoadedGallery open_gallery(const std::string& path, const std::string& matcher);
+// The gallery with `matcher` prepared for it (load_ms: reading the store, setup_ms: preparing).
+// A matcher that streams templates (the OpenCL one; Matcher::prepare_streamed) gets them from
+// the store one at a time, and the gallery then holds none (`templates` empty): the process
+// never holds every template's host copy beside the device arena.
+struct PreparedGallery {
+  LoadedGallery gallery;
+  double load_ms = 0, setup_ms = 0;
+};
+PreparedGallery open_prepared_gallery(const std::string& path, Matcher& matcher,
+                                      const std::string& matcher_name);
 // On stderr, when the gallery holds `older` templates of an older template format: how many,
 // and the `gallery upgrade` that rewrites them.
 void note_older_templates(const GalleryStore& store, std::size_t older);

@@ -44,6 +44,14 @@ class AdaptiveOclMatcher final : public Matcher {
     arena_ = OclTemplateArena(runtime_, grids);
   }
 
+  bool streams_templates() const override { return true; }
+  void prepare_streamed(std::size_t count,
+                        const std::function<Template(std::size_t)>& template_at) override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    arena_ = OclTemplateArena();
+    arena_ = OclTemplateArena(runtime_, count, template_at);
+  }
+
   MatchResult match(const Scan& probe, std::size_t item, const Eigen::Isometry3d& initial,
                     const IcpSettings& settings) const override {
     return match_batch({&probe}, {MatchPair{0, item, initial}}, settings).front();

@@ -5,6 +5,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -47,6 +48,12 @@ class OclTemplateArena {
   // (with the bytes asked and what the device allows in one buffer).
   OclTemplateArena(cl::Runtime& runtime, const std::vector<const TemplateGrid*>& grids,
                    bool mirror = false);
+  // The same device arena from a source of templates (Matcher::prepare_streamed), holding one
+  // template at a time (adaptive_ocl_stream.cpp): a first pass over the source for the sizes,
+  // the device index and which bricks the device keeps, a second writing the bricks into the
+  // mapped buffer. Error(kInternal) where a template changes between the passes.
+  OclTemplateArena(cl::Runtime& runtime, std::size_t count,
+                   const std::function<Template(std::size_t)>& template_at);
 
   std::size_t size() const { return count_; }   // templates
   std::size_t bytes() const { return bytes_; }  // device bytes of all buffers
@@ -107,6 +114,20 @@ class OclIcpKernel {
   int blocks_ = 1;
   mutable ::cl::Kernel kernel_;
 };
+
+// A read-only device buffer of `bytes` bytes mapped for writing (on PoCL the map is the buffer
+// itself: no host copy of the gallery); unmap_written returns it ready for the kernels.
+// Error(kOpenCl) naming `what` past the device's largest allocation.
+struct MappedBuffer {
+  ::cl::Buffer buffer;
+  void* data = nullptr;
+  std::size_t bytes = 0;
+};
+MappedBuffer map_for_writing(cl::Runtime& runtime, std::size_t bytes, const char* what);
+::cl::Buffer unmap_written(cl::Runtime& runtime, MappedBuffer& m);
+// The buffer of `bricks` aproned bricks and one of padding (MPU_APRON_INVALID, so that a
+// masked-out lane may read brick 0 of any template), mapped.
+MappedBuffer map_apron(cl::Runtime& runtime, std::size_t bricks);
 
 // A read-only device copy of `bytes` bytes at `data` (one word when empty: OpenCL has no empty
 // buffers). Error(kOpenCl) naming `what` when the upload fails or exceeds the device's largest

@@ -20,6 +20,42 @@ template <class T>
 
 }  // namespace
 
+MappedBuffer map_for_writing(cl::Runtime& runtime, std::size_t bytes, const char* what) {
+  MappedBuffer m;
+  m.bytes = std::max<std::size_t>(bytes, 4);  // OpenCL has no empty buffers
+  const std::string& device = runtime.device().name;
+  if (m.bytes > runtime.device().max_alloc_bytes) {
+    throw Error(ErrorKind::kOpenCl, std::string("adaptive: ") + what + " needs " +
+                                        std::to_string(m.bytes) + " bytes in one buffer; device '" +
+                                        device + "' allows " +
+                                        std::to_string(runtime.device().max_alloc_bytes));
+  }
+  cl_int err = CL_SUCCESS;
+  m.buffer = ::cl::Buffer(runtime.context(), CL_MEM_READ_ONLY, m.bytes, nullptr, &err);
+  cl::check(err, (std::string("clCreateBuffer(") + what + ")").c_str(), device);
+  m.data = runtime.queue().enqueueMapBuffer(m.buffer, CL_TRUE, CL_MAP_WRITE_INVALIDATE_REGION, 0,
+                                            m.bytes, nullptr, nullptr, &err);
+  cl::check(err, (std::string("clEnqueueMapBuffer(") + what + ")").c_str(), device);
+  return m;
+}
+
+::cl::Buffer unmap_written(cl::Runtime& runtime, MappedBuffer& m) {
+  const std::string& device = runtime.device().name;
+  cl::check(runtime.queue().enqueueUnmapMemObject(m.buffer, m.data), "clEnqueueUnmapMemObject",
+            device);
+  cl::check(runtime.queue().finish(), "clFinish (after an unmap)", device);
+  m.data = nullptr;
+  return m.buffer;
+}
+
+MappedBuffer map_apron(cl::Runtime& runtime, std::size_t bricks) {
+  MappedBuffer m = map_for_writing(runtime, (bricks + 1) * MPU_APRON_STRIDE, "aproned bricks");
+  auto* data = static_cast<std::int8_t*>(m.data);
+  std::fill(data + bricks * MPU_APRON_STRIDE, data + m.bytes,
+            static_cast<std::int8_t>(MPU_APRON_INVALID));
+  return m;
+}
+
 ::cl::Buffer ocl_upload(cl::Runtime& runtime, const void* data, std::size_t bytes,
                         const char* what) {
   const cl::DeviceInfo& device = runtime.device();
@@ -74,30 +110,16 @@ OclTemplateArena::OclTemplateArena(cl::Runtime& runtime,
   // brick_offset), plus one brick of padding so that a masked-out lane may read brick 0 of any
   // template. They are written straight into the mapped device buffer (no host copy of the whole
   // gallery; on PoCL the map is the buffer itself).
-  const std::size_t apron_bytes = (bricks + 1) * MPU_APRON_STRIDE;
-  const std::string& device = runtime.device().name;
-  if (apron_bytes > runtime.device().max_alloc_bytes) {
-    throw Error(ErrorKind::kOpenCl, "adaptive: aproned bricks need " + std::to_string(apron_bytes) +
-                                        " bytes in one buffer; device '" + device + "' allows " +
-                                        std::to_string(runtime.device().max_alloc_bytes));
-  }
-  cl_int err = CL_SUCCESS;
-  apron_ = ::cl::Buffer(runtime.context(), CL_MEM_READ_ONLY, apron_bytes, nullptr, &err);
-  cl::check(err, "clCreateBuffer(aproned bricks)", device);
-  auto* apron = static_cast<std::int8_t*>(runtime.queue().enqueueMapBuffer(
-      apron_, CL_TRUE, CL_MAP_WRITE_INVALIDATE_REGION, 0, apron_bytes, nullptr, nullptr, &err));
-  cl::check(err, "clEnqueueMapBuffer(aproned bricks)", device);
-  std::fill(apron + bricks * MPU_APRON_STRIDE, apron + apron_bytes,
-            static_cast<std::int8_t>(MPU_APRON_INVALID));
+  MappedBuffer apron = map_apron(runtime, bricks);
+  auto* apron_data = static_cast<std::int8_t*>(apron.data);
 #pragma omp parallel for schedule(dynamic, 16)
   for (std::ptrdiff_t i = 0; i < n; ++i) {
     const auto item = static_cast<std::size_t>(i);
     write_apron_bricks(*grids[item], ids[item],
-                       apron + std::size_t{headers[item].brick_offset} * MPU_APRON_STRIDE);
+                       apron_data + std::size_t{headers[item].brick_offset} * MPU_APRON_STRIDE);
   }
-  cl::check(runtime.queue().enqueueUnmapMemObject(apron_, apron),
-            "clEnqueueUnmapMemObject(aproned bricks)", device);
-  cl::check(runtime.queue().finish(), "clFinish(aproned bricks)", device);
+  const std::size_t apron_bytes = apron.bytes;
+  apron_ = unmap_written(runtime, apron);
   headers_ = upload(runtime, headers, "template headers");
   inv_h_ = upload(runtime, inv_h, "template voxel sizes");
   index_ = upload(runtime, index, "brick index");

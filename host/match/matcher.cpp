@@ -10,6 +10,12 @@
 
 namespace mpuface {
 
+void Matcher::prepare_streamed(std::size_t, const std::function<Template(std::size_t)>&) {
+  throw Error(ErrorKind::kInternal, name() +
+                                        ": prepare_streamed on a matcher that reads its "
+                                        "templates in place (streams_templates() is false)");
+}
+
 std::vector<MatchResult> Matcher::match_batch(const std::vector<const Scan*>& probes,
                                               const std::vector<MatchPair>& pairs,
                                               const IcpSettings& settings) const {

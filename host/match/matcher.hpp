@@ -4,6 +4,7 @@
 // (cropped, canonical) scan with its mesh.
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -44,6 +45,14 @@ class Matcher {
   virtual std::size_t gallery_bytes() const { return 0; }
   // Builds per-item acceleration structures (kd-tree, BVH); called once per gallery item.
   virtual void prepare(const std::vector<GalleryItem>& gallery) = 0;
+  // A matcher that keeps nothing of the templates but its own copy (the OpenCL matcher's device
+  // arena) can be prepared from a source of templates instead: `template_at(i)` is called for
+  // items 0 .. count - 1, one at a time and possibly more than once each, and nothing of what it
+  // returns is kept, so the caller never holds the whole gallery's host copies. The others throw
+  // Error(kInternal): check streams_templates() first.
+  virtual bool streams_templates() const { return false; }
+  virtual void prepare_streamed(std::size_t count,
+                                const std::function<Template(std::size_t)>& template_at);
   // One (probe, gallery item) pair from `initial`.
   virtual MatchResult match(const Scan& probe, std::size_t item, const Eigen::Isometry3d& initial,
                             const IcpSettings& settings) const = 0;
