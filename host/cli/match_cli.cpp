@@ -1,6 +1,8 @@
 #include "cli/match_cli.hpp"
 
 #include <cstdio>
+#include <memory>
+#include <mutex>
 
 #include "bake/template.hpp"
 #include "match/matchers.hpp"
@@ -95,9 +97,26 @@ PreparedGallery open_prepared_gallery(const std::string& path, Matcher& matcher,
   out.load_ms = ms_since(t0);
   t0 = Clock::now();
   if (stream) {
+    // The matcher reads from several threads; a store (one SQLite connection) serves one at a
+    // time: a connection a thread, opened as needed and handed back after each template.
+    std::mutex mutex;
+    std::vector<std::unique_ptr<GalleryStore>> idle;
     const std::vector<std::int64_t>& ids = out.gallery.template_ids;
-    matcher.prepare_streamed(ids.size(),
-                             [&](std::size_t i) { return store.load_template(ids[i]); });
+    matcher.prepare_streamed(ids.size(), [&](std::size_t i) {
+      std::unique_ptr<GalleryStore> mine;
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        if (!idle.empty()) {
+          mine = std::move(idle.back());
+          idle.pop_back();
+        }
+      }
+      if (!mine) mine = std::make_unique<GalleryStore>(GalleryStore::open(path, false));
+      Template t = mine->load_template(ids[i]);
+      std::lock_guard<std::mutex> lock(mutex);
+      idle.push_back(std::move(mine));
+      return t;
+    });
   } else {
     matcher.prepare(out.gallery.items());
   }

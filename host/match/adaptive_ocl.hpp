@@ -48,10 +48,11 @@ class OclTemplateArena {
   // (with the bytes asked and what the device allows in one buffer).
   OclTemplateArena(cl::Runtime& runtime, const std::vector<const TemplateGrid*>& grids,
                    bool mirror = false);
-  // The same device arena from a source of templates (Matcher::prepare_streamed), holding one
-  // template at a time (adaptive_ocl_stream.cpp): a first pass over the source for the sizes,
-  // the device index and which bricks the device keeps, a second writing the bricks into the
-  // mapped buffer. Error(kInternal) where a template changes between the passes.
+  // The same device arena from a thread-safe source of templates (Matcher::prepare_streamed),
+  // holding one template a thread at a time (adaptive_ocl_stream.cpp): a first pass over the
+  // source for the sizes and which bricks the device keeps, a second writing the device index
+  // and the bricks into mapped buffers; templates in parallel. A source's error is rethrown as
+  // it was (the lowest item's); Error(kInternal) where a template changes between the passes.
   OclTemplateArena(cl::Runtime& runtime, std::size_t count,
                    const std::function<Template(std::size_t)>& template_at);
 

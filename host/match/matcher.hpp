@@ -47,9 +47,9 @@ class Matcher {
   virtual void prepare(const std::vector<GalleryItem>& gallery) = 0;
   // A matcher that keeps nothing of the templates but its own copy (the OpenCL matcher's device
   // arena) can be prepared from a source of templates instead: `template_at(i)` is called for
-  // items 0 .. count - 1, one at a time and possibly more than once each, and nothing of what it
-  // returns is kept, so the caller never holds the whole gallery's host copies. The others throw
-  // Error(kInternal): check streams_templates() first.
+  // items 0 .. count - 1, possibly more than once each and from several threads at once (it
+  // must be thread-safe), and nothing of what it returns is kept, so the caller never holds the
+  // whole gallery's host copies. The others throw Error(kInternal): check streams_templates().
   virtual bool streams_templates() const { return false; }
   virtual void prepare_streamed(std::size_t count,
                                 const std::function<Template(std::size_t)>& template_at);

@@ -1,8 +1,9 @@
 // The OpenCL matcher prepared from a source of templates (Matcher::prepare_streamed, one
 // template held at a time) against the same matcher prepared with the gallery's items: the
 // same device bytes and bit-identical results on every device, with a source that is called
-// twice for each item; a source that changes a template between the passes is refused, and the
-// CPU matchers say they do not stream.
+// twice for each item from several threads; a source that changes a template between the passes
+// is refused, a source's own error comes out with its kind, and the CPU matchers say they do not
+// stream.
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -29,12 +30,12 @@ TEST(MatchAdaptiveOclStream, StreamedArenaMatchesTheItemsArena) {
     const Matcher& reference = ocl(device);
     auto streamed = make_adaptive_ocl_matcher(MatcherOptions{std::to_string(device.index), 0});
     ASSERT_TRUE(streamed->streams_templates());
-    std::vector<int> calls(items.size(), 0);
+    std::vector<std::atomic<int>> calls(items.size());  // called from several threads
     streamed->prepare_streamed(items.size(), [&](std::size_t i) {
       ++calls.at(i);
       return *items[i].tmpl;  // a copy, as a store would decode it
     });
-    for (const int c : calls) EXPECT_EQ(c, 2);  // two passes
+    for (const auto& c : calls) EXPECT_EQ(c.load(), 2);  // two passes
     EXPECT_EQ(streamed->gallery_bytes(), reference.gallery_bytes());
     const std::vector<MatchResult> a = reference.match_batch(probes, pairs, IcpSettings{});
     const std::vector<MatchResult> b = streamed->match_batch(probes, pairs, IcpSettings{});
@@ -62,6 +63,18 @@ TEST(MatchAdaptiveOclStream, StreamedArenaMatchesTheItemsArena) {
           });
         },
         ErrorKind::kInternal, "changed between the two passes");
+  }
+  // A source's own error comes out as it was thrown (a store's damaged template: kParse).
+  if (!devices().empty()) {
+    auto m = make_adaptive_ocl_matcher(MatcherOptions{std::to_string(devices()[0].index), 0});
+    testing::expect_error(
+        [&] {
+          m->prepare_streamed(items.size(), [&](std::size_t i) {
+            if (i == 1) throw Error(ErrorKind::kParse, "g.db: template 2: checksum mismatch");
+            return *items[i].tmpl;
+          });
+        },
+        ErrorKind::kParse, "template 2: checksum mismatch");
   }
   const std::unique_ptr<Matcher> cpu_matcher = make_adaptive_cpu_matcher();
   EXPECT_FALSE(cpu_matcher->streams_templates());
