@@ -155,13 +155,23 @@ int search(const SearchOptions& o, const GlobalOptions& global, MpiRanks& ranks)
   Clock::time_point t0 = Clock::now();
   LoadedGallery gallery;
   std::string gallery_name = o.gallery;
+  double streamed_ms = 0;  // sharded and streamed: the matcher's setup inside the load
   if (sharded) {
     const std::vector<std::filesystem::path> files = shard_files(o.shards);
     gallery_name = files.front().string();
     std::string failure;
     try {
-      gallery =
-          load_shards(files, ranks.rank(), ranks.size(), matcher_needs_scans(o.match.matcher));
+      // A damaged shard shows here (at load, or while streamed into the matcher), before any
+      // result, on every rank at once (agree).
+      const bool scans = matcher_needs_scans(o.match.matcher);
+      if (matcher->streams_templates() && !scans) {
+        const Clock::time_point t1 = Clock::now();
+        gallery = prepare_shards_streamed(files, ranks.rank(), ranks.size(), *matcher);
+        streamed_ms = ms_since(t1);
+      } else {
+        gallery = load_shards(files, ranks.rank(), ranks.size(), scans);
+        matcher->prepare(gallery.items());
+      }
     } catch (const Error& e) {
       failure = std::string(kind_name(e.kind())) + "|rank " + std::to_string(ranks.rank()) + ": " +
                 e.what();
@@ -174,12 +184,9 @@ int search(const SearchOptions& o, const GlobalOptions& global, MpiRanks& ranks)
       std::_Exit(9);
     }
   }
-  double load_ms = ms_since(t0), setup_ms = 0;
-  if (sharded) {
-    t0 = Clock::now();
-    matcher->prepare(gallery.items());
-    setup_ms = ms_since(t0);
-  } else {
+  double load_ms = ms_since(t0), setup_ms = streamed_ms;
+  load_ms -= setup_ms;  // sharded: loading and setup were timed together, streaming's apart
+  if (!sharded) {
     PreparedGallery opened = open_prepared_gallery(o.gallery, *matcher, o.match.matcher);
     gallery = std::move(opened.gallery);
     load_ms = opened.load_ms;

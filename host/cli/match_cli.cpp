@@ -85,6 +85,31 @@ LoadedGallery open_gallery(const std::string& path, const std::string& matcher) 
   return g;
 }
 
+void prepare_from_stores(Matcher& matcher, const std::vector<std::string>& files,
+                         const std::vector<std::size_t>& file_of,
+                         const std::vector<std::int64_t>& ids) {
+  // The matcher reads from several threads; a store (one SQLite connection) serves one at a
+  // time: a connection a thread and a file, opened as needed, handed back after each template.
+  std::mutex mutex;
+  std::vector<std::vector<std::unique_ptr<GalleryStore>>> idle(files.size());
+  matcher.prepare_streamed(ids.size(), [&](std::size_t i) {
+    const std::size_t f = file_of.at(i);
+    std::unique_ptr<GalleryStore> mine;
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      if (!idle[f].empty()) {
+        mine = std::move(idle[f].back());
+        idle[f].pop_back();
+      }
+    }
+    if (!mine) mine = std::make_unique<GalleryStore>(GalleryStore::open(files[f], false));
+    Template t = mine->load_template(ids[i]);
+    std::lock_guard<std::mutex> lock(mutex);
+    idle[f].push_back(std::move(mine));
+    return t;
+  });
+}
+
 PreparedGallery open_prepared_gallery(const std::string& path, Matcher& matcher,
                                       const std::string& matcher_name) {
   PreparedGallery out;
@@ -97,26 +122,8 @@ PreparedGallery open_prepared_gallery(const std::string& path, Matcher& matcher,
   out.load_ms = ms_since(t0);
   t0 = Clock::now();
   if (stream) {
-    // The matcher reads from several threads; a store (one SQLite connection) serves one at a
-    // time: a connection a thread, opened as needed and handed back after each template.
-    std::mutex mutex;
-    std::vector<std::unique_ptr<GalleryStore>> idle;
-    const std::vector<std::int64_t>& ids = out.gallery.template_ids;
-    matcher.prepare_streamed(ids.size(), [&](std::size_t i) {
-      std::unique_ptr<GalleryStore> mine;
-      {
-        std::lock_guard<std::mutex> lock(mutex);
-        if (!idle.empty()) {
-          mine = std::move(idle.back());
-          idle.pop_back();
-        }
-      }
-      if (!mine) mine = std::make_unique<GalleryStore>(GalleryStore::open(path, false));
-      Template t = mine->load_template(ids[i]);
-      std::lock_guard<std::mutex> lock(mutex);
-      idle.push_back(std::move(mine));
-      return t;
-    });
+    prepare_from_stores(matcher, {path}, std::vector<std::size_t>(out.gallery.size(), 0),
+                        out.gallery.template_ids);
   } else {
     matcher.prepare(out.gallery.items());
   }

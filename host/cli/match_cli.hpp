@@ -76,6 +76,10 @@ struct PreparedGallery {
 };
 PreparedGallery open_prepared_gallery(const std::string& path, Matcher& matcher,
                                       const std::string& matcher_name);
+// matcher.prepare_streamed with item i read from files[file_of[i]] as template ids[i].
+void prepare_from_stores(Matcher& matcher, const std::vector<std::string>& files,
+                         const std::vector<std::size_t>& file_of,
+                         const std::vector<std::int64_t>& ids);
 // On stderr, when the gallery holds `older` templates of an older template format: how many,
 // and the `gallery upgrade` that rewrites them.
 void note_older_templates(const GalleryStore& store, std::size_t older);

@@ -92,14 +92,18 @@ std::vector<std::filesystem::path> shard_files(const std::filesystem::path& dir)
   return files;
 }
 
-LoadedGallery load_shards(const std::vector<std::filesystem::path>& files, int rank, int ranks,
-                          bool with_scans) {
+namespace {
+
+// load_shards with the templates (and scans) or the index only; file_of[i]: the file of item i.
+LoadedGallery gather_shards(const std::vector<std::filesystem::path>& files, int rank, int ranks,
+                            bool with_templates, bool with_scans,
+                            std::vector<std::size_t>& file_of) {
   LoadedGallery out;
   bool first = true;
   for (std::size_t j = 0; j < files.size(); ++j) {
     if (static_cast<int>(j % static_cast<std::size_t>(ranks)) != rank) continue;
     const GalleryStore store = GalleryStore::open(files[j], false);
-    LoadedGallery g = load_gallery(store, with_scans);
+    LoadedGallery g = with_templates ? load_gallery(store, with_scans) : load_gallery_index(store);
     note_older_templates(store, g.older_templates);
     if (first) {
       out.name = g.name;
@@ -117,7 +121,8 @@ LoadedGallery load_shards(const std::vector<std::filesystem::path>& files, int r
     }
     const bool norms = !g.norms.empty();
     for (std::size_t i = 0; i < g.size(); ++i) {
-      out.templates.push_back(std::move(g.templates[i]));
+      if (with_templates) out.templates.push_back(std::move(g.templates[i]));
+      file_of.push_back(j);
       if (i < g.scans.size()) out.scans.push_back(std::move(g.scans[i]));
       out.subjects.push_back(g.subjects[i]);
       out.template_ids.push_back(g.template_ids[i]);
@@ -130,6 +135,24 @@ LoadedGallery load_shards(const std::vector<std::filesystem::path>& files, int r
   // without a complete cohort).
   if (out.norms.size() != out.size()) out.norms.clear();
   return out;
+}
+
+}  // namespace
+
+LoadedGallery load_shards(const std::vector<std::filesystem::path>& files, int rank, int ranks,
+                          bool with_scans) {
+  std::vector<std::size_t> file_of;
+  return gather_shards(files, rank, ranks, true, with_scans, file_of);
+}
+
+LoadedGallery prepare_shards_streamed(const std::vector<std::filesystem::path>& files, int rank,
+                                      int ranks, Matcher& matcher) {
+  std::vector<std::size_t> file_of;
+  LoadedGallery g = gather_shards(files, rank, ranks, false, false, file_of);
+  std::vector<std::string> paths;
+  for (const std::filesystem::path& f : files) paths.push_back(f.string());
+  prepare_from_stores(matcher, paths, file_of, g.template_ids);
+  return g;
 }
 
 }  // namespace mpuface::cli

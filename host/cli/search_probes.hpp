@@ -44,5 +44,10 @@ std::vector<std::filesystem::path> shard_files(const std::filesystem::path& dir)
 // registered scans when `with_scans`; their score normalisation must agree.
 LoadedGallery load_shards(const std::vector<std::filesystem::path>& files, int rank, int ranks,
                           bool with_scans);
+// The same for a matcher that streams templates (Matcher::prepare_streamed): the shards' index
+// only (`templates` empty), and `matcher` prepared from the shard files one template a thread at
+// a time (a damaged template throws here, as load_shards would).
+LoadedGallery prepare_shards_streamed(const std::vector<std::filesystem::path>& files, int rank,
+                                      int ranks, Matcher& matcher);
 
 }  // namespace mpuface::cli
