@@ -177,15 +177,10 @@ std::vector<ShardSummary> shard_gallery(const std::filesystem::path& gallery, st
   return out;
 }
 
-ShardSummary merge_shards(const std::vector<std::filesystem::path>& shards,
-                          const std::filesystem::path& out) {
-  if (shards.empty()) throw Error(ErrorKind::kUsage, "gallery merge: no shards given");
-  if (std::filesystem::exists(out)) {
-    throw Error(ErrorKind::kUsage, out.string() + " exists: a merge never overwrites a file");
-  }
+void check_shard_set(const std::vector<std::filesystem::path>& files, const std::string& what) {
   std::set<std::size_t> seen;
   std::size_t parts = 0;
-  for (const std::filesystem::path& p : shards) {
+  for (const std::filesystem::path& p : files) {
     const auto tag = GalleryStore::open(p, false).shard_tag();
     if (!tag) throw Error(ErrorKind::kUsage, p.string() + " is not a shard (`gallery shard`)");
     if (parts == 0) parts = tag->parts;
@@ -195,9 +190,18 @@ ShardSummary merge_shards(const std::vector<std::filesystem::path>& shards,
     }
   }
   if (seen.size() != parts) {
-    throw Error(ErrorKind::kUsage, "gallery merge: " + std::to_string(seen.size()) + " of " +
-                                       std::to_string(parts) + " shards given; a merge takes all");
+    throw Error(ErrorKind::kUsage, what + ": " + std::to_string(seen.size()) + " of " +
+                                       std::to_string(parts) + " shards; every part is needed");
   }
+}
+
+ShardSummary merge_shards(const std::vector<std::filesystem::path>& shards,
+                          const std::filesystem::path& out) {
+  if (shards.empty()) throw Error(ErrorKind::kUsage, "gallery merge: no shards given");
+  if (std::filesystem::exists(out)) {
+    throw Error(ErrorKind::kUsage, out.string() + " exists: a merge never overwrites a file");
+  }
+  check_shard_set(shards, "gallery merge");
   std::filesystem::path partial = out;
   partial += ".partial";
   std::filesystem::remove(partial);

@@ -30,6 +30,8 @@ struct ShardSummary {
 // are refused). Error(kUsage) for a gallery that is itself a shard.
 std::vector<ShardSummary> shard_gallery(const std::filesystem::path& gallery, std::size_t parts,
                                         const std::filesystem::path& out_dir);
+// Error(kUsage), `what` first, unless `files` are every part of one split exactly once.
+void check_shard_set(const std::vector<std::filesystem::path>& files, const std::string& what);
 // One gallery from every shard of one split (checked: all parts, once each, none failing its
 // checksums; no subject or template id twice), written to `out` (which must not exist).
 ShardSummary merge_shards(const std::vector<std::filesystem::path>& shards,

@@ -1,11 +1,11 @@
 #include "cli/search_probes.hpp"
 
 #include <algorithm>
-#include <set>
 
 #include "cli/match_cli.hpp"
 #include "mpuface/error.hpp"
 #include "store/gallery_load.hpp"
+#include "store/gallery_shard.hpp"
 #include "store/gallery_store.hpp"
 
 namespace mpuface::cli {
@@ -73,22 +73,7 @@ std::vector<std::filesystem::path> shard_files(const std::filesystem::path& dir)
   }
   std::sort(files.begin(), files.end());
   if (files.empty()) throw Error(ErrorKind::kUsage, dir.string() + ": no shards (.db files) in it");
-  std::set<std::size_t> parts;
-  std::size_t of = 0;
-  for (const std::filesystem::path& f : files) {
-    const auto tag = GalleryStore::open(f, false).shard_tag();
-    if (!tag) throw Error(ErrorKind::kUsage, f.string() + " is not a shard (`gallery shard`)");
-    if (of == 0) of = tag->parts;
-    if (tag->parts != of || !parts.insert(tag->part).second) {
-      throw Error(ErrorKind::kUsage, f.string() + ": part " + std::to_string(tag->part) + " of " +
-                                         std::to_string(tag->parts) +
-                                         " does not fit the others in " + dir.string());
-    }
-  }
-  if (parts.size() != of) {
-    throw Error(ErrorKind::kUsage, dir.string() + ": " + std::to_string(parts.size()) + " of " +
-                                       std::to_string(of) + " shards; a search needs all");
-  }
+  check_shard_set(files, dir.string());
   return files;
 }
 

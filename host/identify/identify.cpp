@@ -10,7 +10,6 @@
 #include <set>
 #include <string>
 
-#include "geometry/preprocess.hpp"
 #include "identify/identify_detail.hpp"
 #include "mpuface/error.hpp"
 
@@ -44,25 +43,6 @@ std::vector<Candidate> rank(std::vector<Candidate> cs, const IdentifySettings& s
   if (settings.top_k > 0 && cs.size() > settings.top_k) cs.resize(settings.top_k);
   for (std::size_t i = 0; i < cs.size(); ++i) cs[i].rank = i + 1;
   return cs;
-}
-
-// The cascade's first stage: each probe's sparse version against every item, in one batch.
-// Returns the screening results, probe-major (probe p, item i at p * n + i).
-std::vector<MatchResult> screen(const Matcher& matcher, const std::vector<const Scan*>& probes,
-                                std::size_t n, const IdentifySettings& settings) {
-  std::vector<Scan> sparse;
-  sparse.reserve(probes.size());
-  for (const Scan* p : probes) sparse.push_back(subsample_stride(*p, settings.screen_points));
-  std::vector<const Scan*> sparse_ptrs;
-  for (const Scan& p : sparse) sparse_ptrs.push_back(&p);
-  IcpSettings icp = settings.icp;
-  icp.max_iterations = std::min(icp.max_iterations, std::max(settings.screen_iterations, 1));
-  std::vector<MatchPair> pairs;
-  pairs.reserve(probes.size() * n);
-  for (std::size_t p = 0; p < probes.size(); ++p) {
-    for (std::size_t i = 0; i < n; ++i) pairs.push_back({p, i, Eigen::Isometry3d::Identity()});
-  }
-  return run_batch(matcher, sparse_ptrs, pairs, icp);
 }
 
 }  // namespace

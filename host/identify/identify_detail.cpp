@@ -6,6 +6,7 @@
 #include <string>
 #include <utility>
 
+#include "geometry/preprocess.hpp"
 #include "mpuface/error.hpp"
 
 namespace mpuface::identify_detail {
@@ -62,6 +63,23 @@ std::vector<MatchResult> run_batch(const Matcher& matcher, const std::vector<con
                                           std::to_string(pairs.size()) + " pairs");
   }
   return results;
+}
+
+std::vector<MatchResult> screen(const Matcher& matcher, const std::vector<const Scan*>& probes,
+                                std::size_t n, const IdentifySettings& settings) {
+  std::vector<Scan> sparse;
+  sparse.reserve(probes.size());
+  for (const Scan* p : probes) sparse.push_back(subsample_stride(*p, settings.screen_points));
+  std::vector<const Scan*> sparse_ptrs;
+  for (const Scan& p : sparse) sparse_ptrs.push_back(&p);
+  IcpSettings icp = settings.icp;
+  icp.max_iterations = std::min(icp.max_iterations, std::max(settings.screen_iterations, 1));
+  std::vector<MatchPair> pairs;
+  pairs.reserve(probes.size() * n);
+  for (std::size_t p = 0; p < probes.size(); ++p) {
+    for (std::size_t i = 0; i < n; ++i) pairs.push_back({p, i, Eigen::Isometry3d::Identity()});
+  }
+  return run_batch(matcher, sparse_ptrs, pairs, icp);
 }
 
 FlatFrames flatten(const std::vector<ProbeFrames>& probes) {

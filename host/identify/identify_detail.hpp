@@ -27,6 +27,12 @@ void check_gallery(const LoadedGallery& gallery);
 std::vector<MatchResult> run_batch(const Matcher& matcher, const std::vector<const Scan*>& probes,
                                    const std::vector<MatchPair>& pairs, const IcpSettings& icp);
 
+// The cascade's first stage (IdentifySettings::rerank): each probe's sparse version (every k-th
+// point, about screen_points) against items 0 .. n - 1 in one batch, at most screen_iterations;
+// the results probe-major (probe p, item i at p * n + i).
+std::vector<MatchResult> screen(const Matcher& matcher, const std::vector<const Scan*>& probes,
+                                std::size_t n, const IdentifySettings& settings);
+
 // Every frame of every probe in one list: probe p owns frames first[p] .. first[p + 1] - 1.
 struct FlatFrames {
   std::vector<const Scan*> scans;

@@ -8,7 +8,6 @@
 #include <unordered_set>
 #include <utility>
 
-#include "geometry/preprocess.hpp"
 #include "identify/identify_detail.hpp"
 #include "identify/wire.hpp"
 #include "mpuface/error.hpp"
@@ -48,22 +47,6 @@ std::vector<Candidate> per_subject(std::vector<Candidate> cs) {
     if (seen.insert(c.subject).second) out.push_back(std::move(c));
   }
   return out;
-}
-
-// The screening of identify.cpp: each frame's sparse version against every item of the shard.
-std::vector<MatchResult> screen(const Matcher& matcher, const std::vector<const Scan*>& frames,
-                                std::size_t n, const IdentifySettings& settings) {
-  std::vector<Scan> sparse;
-  for (const Scan* p : frames) sparse.push_back(subsample_stride(*p, settings.screen_points));
-  std::vector<const Scan*> ptrs;
-  for (const Scan& p : sparse) ptrs.push_back(&p);
-  IcpSettings icp = settings.icp;
-  icp.max_iterations = std::min(icp.max_iterations, std::max(settings.screen_iterations, 1));
-  std::vector<MatchPair> pairs;
-  for (std::size_t f = 0; f < frames.size(); ++f) {
-    for (std::size_t i = 0; i < n; ++i) pairs.push_back({f, i, Eigen::Isometry3d::Identity()});
-  }
-  return run_batch(matcher, ptrs, pairs, icp);
 }
 
 }  // namespace

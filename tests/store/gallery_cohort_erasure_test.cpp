@@ -13,6 +13,7 @@
 #include "store/gallery_load.hpp"
 #include "store/gallery_store.hpp"
 #include "store/sqlite_db.hpp"
+#include "store_test_util.hpp"
 #include "test_util.hpp"
 
 namespace mpuface {
@@ -21,27 +22,8 @@ namespace {
 using testing::expect_error;
 using testing::temp_dir;
 
-// One brick of codes: enough for the store (it never samples it).
-Template one_brick(int seed) {
-  Template t;
-  t.grid.voxel_mm = 2.0f;
-  t.grid.band_mm = 4.0f;
-  t.grid.scale_mm = t.grid.band_mm / MPU_CODE_MAX;
-  t.grid.origin = Eigen::Vector3f(static_cast<float>(seed), 0, 0);
-  t.grid.bricks = {1, 1, 1};
-  t.grid.brick_index = {0};
-  t.grid.codes.assign(MPU_BRICK_VOXELS, static_cast<std::int8_t>(seed));
-  t.meta.source_name = "scan" + std::to_string(seed) + ".ply";
-  t.meta.source_hash = static_cast<std::uint64_t>(seed);
-  return t;
-}
-
-Scan patch(float z) {
-  Scan s;
-  for (int i = 0; i < 6; ++i) s.points.emplace_back(static_cast<float>(i), 2.0f * i, z);
-  s.normals.assign(s.points.size(), Eigen::Vector3f::UnitZ());
-  return s;
-}
+using testing::one_brick;
+using testing::patch;
 
 std::int64_t count(const GalleryStore& store, const std::string& table) {
   const sqlite::Database db(store.path(), false);

@@ -8,40 +8,24 @@
 #include "store/gallery_load.hpp"
 #include "store/gallery_store.hpp"
 #include "store/sqlite_db.hpp"
+#include "store_test_util.hpp"
 #include "test_util.hpp"
 
 namespace mpuface {
 namespace {
 namespace load_template_test {  // unity builds share the other store tests' helper names
 
-Template brick(int seed) {
-  Template t;
-  t.grid.voxel_mm = 2.0f;
-  t.grid.band_mm = 4.0f;
-  t.grid.scale_mm = t.grid.band_mm / MPU_CODE_MAX;
-  t.grid.origin = Eigen::Vector3f(static_cast<float>(seed), 1, 2);
-  t.grid.bricks = {1, 1, 1};
-  t.grid.brick_index = {0};
-  t.grid.codes.assign(MPU_BRICK_VOXELS, static_cast<std::int8_t>(seed));
-  t.meta.source_name = "scan" + std::to_string(seed) + ".ply";
-  return t;
-}
-
-Scan patch() {
-  Scan s;
-  for (int i = 0; i < 6; ++i) s.points.emplace_back(static_cast<float>(i), 2.0f * i, 1.0f);
-  s.normals.assign(s.points.size(), Eigen::Vector3f::UnitZ());
-  return s;
-}
+using testing::one_brick;
+using testing::patch;
 
 TEST(GalleryLoadTemplate, OneTemplateAndTheIndexAgreeWithTheWholeLoad) {
   const auto file = testing::temp_dir("load_template") / "g.db";
   std::filesystem::remove(file);
   GalleryStore store = GalleryStore::open(file, true);
   const std::int64_t a =
-      store.enroll("ana", brick(3), patch(), std::nullopt, false, CohortStats{0.5, 0.1, 4});
+      store.enroll("ana", one_brick(3), patch(1), std::nullopt, false, CohortStats{0.5, 0.1, 4});
   const std::int64_t b =
-      store.enroll("bo", brick(5), patch(), std::nullopt, false, CohortStats{0.25, 0.2, 4});
+      store.enroll("bo", one_brick(5), patch(1), std::nullopt, false, CohortStats{0.25, 0.2, 4});
   store.set_cohort({}, {{a, {0.5, 0.1, 4}}, {b, {0.25, 0.2, 4}}}, {0.4, 0.1}, "adaptive");
   const LoadedGallery whole = load_gallery(store, false);
   const LoadedGallery index = load_gallery_index(store);

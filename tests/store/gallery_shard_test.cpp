@@ -12,6 +12,7 @@
 #include "store/gallery_load.hpp"
 #include "store/gallery_shard.hpp"
 #include "store/gallery_store.hpp"
+#include "store_test_util.hpp"
 #include "test_util.hpp"
 
 namespace mpuface {
@@ -21,26 +22,8 @@ namespace shard_test {  // unity builds share the other store tests' helper name
 using testing::expect_error;
 using testing::temp_dir;
 
-Template brick(int seed) {
-  Template t;
-  t.grid.voxel_mm = 2.0f;
-  t.grid.band_mm = 4.0f;
-  t.grid.scale_mm = t.grid.band_mm / MPU_CODE_MAX;
-  t.grid.origin = Eigen::Vector3f(static_cast<float>(seed), 0, 0);
-  t.grid.bricks = {1, 1, 1};
-  t.grid.brick_index = {0};
-  t.grid.codes.assign(MPU_BRICK_VOXELS, static_cast<std::int8_t>(seed % 100));
-  t.meta.source_name = "scan" + std::to_string(seed) + ".ply";
-  t.meta.source_hash = static_cast<std::uint64_t>(seed);
-  return t;
-}
-
-Scan patch(float z) {
-  Scan s;
-  for (int i = 0; i < 6; ++i) s.points.emplace_back(static_cast<float>(i), 2.0f * i, z);
-  s.normals.assign(s.points.size(), Eigen::Vector3f::UnitZ());
-  return s;
-}
+using testing::one_brick;
+using testing::patch;
 
 // id -> (subject, checksum, statistics mean)
 using Rows = std::map<std::int64_t, std::tuple<std::string, std::uint32_t, double>>;
@@ -61,7 +44,7 @@ TEST(GalleryShard, SplitsBySubjectKeepsEverythingAndMergesBack) {
     std::vector<std::pair<std::int64_t, CohortStats>> norms;
     for (int s = 0; s < 12; ++s) {
       for (int t = 0; t < (s % 3 == 0 ? 2 : 1); ++t) {
-        const std::int64_t id = g.enroll("s" + std::to_string(s), brick(10 * s + t), patch(s));
+        const std::int64_t id = g.enroll("s" + std::to_string(s), one_brick(10 * s + t), patch(s));
         norms.push_back({id, {0.01 * static_cast<double>(id), 0.1, 3}});
       }
     }
@@ -95,7 +78,7 @@ TEST(GalleryShard, SplitsBySubjectKeepsEverythingAndMergesBack) {
     }
     EXPECT_EQ(load_gallery(g, false).norms.size(), s.templates);  // statistics kept
     // A new enrollment takes an id of the shard's own block.
-    const std::int64_t fresh = g.enroll("new" + std::to_string(s.part), brick(99), patch(9));
+    const std::int64_t fresh = g.enroll("new" + std::to_string(s.part), one_brick(99), patch(9));
     EXPECT_GT(fresh, all.rbegin()->first);
     EXPECT_TRUE(next_ids.insert(fresh).second);
   }
