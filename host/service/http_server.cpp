@@ -108,6 +108,7 @@ int HttpServer::listen(const std::string& host, int port) {
   const int bound = acceptor.local_endpoint().port();
   core.started = true;
   core.accepting = true;
+  core.work.emplace(asio::make_work_guard(core.io));
   asio::co_spawn(*core.accept_strand, accept_loop(core), asio::detached);
   core.handlers.emplace(std::max<std::size_t>(core.settings.handler_threads, 1));
   const std::size_t threads = std::max<std::size_t>(core.settings.io_threads, 1);
@@ -139,7 +140,8 @@ void HttpServer::stop() {
   core.closed.wait_for(lock, drain,
                        [&core] { return !core.accepting && core.connections.empty(); });
   lock.unlock();
-  core.io.stop();         // what is left is cut
+  core.io.stop();  // what is left is cut
+  core.work.reset();
   core.handlers->join();  // a handler still running finishes (its answer is not written)
   for (std::thread& t : core.threads) t.join();
   core.threads.clear();

@@ -76,6 +76,10 @@ struct HttpServer::Core {
 
   // After the members the coroutines' frames touch as they are destroyed (with the context).
   asio::io_context io;
+  // Keeps io.run() going from start() to stop(): without it, the io threads return as soon as
+  // no work is left (the accept loop ended by a connection arriving just as stop() begins, and
+  // no connection open), and stop()'s close of the acceptor, posted to them, would never run.
+  std::optional<asio::executor_work_guard<asio::io_context::executor_type>> work;
   std::optional<Strand> accept_strand;
   std::optional<tcp::acceptor> acceptor;
   std::vector<std::thread> threads;
