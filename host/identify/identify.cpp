@@ -7,7 +7,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <set>
 #include <string>
 
 #include "identify/identify_detail.hpp"
@@ -27,23 +26,6 @@ std::vector<GalleryItem> LoadedGallery::items() const {
 namespace {
 
 using namespace identify_detail;
-
-// Sorted candidates -> per-subject best (the first of each subject in sorted order), top_k cut,
-// ranks 1..k.
-std::vector<Candidate> rank(std::vector<Candidate> cs, const IdentifySettings& settings) {
-  sort_candidates(cs);
-  if (settings.per_subject) {
-    std::set<std::string> seen;
-    std::vector<Candidate> best;
-    for (Candidate& c : cs) {
-      if (seen.insert(c.subject).second) best.push_back(std::move(c));
-    }
-    cs = std::move(best);
-  }
-  if (settings.top_k > 0 && cs.size() > settings.top_k) cs.resize(settings.top_k);
-  for (std::size_t i = 0; i < cs.size(); ++i) cs[i].rank = i + 1;
-  return cs;
-}
 
 }  // namespace
 
@@ -129,7 +111,7 @@ std::vector<std::vector<Candidate>> identify_batch_frames(const Matcher& matcher
   }
   std::vector<std::vector<Candidate>> out(probes.size());
   for (std::size_t p = 0; p < probes.size(); ++p) {
-    out[p] = rank(best[p].candidates(gallery, norm), settings);
+    out[p] = rank_candidates(best[p].candidates(gallery, norm), settings);
   }
   return out;
 }

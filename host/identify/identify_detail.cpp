@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <set>
 #include <string>
 #include <utility>
 
@@ -34,13 +35,29 @@ Candidate make_candidate(const LoadedGallery& gallery, std::size_t item, MatchRe
   return c;
 }
 
-void sort_candidates(std::vector<Candidate>& cs) {
-  std::sort(cs.begin(), cs.end(), [](const Candidate& a, const Candidate& b) {
+void sort_candidates(std::vector<Candidate>& cs, Ties ties) {
+  std::sort(cs.begin(), cs.end(), [ties](const Candidate& a, const Candidate& b) {
     if (a.refined != b.refined) return a.refined;
     const double ka = rank_key(a.normalised_score), kb = rank_key(b.normalised_score);
     if (ka != kb) return ka > kb;
-    return a.item < b.item;
+    return ties == Ties::kItem ? a.item < b.item : a.template_id < b.template_id;
   });
+}
+
+std::vector<Candidate> rank_candidates(std::vector<Candidate> cs, const IdentifySettings& settings,
+                                       Ties ties) {
+  sort_candidates(cs, ties);
+  if (settings.per_subject) {
+    std::set<std::string> seen;
+    std::vector<Candidate> best;
+    for (Candidate& c : cs) {
+      if (seen.insert(c.subject).second) best.push_back(std::move(c));
+    }
+    cs = std::move(best);
+  }
+  if (settings.top_k > 0 && cs.size() > settings.top_k) cs.resize(settings.top_k);
+  for (std::size_t i = 0; i < cs.size(); ++i) cs[i].rank = i + 1;
+  return cs;
 }
 
 void check_gallery(const LoadedGallery& gallery) {

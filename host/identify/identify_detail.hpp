@@ -18,9 +18,15 @@ bool normalises(const Matcher& matcher, const LoadedGallery& gallery,
 // The candidate of `item` (norm null: normalised_score = the raw score).
 Candidate make_candidate(const LoadedGallery& gallery, std::size_t item, MatchResult result,
                          const ScoreNormSettings* norm);
+// Equal scores go to the lower item index (one gallery), or to the lower template id (a gallery
+// split over shards: the whole gallery's item order, which is template id order).
+enum class Ties { kItem, kTemplateId };
 // Refined (fully matched) candidates first, then higher normalised score first; equal scores by
-// item index, so the order is total and reproducible.
-void sort_candidates(std::vector<Candidate>& cs);
+// `ties`, so the order is total and reproducible.
+void sort_candidates(std::vector<Candidate>& cs, Ties ties = Ties::kItem);
+// Sorted, then each subject's first (settings.per_subject), cut to settings.top_k, ranked 1..k.
+std::vector<Candidate> rank_candidates(std::vector<Candidate> cs, const IdentifySettings& settings,
+                                       Ties ties = Ties::kItem);
 // Error(kInternal) when the gallery's lists disagree in length.
 void check_gallery(const LoadedGallery& gallery);
 // matcher.match_batch, Error(kInternal) when it returns the wrong number of results.

@@ -4,7 +4,6 @@
 #include <cstdint>
 #include <limits>
 #include <map>
-#include <set>
 #include <unordered_set>
 #include <utility>
 
@@ -26,27 +25,6 @@ struct Keyed {
 };
 bool keyed_before(const Keyed& a, const Keyed& b) {
   return a.key != b.key ? a.key > b.key : a.id < b.id;
-}
-
-// sort_candidates with the template id in place of the item index (the same order over the
-// whole gallery).
-void sort_global(std::vector<Candidate>& cs) {
-  std::sort(cs.begin(), cs.end(), [](const Candidate& a, const Candidate& b) {
-    if (a.refined != b.refined) return a.refined;
-    const double ka = rank_key(a.normalised_score), kb = rank_key(b.normalised_score);
-    if (ka != kb) return ka > kb;
-    return a.template_id < b.template_id;
-  });
-}
-
-// The first candidate of each subject, in order.
-std::vector<Candidate> per_subject(std::vector<Candidate> cs) {
-  std::set<std::string> seen;
-  std::vector<Candidate> out;
-  for (Candidate& c : cs) {
-    if (seen.insert(c.subject).second) out.push_back(std::move(c));
-  }
-  return out;
 }
 
 }  // namespace
@@ -156,12 +134,10 @@ std::vector<std::vector<Candidate>> identify_batch_sharded(const Matcher& matche
   // Stage 3: every subject's best candidate from every rank, ranked as one list.
   wire::Writer w;
   for (std::size_t p = 0; p < np; ++p) {
-    std::vector<Candidate> mine = best[p].candidates(shard, norm);
-    sort_global(mine);
-    if (settings.per_subject) mine = per_subject(std::move(mine));
     // The whole gallery's top k are among each rank's top k (a subject whose best candidate is
     // in the top k has at most k - 1 subjects of its rank above it), so k a rank suffice.
-    if (settings.top_k > 0 && mine.size() > settings.top_k) mine.resize(settings.top_k);
+    const std::vector<Candidate> mine =
+        rank_candidates(best[p].candidates(shard, norm), settings, Ties::kTemplateId);
     w.put<std::uint64_t>(mine.size());
     for (const Candidate& c : mine) wire::put_candidate(w, c);
   }
@@ -174,10 +150,7 @@ std::vector<std::vector<Candidate>> identify_batch_sharded(const Matcher& matche
     }
   }
   for (std::vector<Candidate>& cs : out) {
-    sort_global(cs);
-    if (settings.per_subject) cs = per_subject(std::move(cs));
-    if (settings.top_k > 0 && cs.size() > settings.top_k) cs.resize(settings.top_k);
-    for (std::size_t i = 0; i < cs.size(); ++i) cs[i].rank = i + 1;
+    cs = rank_candidates(std::move(cs), settings, Ties::kTemplateId);
   }
   return out;
 }
