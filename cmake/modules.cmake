@@ -128,7 +128,8 @@ mpuface_module(store DIR gallery/store DEPS identify
 mpuface_module(enroll DIR gallery/enroll DEPS store face
   SOURCES calibrate.cpp cohort.cpp duplicate_check.cpp enroll.cpp enroll_batch.cpp)
 mpuface_module(api DIR host/api DEPS enroll
-  SOURCES batcher.cpp c_api.cpp c_api_results.cpp engine.cpp engine_gallery.cpp status.cpp
+  SOURCES batcher.cpp c_api.cpp c_api_results.cpp engine.cpp engine_gallery.cpp engine_shard.cpp
+          status.cpp
           version.cpp
   PUBLIC_LIBS Threads::Threads)
 mpuface_module(service DIR host/service DEPS api

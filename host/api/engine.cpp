@@ -132,34 +132,57 @@ const GalleryCalibration* applicable_calibration(const Engine::Impl& m, const Ga
 
 }  // namespace
 
+void Engine::Impl::refresh_checked() {
+  as_corrupt_gallery([&] { refresh_if_changed(); });
+}
+
+PreparedProbe Engine::Impl::prepare(const Scan& probe, const std::string& name) {
+  check_scan(probe, name, settings.max_points);
+  return prepared([&] { return prepare_probe(probe, name, this->probe); });
+}
+
+void Engine::Impl::decide(const std::vector<Candidate>& all, std::size_t k, IdentifyResult& out) {
+  const std::size_t n = k == 0 ? all.size() : std::min(k, all.size());
+  out.candidates.clear();
+  for (std::size_t i = 0; i < n; ++i) out.candidates.push_back(ranked(all[i]));
+  const std::shared_ptr<const GalleryVersion> v = snapshot();  // alive while `c` is read
+  const GalleryCalibration* c = applicable_calibration(*this, *v);
+  if (c && !identify_calibration_applies(*c, identify.norm, identify.probe_norm)) c = nullptr;
+  out.calibrated = c != nullptr;
+  out.decision_threshold = c ? c->identify_threshold : settings.verify_threshold;
+  // Uncalibrated, the verify threshold is on the top score's own scale.
+  out.decision_score =
+      c ? probe_normalised(all, identify.probe_norm)
+        : (all.empty() ? std::numeric_limits<double>::quiet_NaN() : all.front().normalised_score);
+  out.mate_found =
+      std::isfinite(out.decision_score) && out.decision_score >= out.decision_threshold;
+}
+
+std::optional<Verification> Engine::Impl::verify_prepared(const ProbeFrames& frames,
+                                                          const std::string& subject,
+                                                          bool& calibrated) {
+  std::shared_lock<api::WriterFirstMutex> lock(match_mutex);
+  const auto& subjects = current->index.subjects;
+  if (std::find(subjects.begin(), subjects.end(), subject) == subjects.end()) return std::nullopt;
+  const GalleryCalibration* c = applicable_calibration(*this, *current);
+  calibrated = c != nullptr;
+  return mpuface::verify(*matcher, current->index, frames, subject,
+                         c ? c->verify_threshold : settings.verify_threshold, identify.icp);
+}
+
 Status Engine::identify(const Scan& probe, std::size_t k, IdentifyResult& out,
                         const std::string& source_name) {
   const Clock::time_point t0 = Clock::now();
   Impl& m = *impl_;
   return m.count(api::guarded([&] {
     out = {};
-    check_scan(probe, source_name, m.settings.max_points);
-    const PreparedProbe p = m.prepared([&] { return prepare_probe(probe, source_name, m.probe); });
+    const PreparedProbe p = m.prepare(probe, source_name);
     out.prepare_ms = p.ms;
     out.quality = acquisition_quality(p);
-    as_corrupt_gallery([&] { m.refresh_if_changed(); });
+    m.refresh_checked();
     out.frames = p.frames().size();
     api::BatchOutcome o = m.batcher->submit(p.frames());
-    const std::size_t n = k == 0 ? o.candidates.size() : std::min(k, o.candidates.size());
-    for (std::size_t i = 0; i < n; ++i) out.candidates.push_back(ranked(o.candidates[i]));
-    const std::shared_ptr<const GalleryVersion> v = m.snapshot();  // alive while `c` is read
-    const GalleryCalibration* c = applicable_calibration(m, *v);
-    if (c && !identify_calibration_applies(*c, m.identify.norm, m.identify.probe_norm)) {
-      c = nullptr;
-    }
-    out.calibrated = c != nullptr;
-    out.decision_threshold = c ? c->identify_threshold : m.settings.verify_threshold;
-    // Uncalibrated, the verify threshold is on the top score's own scale.
-    out.decision_score = c ? probe_normalised(o.candidates, m.identify.probe_norm)
-                           : (o.candidates.empty() ? std::numeric_limits<double>::quiet_NaN()
-                                                   : o.candidates.front().normalised_score);
-    out.mate_found =
-        std::isfinite(out.decision_score) && out.decision_score >= out.decision_threshold;
+    m.decide(o.candidates, k, out);
     out.templates = o.templates;
     out.batch_probes = o.batch_probes;
     out.queue_ms = o.queue_ms;
@@ -180,28 +203,21 @@ Status Engine::verify(const Scan& probe, const std::string& subject, VerifyResul
           StatusCode::kNotFound,
           "subject '" + subject + "' is not in the gallery '" + m.store.path().string() + "'");
     };
-    const auto known = [&](const GalleryVersion& v) {
-      return std::find(v.index.subjects.begin(), v.index.subjects.end(), subject) !=
-             v.index.subjects.end();
-    };
-    as_corrupt_gallery([&] { m.refresh_if_changed(); });
-    if (!known(*m.snapshot())) throw not_found();  // before the probe's preparation
-    check_scan(probe, source_name, m.settings.max_points);
-    const PreparedProbe p = m.prepared([&] { return prepare_probe(probe, source_name, m.probe); });
-    as_corrupt_gallery([&] { m.refresh_if_changed(); });  // a change during the preparation
-    std::shared_lock<api::WriterFirstMutex> lock(m.match_mutex);
-    if (!known(*m.current)) throw not_found();  // removed meanwhile
-    const GalleryCalibration* c = applicable_calibration(m, *m.current);
-    const Verification v =
-        mpuface::verify(*m.matcher, m.current->index, p.frames(), subject,
-                        c ? c->verify_threshold : m.settings.verify_threshold, m.identify.icp);
-    out.calibrated = c != nullptr;
+    m.refresh_checked();
+    const auto& known = m.snapshot()->index.subjects;
+    if (std::find(known.begin(), known.end(), subject) == known.end()) {
+      throw not_found();  // before the probe's preparation
+    }
+    const PreparedProbe p = m.prepare(probe, source_name);
+    m.refresh_checked();  // a change during the preparation
+    const std::optional<Verification> v = m.verify_prepared(p.frames(), subject, out.calibrated);
+    if (!v) throw not_found();  // removed meanwhile
     out.subject = subject;
-    out.score = v.best.result.score;
-    out.normalised_score = v.best.normalised_score;
-    out.threshold = v.threshold;
-    out.accepted = v.accepted;
-    out.template_id = v.best.template_id;
+    out.score = v->best.result.score;
+    out.normalised_score = v->best.normalised_score;
+    out.threshold = v->threshold;
+    out.accepted = v->accepted;
+    out.template_id = v->best.template_id;
     out.frames = p.frames().size();
     out.quality = acquisition_quality(p);
     out.total_ms = ms_since(t0);

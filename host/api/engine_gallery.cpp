@@ -75,39 +75,48 @@ std::shared_ptr<const GalleryVersion> Engine::Impl::snapshot() {
   return current;
 }
 
+EnrollResult Engine::Impl::build_enrollment(const Scan& scan, const std::string& subject,
+                                            const std::string& name) {
+  check_subject(subject);
+  check_scan(scan, name, settings.max_points);
+  // The expensive part, in the calling thread, in parallel with identifies and other enrolls.
+  return prepared([&] { return build_template(scan, name, scan_hash(scan), enroll); });
+}
+
+Enrollment Engine::Impl::commit_enrollment(EnrollResult r, const std::string& subject,
+                                           const std::string& name) {
+  // Its statistics against the gallery's cohort (a cohort's worth of matches, outside the
+  // lock), stored with it.
+  std::optional<CohortScorer> scorer;
+  {
+    std::lock_guard<std::mutex> lock(write_mutex);
+    scorer.emplace(store, MatcherOptions{settings.device, settings.threads}, identify.icp);
+  }
+  const std::optional<CohortStats> norm = scorer->stats(r.tmpl, subject);
+  std::lock_guard<std::mutex> lock(write_mutex);
+  const std::int64_t id = store.enroll(subject, r.tmpl, r.registered, r.quality, false, norm);
+  auto next = std::make_shared<GalleryVersion>(*snapshot());
+  if (!next->index.norms.empty()) next->index.norms.push_back(norm.value_or(CohortStats{}));
+  next->index.subjects.push_back(subject);
+  next->index.template_ids.push_back(id);
+  next->index.sources.push_back(name);
+  next->templates.push_back(std::make_shared<Template>(std::move(r.tmpl)));
+  if (needs_scans) next->scans.push_back(std::make_shared<Scan>(std::move(r.registered)));
+  publish(std::move(next));
+  ++enrolls;
+  Enrollment out;
+  out.template_id = id;
+  out.landmarks = landmark_method_name(r.landmarks);
+  out.quality = r.quality;
+  return out;
+}
+
 Status Engine::enroll(const Scan& scan, const std::string& subject, Enrollment& out,
                       const std::string& source_name) {
   const auto t0 = std::chrono::steady_clock::now();
   Impl& m = *impl_;
   return m.count(api::guarded([&] {
-    check_subject(subject);
-    check_scan(scan, source_name, m.settings.max_points);
-    // The expensive part, in the calling thread, in parallel with identifies and other enrolls.
-    EnrollResult r =
-        m.prepared([&] { return build_template(scan, source_name, scan_hash(scan), m.enroll); });
-    // Its statistics against the gallery's cohort (a cohort's worth of matches, outside the
-    // lock), stored with it.
-    std::optional<CohortScorer> scorer;
-    {
-      std::lock_guard<std::mutex> lock(m.write_mutex);
-      scorer.emplace(m.store, MatcherOptions{m.settings.device, m.settings.threads},
-                     m.identify.icp);
-    }
-    const std::optional<CohortStats> norm = scorer->stats(r.tmpl, subject);
-    std::lock_guard<std::mutex> lock(m.write_mutex);
-    const std::int64_t id = m.store.enroll(subject, r.tmpl, r.registered, r.quality, false, norm);
-    auto next = std::make_shared<GalleryVersion>(*m.snapshot());
-    if (!next->index.norms.empty()) next->index.norms.push_back(norm.value_or(CohortStats{}));
-    next->index.subjects.push_back(subject);
-    next->index.template_ids.push_back(id);
-    next->index.sources.push_back(source_name);
-    next->templates.push_back(std::make_shared<Template>(std::move(r.tmpl)));
-    if (m.needs_scans) next->scans.push_back(std::make_shared<Scan>(std::move(r.registered)));
-    m.publish(std::move(next));
-    ++m.enrolls;
-    out.template_id = id;
-    out.landmarks = landmark_method_name(r.landmarks);
-    out.quality = r.quality;
+    out = m.commit_enrollment(m.build_enrollment(scan, subject, source_name), subject, source_name);
     out.ms = ms_since(t0);
   }));
 }

@@ -85,10 +85,29 @@ struct Engine::Impl {
   // The gallery is the truth: where another connection committed since the last look, the whole
   // gallery is loaded again and published before the caller matches (identify, verify).
   void refresh_if_changed();
+  // ... with a file that is not a (sound) gallery as api::StatusError(kCorruptGallery).
+  void refresh_checked();
   std::shared_ptr<const GalleryVersion> snapshot();
   // The batcher's work: probes against the current version, one match_batch.
   api::IdentifyBatcher::BatchRun match_probes(const std::vector<ProbeFrames>& probes);
   Status count(Status s);  // counts a failure, returns s
+
+  // What enroll, identify and verify are made of, also run apart by a sharded service
+  // (engine_shard.hpp). Each throws Error / api::StatusError.
+  // The probe checked (check_scan) and prepared in a preparation slot.
+  PreparedProbe prepare(const Scan& probe, const std::string& name);
+  // enroll's two halves: the template built in the calling thread (the subject and the scan
+  // checked first), then its cohort statistics, the store write and the switch (write_mutex).
+  EnrollResult build_enrollment(const Scan& scan, const std::string& subject,
+                                const std::string& name);
+  Enrollment commit_enrollment(EnrollResult r, const std::string& subject, const std::string& name);
+  // The first k (0 = all) of the ranked candidates as out.candidates, and the open-set decision.
+  void decide(const std::vector<Candidate>& ranked, std::size_t k, IdentifyResult& out);
+  // The matching of verify() on `current`: the subject's templates against the probe's frames;
+  // nullopt when the subject is not in the gallery. `calibrated`: the threshold was the
+  // gallery's calibrated one.
+  std::optional<Verification> verify_prepared(const ProbeFrames& frames, const std::string& subject,
+                                              bool& calibrated);
   // f() while holding a preparation slot.
   template <class F>
   auto prepared(F&& f) {

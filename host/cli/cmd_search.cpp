@@ -106,21 +106,6 @@ void prepare_batch(std::vector<SearchProbe>& probes, std::size_t first, std::siz
   }
 }
 
-// Every rank's error, if any, at every rank: the first one is thrown everywhere, so that a shard
-// that fails to load stops the whole job with one message, before any result.
-void agree(ShardExchange& x, const std::string& kind_and_message) {
-  for (const std::string& e : x.all_gather(kind_and_message)) {
-    if (e.empty()) continue;
-    const std::size_t bar = e.find('|');
-    const std::string kind = e.substr(0, bar), message = e.substr(bar + 1);
-    throw Error(kind == kind_name(ErrorKind::kParse)   ? ErrorKind::kParse
-                : kind == kind_name(ErrorKind::kIo)    ? ErrorKind::kIo
-                : kind == kind_name(ErrorKind::kUsage) ? ErrorKind::kUsage
-                                                       : ErrorKind::kInternal,
-                message);
-  }
-}
-
 int search(const SearchOptions& o, const GlobalOptions& global, MpiRanks& ranks);
 
 int run_search(const SearchOptions& o, const GlobalOptions& global) {
@@ -131,18 +116,7 @@ int run_search(const SearchOptions& o, const GlobalOptions& global) {
     throw Error(ErrorKind::kUsage, "search: give the gallery either as --gallery or as --shards");
   }
   MpiRanks ranks;
-  if (ranks.size() == 1) return search(o, global, ranks);
-  // Under mpirun an error on one rank would leave the others waiting: it ends the whole job.
-  try {
-    return search(o, global, ranks);
-  } catch (const Error& e) {
-    std::fprintf(stderr, "mpuface: rank %d of %d: %s: %s\n", ranks.rank(), ranks.size(),
-                 kind_name(e.kind()), e.what());
-    ranks.abort(exit_code(e.kind()));
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "mpuface: rank %d of %d: %s\n", ranks.rank(), ranks.size(), e.what());
-    ranks.abort(exit_code(ErrorKind::kInternal));
-  }
+  return run_on_ranks(ranks, [&] { return search(o, global, ranks); });
 }
 
 int search(const SearchOptions& o, const GlobalOptions& global, MpiRanks& ranks) {
@@ -159,24 +133,19 @@ int search(const SearchOptions& o, const GlobalOptions& global, MpiRanks& ranks)
   if (sharded) {
     const std::vector<std::filesystem::path> files = shard_files(o.shards);
     gallery_name = files.front().string();
-    std::string failure;
-    try {
-      // A damaged shard shows here (at load, or while streamed into the matcher), before any
-      // result, on every rank at once (agree).
-      const bool scans = matcher_needs_scans(o.match.matcher);
-      if (matcher->streams_templates() && !scans) {
-        const Clock::time_point t1 = Clock::now();
-        gallery = prepare_shards_streamed(files, ranks.rank(), ranks.size(), *matcher);
-        streamed_ms = ms_since(t1);
-      } else {
-        gallery = load_shards(files, ranks.rank(), ranks.size(), scans);
-        matcher->prepare(gallery.items());
-      }
-    } catch (const Error& e) {
-      failure = std::string(kind_name(e.kind())) + "|rank " + std::to_string(ranks.rank()) + ": " +
-                e.what();
-    }
-    agree(x, failure);
+    // A damaged shard shows here (at load, or while streamed into the matcher), before any
+    // result, on every rank at once (agree).
+    agree(x, failure_of("rank " + std::to_string(ranks.rank()) + ": ", [&] {
+            const bool scans = matcher_needs_scans(o.match.matcher);
+            if (matcher->streams_templates() && !scans) {
+              const Clock::time_point t1 = Clock::now();
+              gallery = prepare_shards_streamed(files, ranks.rank(), ranks.size(), *matcher);
+              streamed_ms = ms_since(t1);
+            } else {
+              gallery = load_shards(files, ranks.rank(), ranks.size(), scans);
+              matcher->prepare(gallery.items());
+            }
+          }));
     // Fault injection for the tests: MPUFACE_TEST_EXIT_RANK=r ends rank r here without a word,
     // as a rank that crashes would; the job must end non-zero with no results file.
     if (const char* r = std::getenv("MPUFACE_TEST_EXIT_RANK");

@@ -13,6 +13,7 @@
 
 #include "bake/template.hpp"
 #include "cli/commands.hpp"
+#include "cli/serve_shards.hpp"
 #include "mpuface/engine.hpp"
 #include "mpuface/error.hpp"
 #include "service/service.hpp"
@@ -23,7 +24,7 @@ namespace mpuface::cli {
 namespace {
 
 struct ServeOptions {
-  std::string gallery, listen = "127.0.0.1:8080", token_file;
+  std::string gallery, shards, listen = "127.0.0.1:8080", token_file;
   bool create = false;  // --create: a missing gallery is created (else refused)
   // The defaults are EngineSettings' and ServiceSettings' own (one definition each).
   EngineSettings engine;
@@ -94,29 +95,10 @@ std::vector<service::ServiceSettings::Token> read_tokens(const std::string& path
   return out;
 }
 
-// Engine::open's Status as the CLI's error, so the exit status is that of its kind.
-[[noreturn]] void throw_status(const Status& s) {
-  switch (s.code) {
-    case StatusCode::kRefusedInput:
-    case StatusCode::kCorruptGallery:
-      throw Error(ErrorKind::kParse, s.message);
-    case StatusCode::kNoLandmarks:
-      throw Error(ErrorKind::kNoFace, s.message);
-    case StatusCode::kDeviceError:
-      throw Error(ErrorKind::kOpenCl, s.message);
-    case StatusCode::kInvalidArgument:
-    case StatusCode::kNotFound:
-      throw Error(ErrorKind::kUsage, s.message);
-    case StatusCode::kIoError:
-      throw Error(ErrorKind::kIo, s.message);
-    case StatusCode::kOk:
-    case StatusCode::kInternal:
-      break;
-  }
-  throw Error(ErrorKind::kInternal, s.message);
-}
-
 int run_serve(const ServeOptions& o, const GlobalOptions& global) {
+  if (o.gallery.empty() == o.shards.empty()) {
+    throw Error(ErrorKind::kUsage, "serve: give the gallery either as --gallery or as --shards");
+  }
   if (!o.log_level_given) spdlog::set_level(spdlog::level::info);
   // Every thread started from here on (engine, OpenCL, HTTP workers) inherits the blocked
   // signals, so SIGINT / SIGTERM reach only the sigwait() below: a graceful stop, not a kill.
@@ -140,6 +122,17 @@ int run_serve(const ServeOptions& o, const GlobalOptions& global) {
         host);
   }
 
+  if (!o.shards.empty()) {
+    ServeShardsSettings sh;
+    sh.shards = o.shards;
+    sh.host = host;
+    sh.port = port;
+    sh.engine = o.engine;
+    sh.engine.device = global.device;
+    sh.service = ss;
+    sh.stop_signals = stop_signals;
+    return serve_shards(sh);
+  }
   if (!o.create && !std::filesystem::exists(o.gallery)) {
     throw Error(ErrorKind::kIo, o.gallery +
                                     ": no such gallery (serve creates a new one only with "
@@ -182,6 +175,28 @@ int run_serve(const ServeOptions& o, const GlobalOptions& global) {
 
 }  // namespace
 
+// Engine::open's Status as the CLI's error, so the exit status is that of its kind.
+[[noreturn]] void throw_status(const Status& s) {
+  switch (s.code) {
+    case StatusCode::kRefusedInput:
+    case StatusCode::kCorruptGallery:
+      throw Error(ErrorKind::kParse, s.message);
+    case StatusCode::kNoLandmarks:
+      throw Error(ErrorKind::kNoFace, s.message);
+    case StatusCode::kDeviceError:
+      throw Error(ErrorKind::kOpenCl, s.message);
+    case StatusCode::kInvalidArgument:
+    case StatusCode::kNotFound:
+      throw Error(ErrorKind::kUsage, s.message);
+    case StatusCode::kIoError:
+      throw Error(ErrorKind::kIo, s.message);
+    case StatusCode::kOk:
+    case StatusCode::kInternal:
+      break;
+  }
+  throw Error(ErrorKind::kInternal, s.message);
+}
+
 void add_serve_command(CLI::App& app, const GlobalOptions& global, Handler& handler) {
   auto* cmd = app.add_subcommand(
       "serve",
@@ -193,8 +208,16 @@ void add_serve_command(CLI::App& app, const GlobalOptions& global, Handler& hand
       "are JSON {\"error\": {\"status\", \"code\", \"message\"}}. Once listening it prints one "
       "line 'mpuface serve: listening on http://HOST:PORT (...)'.");
   auto o = std::make_shared<ServeOptions>();
-  cmd->add_option("--gallery", o->gallery, "Gallery database")->required();
-  cmd->add_flag("--create", o->create, "Create the gallery when it does not exist");
+  CLI::Option* gallery = cmd->add_option("--gallery", o->gallery, "Gallery database");
+  CLI::Option* create =
+      cmd->add_flag("--create", o->create, "Create the gallery when it does not exist");
+  CLI::Option* shards = cmd->add_option(
+      "--shards", o->shards,
+      "Instead of --gallery: the folder of a split (`gallery shard --parts R`), served by "
+      "`mpirun -np R mpuface serve --shards DIR`, one shard a rank: rank 0 speaks HTTP, an "
+      "identify is matched on every shard, an enroll stored in its subject's shard");
+  gallery->excludes(shards);
+  create->excludes(shards);
   cmd->add_option("--listen", o->listen, "HOST:PORT to bind (PORT 0: a free port)")
       ->capture_default_str();
   cmd->add_option("--token-file", o->token_file,

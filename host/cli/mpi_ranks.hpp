@@ -4,6 +4,7 @@
 // returns this rank's bytes. A build without MPI refuses a job of more than one rank.
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -30,5 +31,17 @@ class MpiRanks {
   bool mpi_ = false;
   std::unique_ptr<ShardExchange> exchange_;
 };
+
+// Every rank's failure ("KIND|message", empty: none) at every rank; the first one is thrown
+// everywhere (as an Error of its kind), so that a shard that fails to open stops the whole job
+// with one message, before any result.
+void agree(ShardExchange& x, const std::string& failure);
+// body()'s Error (or other exception) as agree() takes it, its message after `prefix`; empty
+// when it returns.
+std::string failure_of(const std::string& prefix, const std::function<void()>& body);
+// body() on this rank. Alone, its errors leave as they are; under mpirun an error on one rank
+// would leave the others waiting, so it is printed with the rank and ends the whole job
+// (MPI_Abort, the exit status of its kind).
+int run_on_ranks(MpiRanks& ranks, const std::function<int()>& body);
 
 }  // namespace mpuface::cli

@@ -27,6 +27,12 @@ class ShardExchange {
   virtual int rank() const = 0;
   virtual int size() const = 0;
   virtual std::vector<std::string> all_gather(const std::string& mine) = 0;
+  // Rank 0's bytes at every rank (the other ranks' `from_root` is not read). A rank may wait in
+  // it for long (a service's ranks between requests), so an implementation should wait without
+  // spinning; this default is an all_gather.
+  virtual std::string broadcast(const std::string& from_root) {
+    return all_gather(rank() == 0 ? from_root : std::string()).front();
+  }
 };
 
 // One rank: `shard` is this rank's part of the gallery (possibly empty), `matcher` prepared with

@@ -1,4 +1,4 @@
-// What the service's routes share: the context (engine, settings, metrics, the in-flight count),
+// What the service's routes share: the context (backend, settings, metrics, the in-flight count),
 // the route table that both the router and the metrics' endpoint labels read, and the guards
 // the handlers run in (auth, the concurrency limit, the body limit, nothing thrown out).
 #pragma once
@@ -17,11 +17,11 @@
 namespace mpuface::service {
 
 struct ServiceContext {
-  ServiceContext(Engine& e, ServiceSettings s) : engine(e), settings(std::move(s)) {
+  ServiceContext(Backend& e, ServiceSettings s) : engine(e), settings(std::move(s)) {
     if (!settings.token.empty()) tokens.push_back({"default", true, settings.token});
     tokens.insert(tokens.end(), settings.tokens.begin(), settings.tokens.end());
   }
-  Engine& engine;
+  Backend& engine;  // an Engine (EngineBackend) or a sharded service's ranks
   const ServiceSettings settings;
   std::vector<ServiceSettings::Token> tokens;  // settings.token (as "default") and settings.tokens
   Metrics metrics;

@@ -80,18 +80,36 @@ HttpHooks hooks(ServiceContext& ctx) {
 }  // namespace
 
 struct Service::Impl {
-  Impl(Engine& engine, ServiceSettings settings)
-      : ctx(engine, std::move(settings)), server(server_settings(ctx.settings), hooks(ctx)) {}
+  Impl(std::unique_ptr<Backend> owned_backend, Backend& backend, ServiceSettings settings)
+      : owned(std::move(owned_backend)),
+        ctx(backend, std::move(settings)),
+        server(server_settings(ctx.settings), hooks(ctx)) {}
+  std::unique_ptr<Backend> owned;  // the EngineBackend of Service(Engine&, ...)
   ServiceContext ctx;
   HttpServer server;
   bool started = false;
 };
 
-Service::Service(Engine& engine, ServiceSettings settings)
-    : impl_(std::make_unique<Impl>(engine, std::move(settings))) {
-  set_redacted_path(engine.stats().gallery);
-  add_scan_routes(impl_->server, impl_->ctx);
-  add_admin_routes(impl_->server, impl_->ctx);
+namespace {
+
+void add_routes(Service::Impl& impl) {
+  set_redacted_path(impl.ctx.engine.stats().gallery);
+  add_scan_routes(impl.server, impl.ctx);
+  add_admin_routes(impl.server, impl.ctx);
+}
+
+}  // namespace
+
+Service::Service(Engine& engine, ServiceSettings settings) {
+  auto backend = std::make_unique<EngineBackend>(engine);
+  Backend& b = *backend;
+  impl_ = std::make_unique<Impl>(std::move(backend), b, std::move(settings));
+  add_routes(*impl_);
+}
+
+Service::Service(Backend& backend, ServiceSettings settings)
+    : impl_(std::make_unique<Impl>(nullptr, backend, std::move(settings))) {
+  add_routes(*impl_);
 }
 
 Service::~Service() {

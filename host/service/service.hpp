@@ -1,7 +1,7 @@
-// The HTTP/JSON service over an Engine (the contract: `mpuface serve --help` and the
-// README): enroll, remove, identify, verify, health and Prometheus metrics, over the HTTP server of
-// http_server.hpp (Boost.Beast). Handlers run on the server's threads and call the thread-safe
-// Engine directly, so concurrent identifies meet in the Engine's batches.
+// The HTTP/JSON service over an Engine (or another Backend) (the contract: `mpuface serve --help`
+// and the README): enroll, remove, identify, verify, health and Prometheus metrics, over the HTTP
+// server of http_server.hpp (Boost.Beast). Handlers run on the server's threads and call the
+// thread-safe Engine directly, so concurrent identifies meet in the Engine's batches.
 #pragma once
 
 #include <cstddef>
@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "mpuface/engine.hpp"
+#include "service/backend.hpp"
 
 namespace mpuface::service {
 
@@ -47,8 +48,9 @@ struct ServiceSettings {
 
 class Service {
  public:
-  // The engine must outlive the service.
+  // The engine (the backend) must outlive the service.
   Service(Engine& engine, ServiceSettings settings);
+  Service(Backend& backend, ServiceSettings settings);
   ~Service();  // stops
   Service(const Service&) = delete;
   Service& operator=(const Service&) = delete;

@@ -43,6 +43,12 @@ mpuface_cli_test(serve_token_file_readable_by_others 2
     "open_token.txt: the token file is readable by group or others \\(mode 06[0-7][0-7]\\); chmod 600 it"
     ARGS serve --gallery ${MPUFACE_SERVE_TMP}/g.db --create --listen 127.0.0.1:0
          --token-file ${MPUFACE_SERVE_TMP}/open_token.txt)
+# One gallery: --gallery or --shards, and --shards has a folder of one split.
+mpuface_cli_test(serve_needs_a_gallery 2
+    "serve: give the gallery either as --gallery or as --shards"
+    ARGS serve --listen 127.0.0.1:0)
+mpuface_cli_test(serve_shards_missing_folder 3 "nowhere: no such folder of shards"
+    ARGS serve --shards ${MPUFACE_SERVE_TMP}/nowhere --listen 127.0.0.1:0)
 mpuface_cli_test(serve_missing_gallery_needs_create 3
     "nowhere.db: no such gallery \\(serve creates a new one only with --create\\)"
     ARGS serve --gallery ${MPUFACE_SERVE_TMP}/nowhere.db --listen 127.0.0.1:0)

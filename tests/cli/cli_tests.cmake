@@ -368,6 +368,14 @@ add_test(NAME cli.search_sharded_mpi
                  ${MPUFACE_IDN}/search_mpi)
 set_tests_properties(cli.search_sharded_mpi PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
 set(MPUFACE_IDN_TESTS ${MPUFACE_IDN_TESTS} cli.search_sharded_mpi)
+# serve --shards under mpirun (1, 2 and 4 ranks), equal to one server; skipped without mpirun.
+add_test(NAME service.serve_sharded_mpi
+         COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/service/serve_mpi.py
+                 --mpuface $<TARGET_FILE:mpuface_cli> --mpirun ${MPUFACE_MPIRUN}
+                 --gallery ${MPUFACE_IDN_DB} --dataset ${MPUFACE_IDN}
+                 --work ${MPUFACE_IDN}/serve_mpi)
+set_tests_properties(service.serve_sharded_mpi PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
+set(MPUFACE_IDN_TESTS ${MPUFACE_IDN_TESTS} service.serve_sharded_mpi)
 # --weighting: the score's weighted parts and the weighting are reported (their values are
 # tested in tests/registration); an unknown name is a usage error.
 mpuface_identify_test(match_weighting_default 0

@@ -195,6 +195,7 @@ class Engine {
 
  private:
   friend struct EngineTesting;  // the library's own tests (host/api/engine_testing.hpp)
+  friend struct EngineShard;    // one shard of a sharded service (host/api/engine_shard.hpp)
   explicit Engine(std::unique_ptr<Impl> impl);
   std::unique_ptr<Impl> impl_;
 };
