@@ -40,10 +40,11 @@ void BM_KdTreeBuild(benchmark::State& state) {
 }
 BENCHMARK(BM_KdTreeBuild)->Arg(16)->Unit(benchmark::kMillisecond);
 
-// Queries near, not on, the surface, as ICP issues them. One iteration = one query.
+// Queries near, not on, the surface, as ICP issues them. One iteration = one query. The
+// argument: the tree's leaf size.
 void BM_KdTreeNearest(benchmark::State& state) {
   const Scan scan = face_points(kSide);
-  const mpuface::KdTree tree(scan.points);
+  const mpuface::KdTree tree(scan.points, static_cast<int>(state.range(0)));
   std::mt19937 rng(2);
   std::uniform_real_distribution<float> jitter(-1.0f, 1.0f);
   std::vector<Eigen::Vector3f> queries(4096);
@@ -57,11 +58,12 @@ void BM_KdTreeNearest(benchmark::State& state) {
     q = (q + 1) % queries.size();
   }
 }
-BENCHMARK(BM_KdTreeNearest)->Unit(benchmark::kNanosecond);
+BENCHMARK(BM_KdTreeNearest)->Arg(4)->Arg(8)->Arg(16)->Unit(benchmark::kNanosecond);
 
+// The argument: k (the leaf size: the second, 16 by default).
 void BM_KdTreeKnn(benchmark::State& state) {
   const Scan scan = face_points(kSide);
-  const mpuface::KdTree tree(scan.points);
+  const mpuface::KdTree tree(scan.points, static_cast<int>(state.range(1)));
   std::vector<std::uint32_t> idx;
   std::vector<float> d2;
   std::size_t q = 0;
@@ -71,7 +73,12 @@ void BM_KdTreeKnn(benchmark::State& state) {
     q = (q + 7919) % scan.points.size();
   }
 }
-BENCHMARK(BM_KdTreeKnn)->Arg(16)->Unit(benchmark::kNanosecond);
+BENCHMARK(BM_KdTreeKnn)
+    ->Args({9, 8})
+    ->Args({9, 16})
+    ->Args({16, 8})
+    ->Args({16, 16})
+    ->Unit(benchmark::kNanosecond);
 
 void BM_EstimateNormals(benchmark::State& state) {
   Scan scan = face_points(kSide);

@@ -204,12 +204,12 @@ void SupportFinder::keep(const SupportScratch& sc, const CellSupport& sp, double
   out.offset = arena.idx.size();
   out.count = sc.nlist;
   arena.idx.insert(arena.idx.end(), sc.list.begin(), sc.list.begin() + sc.nlist);
-  arena.xyz.resize(arena.xyz.size() + 3 * out.count);
-  float* xyz = arena.xyz.data() + 3 * out.offset;
+  // Appended, not resized and overwritten: no zero-filling of what is written next.
   for (std::size_t i = 0; i < sc.nlist; ++i) {
     const Eigen::Vector3d d = points_[sc.list[i]] - sp.center;
-    *xyz++ = static_cast<float>(d.x()), *xyz++ = static_cast<float>(d.y());
-    *xyz++ = static_cast<float>(d.z());
+    arena.xyz.push_back(static_cast<float>(d.x()));
+    arena.xyz.push_back(static_cast<float>(d.y()));
+    arena.xyz.push_back(static_cast<float>(d.z()));
   }
 }
 

@@ -63,20 +63,24 @@ std::optional<Plane> robust_plane(const std::vector<Eigen::Vector3f>& pts,
                                   std::vector<char>& inliers) {
   const std::size_t m = std::min<std::size_t>(nb.size(), 8);
   const float cap = tolerance * tolerance;
+  // The neighbours copied once into a contiguous block: every triple's cost reads them all.
+  thread_local std::vector<Eigen::Vector3f> q;
+  q.resize(nb.size());
+  for (std::size_t i = 0; i < nb.size(); ++i) q[i] = pts[nb[i]];
   std::optional<Plane> best;
   float best_cost = std::numeric_limits<float>::infinity();
   for (std::size_t a = 0; a < m; ++a) {
     for (std::size_t b = a + 1; b < m; ++b) {
       for (std::size_t c = b + 1; c < m; ++c) {
-        const Eigen::Vector3f e1 = pts[nb[b]] - pts[nb[a]];
-        const Eigen::Vector3f e2 = pts[nb[c]] - pts[nb[a]];
+        const Eigen::Vector3f e1 = q[b] - q[a];
+        const Eigen::Vector3f e2 = q[c] - q[a];
         const Eigen::Vector3f cross = e1.cross(e2);
         const float area = cross.norm();
         if (!(area > 1e-3f * e1.norm() * e2.norm())) continue;  // (nearly) collinear
-        const Plane plane{cross / area, pts[nb[a]]};
+        const Plane plane{cross / area, q[a]};
         float cost = 0;
-        for (const std::uint32_t j : nb) {
-          const float d = plane.distance(pts[j]);
+        for (const Eigen::Vector3f& p : q) {
+          const float d = plane.distance(p);
           cost += std::min(d * d, cap);
         }
         if (cost < best_cost) {
@@ -88,7 +92,7 @@ std::optional<Plane> robust_plane(const std::vector<Eigen::Vector3f>& pts,
   }
   if (!best) return std::nullopt;
   inliers.resize(nb.size());
-  for (std::size_t i = 0; i < nb.size(); ++i) inliers[i] = best->distance(pts[nb[i]]) <= tolerance;
+  for (std::size_t i = 0; i < nb.size(); ++i) inliers[i] = best->distance(q[i]) <= tolerance;
   return fit_plane(pts, nb, inliers);
 }
 
