@@ -5,6 +5,7 @@
 // head's silhouette, where half the ring is background far behind.
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <unordered_map>
 #include <vector>
 
@@ -24,15 +25,26 @@ class XyGrid {
   }
   template <class F>
   void for_each_within(const Eigen::Vector3f& c, float r, F&& f) const {
+    any_within(c, r, [&](std::uint32_t i) {
+      f(i);
+      return false;
+    });
+  }
+  // Whether pred(i) holds for a point i of the cells within r of c; stops at the first.
+  template <class F>
+  bool any_within(const Eigen::Vector3f& c, float r, F&& pred) const {
     const int x0 = cell_of(c.x() - r), x1 = cell_of(c.x() + r);
     const int y0 = cell_of(c.y() - r), y1 = cell_of(c.y() + r);
     for (int x = x0; x <= x1; ++x) {
       for (int y = y0; y <= y1; ++y) {
         const auto it = bins_.find(key(x, y));
         if (it == bins_.end()) continue;
-        for (const std::uint32_t i : it->second) f(i);
+        for (const std::uint32_t i : it->second) {
+          if (pred(i)) return true;
+        }
       }
     }
+    return false;
   }
 
  private:
@@ -51,44 +63,62 @@ float median_of(std::vector<float>& v) {
   return *mid;
 }
 
+// Point i of `p` as a candidate: the highest point (+z) within local_max_mm across, standing
+// out of its ring in enough sectors; nullopt otherwise. `sector`: the caller's scratch.
+std::optional<NoseCandidatePoint> candidate_at(const std::vector<Eigen::Vector3f>& p,
+                                               std::uint32_t i, const XyGrid& grid, float step,
+                                               const NoseSearchSettings& s,
+                                               std::vector<std::vector<float>>& sector) {
+  const Eigen::Vector3f& c = p[i];
+  const bool higher = grid.any_within(c, s.local_max_mm, [&](std::uint32_t j) {
+    const Eigen::Vector2f d = (p[j] - c).head<2>();
+    // Ties (depth steps) go to the lower index so that a flat top yields one candidate.
+    return d.squaredNorm() <= s.local_max_mm * s.local_max_mm &&
+           (p[j].z() > c.z() || (p[j].z() == c.z() && j < i));
+  });
+  if (higher) return std::nullopt;
+  for (auto& v : sector) v.clear();
+  const float r0 = s.ring_inner_mm * s.ring_inner_mm, r1 = s.ring_outer_mm * s.ring_outer_mm;
+  grid.for_each_within(c, s.ring_outer_mm, [&](std::uint32_t j) {
+    const Eigen::Vector2f d = (p[j] - c).head<2>();
+    const float d2 = d.squaredNorm();
+    const float below = c.z() - p[j].z();
+    if (d2 < r0 || d2 > r1 || below > s.background_mm) return;
+    const float a = std::atan2(d.y(), d.x());
+    const int k = std::clamp(static_cast<int>((a + 3.14159265f) / (6.2831853f / 8)), 0, 7);
+    sector[static_cast<std::size_t>(k)].push_back(below);
+  });
+  std::vector<float> medians;
+  for (auto& v : sector) {
+    if (!v.empty()) medians.push_back(median_of(v));
+  }
+  if (static_cast<int>(medians.size()) < s.min_sectors) return std::nullopt;
+  const float protrusion = median_of(medians);
+  if (protrusion + 0.5f * step < s.min_protrusion_mm) return std::nullopt;
+  return NoseCandidatePoint{c, protrusion};
+}
+
 // The candidates seen along one view direction: `p` is the coarse scan turned so that the
 // direction is +z, `position`s come back in that turned frame.
 std::vector<NoseCandidatePoint> candidates_along(const std::vector<Eigen::Vector3f>& p, float step,
                                                  const NoseSearchSettings& s) {
   const XyGrid grid(p, 5.0f);
-  std::vector<NoseCandidatePoint> all;
-  std::vector<std::vector<float>> sector(8);
-  for (std::uint32_t i = 0; i < p.size(); ++i) {
-    const Eigen::Vector3f& c = p[i];
-    bool top = true;
-    grid.for_each_within(c, s.local_max_mm, [&](std::uint32_t j) {
-      const Eigen::Vector2f d = (p[j] - c).head<2>();
-      // Ties (depth steps) go to the lower index so that a flat top yields one candidate.
-      if (d.squaredNorm() <= s.local_max_mm * s.local_max_mm &&
-          (p[j].z() > c.z() || (p[j].z() == c.z() && j < i))) {
-        top = false;
-      }
-    });
-    if (!top) continue;
-    for (auto& v : sector) v.clear();
-    const float r0 = s.ring_inner_mm * s.ring_inner_mm, r1 = s.ring_outer_mm * s.ring_outer_mm;
-    grid.for_each_within(c, s.ring_outer_mm, [&](std::uint32_t j) {
-      const Eigen::Vector2f d = (p[j] - c).head<2>();
-      const float d2 = d.squaredNorm();
-      const float below = c.z() - p[j].z();
-      if (d2 < r0 || d2 > r1 || below > s.background_mm) return;
-      const float a = std::atan2(d.y(), d.x());
-      const int k = std::clamp(static_cast<int>((a + 3.14159265f) / (6.2831853f / 8)), 0, 7);
-      sector[static_cast<std::size_t>(k)].push_back(below);
-    });
-    std::vector<float> medians;
-    for (auto& v : sector) {
-      if (!v.empty()) medians.push_back(median_of(v));
+  // Each point's test in parallel, the candidates then in the points' order (what the stable
+  // sort below keeps among equal protrusions).
+  std::vector<std::optional<NoseCandidatePoint>> found(p.size());
+  const auto count = static_cast<std::int64_t>(p.size());
+#pragma omp parallel
+  {
+    std::vector<std::vector<float>> sector(8);
+#pragma omp for schedule(dynamic, 64)
+    for (std::int64_t at = 0; at < count; ++at) {
+      const auto i = static_cast<std::uint32_t>(at);
+      found[i] = candidate_at(p, i, grid, step, s, sector);
     }
-    if (static_cast<int>(medians.size()) < s.min_sectors) continue;
-    const float protrusion = median_of(medians);
-    if (protrusion + 0.5f * step < s.min_protrusion_mm) continue;
-    all.push_back({c, protrusion});
+  }
+  std::vector<NoseCandidatePoint> all;
+  for (const std::optional<NoseCandidatePoint>& c : found) {
+    if (c) all.push_back(*c);
   }
   std::stable_sort(all.begin(), all.end(),
                    [](const auto& a, const auto& b) { return a.protrusion_mm > b.protrusion_mm; });

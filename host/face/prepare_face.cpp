@@ -93,7 +93,9 @@ Scan clean_scan(const Scan& scan, const std::string& source_name, const FaceSett
   Scan clean = scan;
   const std::size_t before = clean.points.size();
   const bool estimated = !clean.has_normals();
-  if (estimated) estimate_normals(clean, settings.normals);
+  // The filters and the smoothing read no normals, and the smoothing re-estimates them (or the
+  // scan is refused as too small): estimated before the filters only where nothing smooths.
+  if (estimated && !settings.smooth) estimate_normals(clean, settings.normals);
   if (settings.remove_spikes) remove_spikes(clean, settings.spikes);
   if (settings.remove_outliers) remove_statistical_outliers(clean, settings.outliers);
   if (settings.smooth && clean.points.size() >= settings.min_points) {

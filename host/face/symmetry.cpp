@@ -3,6 +3,7 @@
 // of the face lies closest to the face.
 #include <algorithm>
 #include <numbers>
+#include <vector>
 
 #include <Eigen/Geometry>
 
@@ -28,17 +29,28 @@ double symmetry_cost(const std::vector<Eigen::Vector3f>& points, const KdTree& t
 Eigen::Vector3d SymmetrySearch::refine(const Eigen::Vector3d& x, double span_roll_deg,
                                        double span_yaw_deg, double step_deg) {
   const double deg = std::numbers::pi / 180.0;
-  Eigen::Vector3d best = x;
-  double best_here = 1e300;
+  std::vector<Eigen::Vector3d> planes;  // the grid's normals, in the order the search takes them
   for (double roll = -span_roll_deg; roll <= span_roll_deg + 1e-9; roll += step_deg) {
     for (double yaw = -span_yaw_deg; yaw <= span_yaw_deg + 1e-9; yaw += step_deg) {
-      const Eigen::Vector3d c =
-          Eigen::AngleAxisd(yaw * deg, up) * (Eigen::AngleAxisd(roll * deg, forward) * x);
-      const double cost = symmetry_cost(points, tree, origin, c);
-      if (cost < best_here) {
-        best_here = cost;
-        best = c;
-      }
+      planes.push_back(Eigen::AngleAxisd(yaw * deg, up) *
+                       (Eigen::AngleAxisd(roll * deg, forward) * x));
+    }
+  }
+  // Each plane's cost on its own thread (every cost summed in the points' order), the first
+  // lowest in the grid's order: the result does not depend on the threads.
+  std::vector<double> costs(planes.size());
+  const auto count = static_cast<std::ptrdiff_t>(planes.size());
+#pragma omp parallel for schedule(dynamic, 1)
+  for (std::ptrdiff_t i = 0; i < count; ++i) {
+    costs[static_cast<std::size_t>(i)] =
+        symmetry_cost(points, tree, origin, planes[static_cast<std::size_t>(i)]);
+  }
+  Eigen::Vector3d best = x;
+  double best_here = 1e300;
+  for (std::size_t i = 0; i < planes.size(); ++i) {
+    if (costs[i] < best_here) {
+      best_here = costs[i];
+      best = planes[i];
     }
   }
   best_cost = std::min(best_cost, best_here);
