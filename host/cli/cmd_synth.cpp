@@ -76,7 +76,9 @@ void add_synth_command(CLI::App& app, const GlobalOptions&, Handler& handler) {
       ->capture_default_str();
   cmd->add_option("--categories", o->categories,
                   "Comma-separated subset of frontal1,frontal2,arriba,abajo,sonrisa,risa,gesto,"
-                  "izquierda,derecha (default: all)");
+                  "izquierda,derecha (default: all nine), and izquierda45,derecha45 (the head "
+                  "turned 45 degrees) and yaw<D> (D whole degrees in -90..90: a yaw sweep), only "
+                  "when asked for");
   cmd->add_option("--gallery-category", s.gallery_category, "Category with role 'gallery'")
       ->capture_default_str();
   cmd->add_option("--set", s.preset_overrides,

@@ -31,9 +31,10 @@ struct CategoryName {
   const char* label;
 };
 inline constexpr CategoryName kCategoryNames[] = {
-    {"frontal2", "neutral"},       {"arriba", "looking up"},    {"abajo", "looking down"},
-    {"sonrisa", "smiling"},        {"gesto", "random gesture"}, {"risa", "laugh"},
-    {"izquierda", "left profile"}, {"derecha", "right profile"}};
+    {"frontal2", "neutral"},       {"arriba", "looking up"},     {"abajo", "looking down"},
+    {"sonrisa", "smiling"},        {"gesto", "random gesture"},  {"risa", "laugh"},
+    {"izquierda", "left profile"}, {"derecha", "right profile"}, {"izquierda45", "left 45 deg"},
+    {"derecha45", "right 45 deg"}};
 std::string category_label(const std::string& category);  // the category itself when unknown
 
 struct EvalSettings {

@@ -34,9 +34,18 @@ ExpressionRoles expression_roles(const FaceModel& model) {
 }  // namespace
 
 std::uint64_t category_key(const std::string& category) {
+  // The extra categories after the nine, so that adding them changed no other capture.
   const auto* it = std::find(std::begin(kCategories), std::end(kCategories), category);
-  if (it == std::end(kCategories)) throw Error(ErrorKind::kUsage, "unknown category " + category);
-  return static_cast<std::uint64_t>(it - std::begin(kCategories));
+  if (it != std::end(kCategories)) return static_cast<std::uint64_t>(it - std::begin(kCategories));
+  const auto* extra = std::find(std::begin(kExtraCategories), std::end(kExtraCategories), category);
+  if (extra != std::end(kExtraCategories)) {
+    return std::size(kCategories) +
+           static_cast<std::uint64_t>(extra - std::begin(kExtraCategories));
+  }
+  if (const std::optional<int> yaw = sweep_yaw_deg(category)) {
+    return 1000 + static_cast<std::uint64_t>(*yaw + 90);  // past every named category
+  }
+  throw Error(ErrorKind::kUsage, "unknown category " + category);
 }
 
 std::vector<float> expression_weights(const FaceModel& model, const std::string& category,
@@ -80,8 +89,13 @@ Pose category_pose(const Preset& p, const std::string& category, Rng& rng) {
     pose.pitch = (category == "arriba" ? up : -p.updown_deg) + jitter(p.pose_spread_deg);
     pose.yaw = jitter(p.pose_spread_deg);
     pose.roll = jitter(p.pose_spread_deg);
-  } else if (category == "izquierda" || category == "derecha") {
-    pose.yaw = (category == "izquierda" ? -90.0f : 90.0f) + jitter(p.pose_spread_deg);
+  } else if (category == "izquierda" || category == "derecha" || category == "izquierda45" ||
+             category == "derecha45" || sweep_yaw_deg(category)) {
+    // Turned heads: the profiles, 45 degrees and the sweep (its yaw exact, the others jittered).
+    const std::optional<int> sweep = sweep_yaw_deg(category);
+    const float side = category.rfind("izquierda", 0) == 0 ? -1.0f : 1.0f;
+    const float nominal = category == "izquierda45" || category == "derecha45" ? 45.0f : 90.0f;
+    pose.yaw = sweep ? static_cast<float>(*sweep) : side * nominal + jitter(p.pose_spread_deg);
     pose.pitch = jitter(p.pose_spread_deg);
     pose.roll = jitter(p.pose_spread_deg);
   } else {

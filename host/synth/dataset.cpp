@@ -14,6 +14,29 @@
 
 namespace mpuface::synth {
 
+std::optional<int> sweep_yaw_deg(const std::string& category) {
+  if (category.rfind("yaw", 0) != 0 || category.size() < 4 || category.size() > 6) {
+    return std::nullopt;
+  }
+  const std::string d = category.substr(3);
+  const std::size_t digits = d.front() == '-' ? 1 : 0;
+  if (d.size() == digits) return std::nullopt;
+  for (std::size_t i = digits; i < d.size(); ++i) {
+    if (d[i] < '0' || d[i] > '9') return std::nullopt;
+  }
+  if (d.size() > digits + 1 && d[digits] == '0') return std::nullopt;  // one spelling a yaw
+  const int yaw = std::stoi(d);
+  if (yaw < -90 || yaw > 90 || d == "-0") return std::nullopt;
+  return yaw;
+}
+
+bool known_category(const std::string& category) {
+  const auto is = [&](const char* c) { return category == c; };
+  return std::any_of(std::begin(kCategories), std::end(kCategories), is) ||
+         std::any_of(std::begin(kExtraCategories), std::end(kExtraCategories), is) ||
+         sweep_yaw_deg(category).has_value();
+}
+
 namespace {
 
 using Clock = std::chrono::steady_clock;
@@ -29,9 +52,7 @@ std::vector<std::string> checked_categories(const SynthSettings& settings) {
   std::vector<std::string> categories = settings.categories;
   if (categories.empty()) categories.assign(std::begin(kCategories), std::end(kCategories));
   for (const std::string& c : categories) {
-    if (std::find(std::begin(kCategories), std::end(kCategories), c) == std::end(kCategories)) {
-      throw Error(ErrorKind::kUsage, "unknown category '" + c + "'");
-    }
+    if (!known_category(c)) throw Error(ErrorKind::kUsage, "unknown category '" + c + "'");
   }
   return categories;
 }

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -21,6 +22,15 @@ namespace mpuface::synth {
 // The nine GavabDB captures a subject, in file order.
 inline constexpr const char* kCategories[] = {
     "frontal1", "frontal2", "arriba", "abajo", "sonrisa", "risa", "gesto", "izquierda", "derecha"};
+// More, only where asked for (--categories): the head turned by 45 degrees to either side (what
+// real captures often are, between the frontal and the profile captures).
+inline constexpr const char* kExtraCategories[] = {"izquierda45", "derecha45"};
+// And for yaw sweeps, "yaw<D>" (D: whole degrees in -90..90, e.g. yaw-60): the head turned by D
+// (the pose convention below), pitch and roll jittered as for the profiles.
+// Whether `category` is one of the above.
+bool known_category(const std::string& category);
+// The D of a "yaw<D>" category; nullopt for any other name.
+std::optional<int> sweep_yaw_deg(const std::string& category);
 
 // Pose convention (degrees, head rotated about the neck): pitch > 0 looks up (chin raised),
 // yaw > 0 turns the face towards the subject's left (+x), roll > 0 tilts counter-clockwise as

@@ -61,3 +61,10 @@ mpuface_cli_test(eval_bad_sizes 2 "'lots' is not a count"
                       --out ${MPUFACE_EVAL_DS}/bad)
 mpuface_cli_test(synth_bad_override 2 "unknown key"
                  ARGS synth --subjects 1 --set wobble=3 --out ${MPUFACE_EVAL_DS}/bad)
+
+# A yaw sweep of the built-in face (0-90 degrees both ways, 15-degree steps): every probe up to
+# 45 degrees acquired and identified, the rest matched or refused with a reason.
+add_test(NAME cli.yaw_sweep
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/yaw_sweep_test.py
+                 $<TARGET_FILE:mpuface_cli> ${MPUFACE_CLI_TMP}/yaw_sweep)
+set_tests_properties(cli.yaw_sweep PROPERTIES TIMEOUT 900)

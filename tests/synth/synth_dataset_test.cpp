@@ -2,6 +2,7 @@
 #include <omp.h>
 
 #include <fstream>
+#include <map>
 #include <sstream>
 
 #include "mpuface/scan_io.hpp"
@@ -153,6 +154,42 @@ TEST(SynthDataset, BadSettingsAreRefused) {
   s.preset = "laser";
   mpuface::testing::expect_error([&] { generate_dataset(s); }, ErrorKind::kUsage,
                                  "unknown preset 'laser'");
+}
+
+// The captures asked for by name beyond GavabDB's nine: 45 degrees to either side and a yaw
+// sweep; their poses are the named yaws, the nine captures are what they were without them.
+TEST(SynthDataset, TurnedCapturesAndYawSweeps) {
+  EXPECT_EQ(sweep_yaw_deg("yaw-60"), -60);
+  EXPECT_EQ(sweep_yaw_deg("yaw0"), 0);
+  EXPECT_EQ(sweep_yaw_deg("yaw90"), 90);
+  for (const char* bad : {"yaw", "yaw-", "yaw91", "yaw-91", "yaw045", "yaw-0", "yaw1.5", "yawx",
+                          "yaw 5", "frontal1"}) {
+    EXPECT_FALSE(sweep_yaw_deg(bad).has_value()) << bad;
+  }
+  EXPECT_TRUE(known_category("izquierda45"));
+  EXPECT_TRUE(known_category("yaw-15"));
+  EXPECT_FALSE(known_category("yaw100"));
+  const auto dir = mpuface::testing::temp_dir("");
+  SynthSettings s;
+  s.subjects = 1;
+  s.seed = 5;
+  s.categories = {"frontal1", "izquierda45", "derecha45", "yaw-30", "yaw60"};
+  s.out = dir / "turned";
+  generate_dataset(s);
+  const Manifest m = read_manifest(dir / "turned" / "manifest.csv");
+  ASSERT_EQ(m.entries.size(), 5u);
+  const std::map<std::string, float> want = {
+      {"izquierda45", -45.0f}, {"derecha45", 45.0f}, {"yaw-30", -30.0f}, {"yaw60", 60.0f}};
+  const float spread = make_preset(s.preset).pose_spread_deg;
+  for (const ManifestEntry& e : m.entries) {
+    if (e.category == "frontal1") continue;
+    EXPECT_NEAR(e.yaw_deg, want.at(e.category), spread + 0.01f) << e.category;
+  }
+  s.categories = {"frontal1"};
+  s.out = dir / "alone";
+  generate_dataset(s);
+  EXPECT_EQ(slurp(dir / "turned" / "cara1_frontal1.wrl"),
+            slurp(dir / "alone" / "cara1_frontal1.wrl"));
 }
 
 TEST(SynthDataset, Sfm3448WhenPresent) {
