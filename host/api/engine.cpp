@@ -204,7 +204,8 @@ Status Engine::verify(const Scan& probe, const std::string& subject, VerifyResul
           "subject '" + subject + "' is not in the gallery '" + m.store.path().string() + "'");
     };
     m.refresh_checked();
-    const auto& known = m.snapshot()->index.subjects;
+    const std::shared_ptr<const GalleryVersion> before = m.snapshot();  // alive while read
+    const std::vector<std::string>& known = before->index.subjects;
     if (std::find(known.begin(), known.end(), subject) == known.end()) {
       throw not_found();  // before the probe's preparation
     }
@@ -225,6 +226,16 @@ Status Engine::verify(const Scan& probe, const std::string& subject, VerifyResul
   }));
 }
 
+std::size_t Engine::Impl::subject_count(const std::shared_ptr<const GalleryVersion>& v) {
+  std::lock_guard<std::mutex> lock(count_mutex);
+  if (counted.owner_before(v) || v.owner_before(counted)) {
+    counted_subjects =
+        std::set<std::string>(v->index.subjects.begin(), v->index.subjects.end()).size();
+    counted = v;
+  }
+  return counted_subjects;
+}
+
 EngineStats Engine::stats() const {
   Impl& m = *impl_;
   EngineStats s;
@@ -233,7 +244,7 @@ EngineStats Engine::stats() const {
   s.matcher = m.matcher->name();
   s.device = m.matcher->device();
   s.templates = v->index.size();
-  s.subjects = std::set<std::string>(v->index.subjects.begin(), v->index.subjects.end()).size();
+  s.subjects = m.subject_count(v);
   s.enrolls = m.enrolls;
   s.removes = m.removes;
   s.identifies = m.identifies;

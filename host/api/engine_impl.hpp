@@ -88,6 +88,13 @@ struct Engine::Impl {
   // ... with a file that is not a (sound) gallery as api::StatusError(kCorruptGallery).
   void refresh_checked();
   std::shared_ptr<const GalleryVersion> snapshot();
+  // The distinct subjects of `v`, counted once a version (stats() runs on every health request,
+  // and on every command of a sharded service).
+  std::size_t subject_count(const std::shared_ptr<const GalleryVersion>& v);
+  std::mutex count_mutex;
+  // The version counted_subjects is of (weak: it keeps no templates alive; compared by owner).
+  std::weak_ptr<const GalleryVersion> counted;
+  std::size_t counted_subjects = 0;
   // The batcher's work: probes against the current version, one match_batch.
   api::IdentifyBatcher::BatchRun match_probes(const std::vector<ProbeFrames>& probes);
   Status count(Status s);  // counts a failure, returns s

@@ -31,7 +31,6 @@ std::vector<std::vector<Candidate>> EngineShard::identify(Engine& e,
   IdentifySettings settings = m.identify;
   settings.top_k = top_k;
   std::shared_lock<api::WriterFirstMutex> lock(m.match_mutex);
-  m.identifies += probes.size();
   return identify_batch_sharded(*m.matcher, m.current->index, probes, settings, exchange);
 }
 
@@ -42,10 +41,7 @@ void EngineShard::decide(Engine& e, const std::vector<Candidate>& ranked, std::s
 
 std::optional<Verification> EngineShard::verify(Engine& e, const ProbeFrames& frames,
                                                 const std::string& subject, bool& calibrated) {
-  Engine::Impl& m = *e.impl_;
-  std::optional<Verification> v = m.verify_prepared(frames, subject, calibrated);
-  if (v) ++m.verifies;
-  return v;
+  return e.impl_->verify_prepared(frames, subject, calibrated);
 }
 
 std::size_t EngineShard::top_k_for(const Engine& e, std::size_t k) {

@@ -22,6 +22,13 @@ void throw_failed(const std::vector<ShardReply>& replies, StatusCode ignored = S
   }
 }
 
+// The frames matching tries (PreparedProbe::frames), as copies that travel in a command.
+std::vector<Scan> frames_of(const PreparedProbe& p) {
+  std::vector<Scan> out;
+  for (const Scan* f : p.frames()) out.push_back(*f);
+  return out;
+}
+
 }  // namespace
 
 ShardedBackend::ShardedBackend(Engine& local, ShardExchange& exchange, std::string name,
@@ -176,7 +183,7 @@ Status ShardedBackend::identify(const Scan& probe, std::size_t k, IdentifyResult
     Job job;
     job.identify = true;
     job.k = k;
-    for (const Scan* f : p.frames()) job.frames.push_back(*f);
+    job.frames = frames_of(p);
     out.frames = job.frames.size();
     const CommandOutcome o = submit(job);
     throw_failed(o.replies);
@@ -199,8 +206,7 @@ Status ShardedBackend::verify(const Scan& probe, const std::string& subject, Ver
   const Status s = api::guarded([&] {
     out = {};
     const PreparedProbe p = EngineShard::prepare(local_, probe, source_name);
-    std::vector<Scan> frames;
-    for (const Scan* f : p.frames()) frames.push_back(*f);
+    const std::vector<Scan> frames = frames_of(p);
     Job job;
     job.command = verify_command(frames, subject);
     const CommandOutcome o = submit(job);
