@@ -53,20 +53,13 @@ class ShardedServer(Server):
         self.env = dict(ENV, **(env or {}))
         self.rank0 = None
 
+    def popen_options(self):
+        # Its own session, so that kill() reaches mpirun and every rank.
+        return dict(super().popen_options(), env=self.env, start_new_session=True)
+
     def start(self, timeout_s=180):
-        log = open(self.log_path, "ab")
-        self.proc = subprocess.Popen(self.command, stdout=subprocess.PIPE, stderr=log, env=self.env,
-                                     start_new_session=True)
-        log.close()
-        import select
-        ready, _, _ = select.select([self.proc.stdout], [], [], timeout_s)
-        line = self.proc.stdout.readline().decode(errors="replace") if ready else ""
-        match = self.LISTENING.match(line)
-        if not match:
-            self.kill()
-            raise TestFailure(f"sharded server did not start ({' '.join(self.command)}): "
-                              f"first line {line!r}\n{self.log_tail()}")
-        self.port, self.rank0 = int(match.group(2)), int(match.group(3))
+        super().start(timeout_s)
+        self.rank0 = int(self.match.group(3))
         return self
 
     def kill(self):

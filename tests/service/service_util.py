@@ -68,10 +68,14 @@ class Server:
         self.proc = None
         self.port = None
 
+    def popen_options(self):
+        """How the child is started (a subclass may add an environment or a session)."""
+        return {"preexec_fn": _die_with_parent}
+
     def start(self, timeout_s=90):
         log = open(self.log_path, "ab")
         self.proc = subprocess.Popen(self.command, stdout=subprocess.PIPE, stderr=log,
-                                     preexec_fn=_die_with_parent)
+                                     **self.popen_options())
         log.close()
         ready, _, _ = select.select([self.proc.stdout], [], [], timeout_s)
         line = self.proc.stdout.readline().decode(errors="replace") if ready else ""
@@ -81,6 +85,7 @@ class Server:
             raise TestFailure(f"server did not start ({' '.join(self.command)}): first stdout "
                               f"line {line!r}\n{self.log_tail()}")
         self.port = int(match.group(2))
+        self.match = match  # the listening line, for what a subclass reads from it
         return self
 
     @property
